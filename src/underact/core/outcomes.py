@@ -1,0 +1,69 @@
+"""Outcome codes of one simulated grasp."""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+import numpy as np
+
+
+class Outcome(IntEnum):
+    """How a grasp ended. Stored as ``int8`` in batch results.
+
+    Codes are stable: they are written into result files with CF-style
+    ``flag_values`` / ``flag_meanings`` attributes.
+    """
+
+    #: All contacts placed, object enveloped, max unbalanced force <= limit.
+    SUCCESS = 0
+    #: Enveloped, but the unbalanced force exceeded the limit on the way
+    #: (Section 2.1: "deemed unsuccessful if this force reaches a limit").
+    FORCE_LIMIT = 1
+    #: The distal link of finger 2 touched the object with its tip before
+    #: link 3 touched (Section 2.1.2, Fig. 5).
+    TIP_CONTACT = 2
+    #: The distal link of finger 2 touched the object along its length before
+    #: link 3 touched (OPEN-QUESTIONS 4; failure by default).
+    SIDE_CONTACT = 3
+    #: Joint 4 folded onto link 3 (relative angle reached pi) before contact.
+    FOLD = 4
+    #: The final contacts do not enclose more than 180 deg of the object.
+    NO_ENVELOPE = 5
+    #: First contact while approaching was on the distal link, its tip or
+    #: joint 2, not on the proximal link (Section 3.1).
+    DISTAL_FIRST_CONTACT = 6
+    #: The object passes beside the hand without touching it.
+    MISS = 7
+    #: Scenario 1a: forward travel pushed a proximal link back to the palm line
+    #: or the object onto the base joint (Section 3.1.2).
+    BASE_CONTACT = 8
+    #: A proximal contact would need a pulling (negative) normal force while
+    #: its finger has both links on the object: the link lifts off.
+    LIFTOFF = 9
+    #: The two-link contact solve did not converge.
+    NOT_CONVERGED = 10
+
+
+#: Outcomes that reach the enveloping final state (counted inside the
+#: successful range by the default ``range_rule="envelope"``).
+ENVELOPED = (Outcome.SUCCESS, Outcome.FORCE_LIMIT)
+
+#: Outcomes for which the actuation phase was simulated, so a maximum
+#: unbalanced force exists. For the others ``max_force`` is NaN by design.
+FORCE_DEFINED = tuple(
+    o for o in Outcome if o not in (Outcome.DISTAL_FIRST_CONTACT, Outcome.MISS)
+)
+
+
+def flag_attributes() -> dict[str, object]:
+    """CF-convention ``flag_values`` and ``flag_meanings`` for the outcome codes."""
+    return {
+        "flag_values": np.array([o.value for o in Outcome], dtype=np.int8),
+        "flag_meanings": " ".join(o.name.lower() for o in Outcome),
+    }
+
+
+def is_enveloped(code: np.ndarray) -> np.ndarray:
+    """Boolean mask of grasps whose contacts enveloped the object."""
+    code = np.asarray(code)
+    return (code == Outcome.SUCCESS) | (code == Outcome.FORCE_LIMIT)

@@ -1,0 +1,400 @@
+"""Quasi-static event chains of the grasp scenarios, Section 2.2, on arrays.
+
+A grasp is described by a *progress* variable ``s`` [k1]: the torque of the
+actuator that drives the finger touched second (finger 2's proximal torque
+``tau3/k1``). Each scenario is a schedule mapping ``s`` to both proximal
+torques; the distal torques follow from the torque ratio,
+``tau2 = tau_r tau1`` with ``tau_r = (tau_r/k_r) k_r``. With ``k1 = 1`` a torque
+in [k1] equals the free spring deflection it produces in [rad].
+
+* ``"1"``  one actuator: ``tau1 = tau3 = s`` (Section 2.2.1).
+* ``"1a"`` as 1 after a forward travel ``y`` [l] past first contact (Section 2.2.2).
+* ``"2"``  one actuator per finger: finger 2 alone until link 3 touches
+  (``s = t3``), then both proximal torques rise at an equal rate,
+  ``tau1 = s - t3`` (Section 2.2.3). Ends at link 4 contact if links 1, 3, 4
+  envelop the object, otherwise at link 2 contact with finger 2 in two-link
+  contact (Section 2.1.2).
+* ``"2b"`` the alternative two-actuator sequence of Section 2.2.3: as 2 until
+  link 4 touches, then finger 2's torque is held and finger 1 alone is
+  actuated until link 2 touches.
+
+Every function broadcasts over any batch shape. Outcome codes are
+:class:`~underact.core.outcomes.Outcome` values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import geometry as geo
+from .contact import skin_single, two_link_contact
+from .outcomes import Outcome
+
+Array = NDArray[np.float64]
+
+SCENARIOS = ("1", "1a", "2", "2b")
+
+#: Samples of finger 2's free closing used to find an early link-4 contact,
+#: refined by bisection (OPEN-QUESTIONS 4).
+CLOSING_SAMPLES = 48
+BISECTION_STEPS = 40
+
+
+@dataclass(frozen=True)
+class GraspPlan:
+    """Geometry and event torques of a batch of grasps, before forces.
+
+    All fields are arrays of the batch shape. Lengths in [l], angles in
+    [rad], torques/progress in [k1].
+    """
+
+    scenario: str
+    r: Array
+    x_c: Array  #: |x_c|; the mirror side is kept in ``side``
+    side: Array  #: +1 for x_c >= 0, -1 for x_c < 0
+    rho: Array  #: tau_r / k_r
+    k_r: Array
+    k_s: Array
+    mu: Array
+    phi1: Array
+    phi2: Array
+    force_limit: Array
+    travel: Array
+    first: NDArray[np.int8]  #: first-contact feature, ``geometry.FIRST_*``
+    y_c: Array  #: object-centre height at the start of actuation
+    psi_t1: Array  #: link 1 angle while touching (after travel)
+    psi_t3: Array  #: link 3 angle when touching
+    a: Array  #: proximal contact distance a1 = a3
+    psi_dc: Array  #: relative distal angle at distal contact (psi2cont = psi4cont)
+    tc1: Array  #: finger-1 torque at which link 1 presses (<= 0: preloaded by travel)
+    tc3: Array  #: finger-2 torque at which link 3 touches (t3)
+    td: Array  #: proximal torque at which a distal link touches
+    s_end: Array  #: progress at which the grasp sequence ends
+    outcome: NDArray[np.int8]  #: outcome from geometry alone (forces may change it)
+    three_contact: NDArray[np.bool_]  #: scenario 2 ended enveloped by links 1, 3, 4
+
+    def take(self, index: NDArray[np.bool_]) -> GraspPlan:
+        """The sub-plan of the points selected by a boolean mask."""
+        values = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            values[f.name] = v if isinstance(v, str) else v[index]
+        return GraspPlan(**values)
+
+    def broadcast_to(self, shape: tuple[int, ...], trailing: int = 0) -> GraspPlan:
+        """The plan with each field given ``trailing`` new last axes, broadcast to ``shape``."""
+        values = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not isinstance(v, str):
+                v = np.broadcast_to(v[(...,) + (None,) * trailing], shape)
+            values[f.name] = v
+        return GraspPlan(**values)
+
+
+def _broadcast(*values: ArrayLike) -> list[Array]:
+    return [np.array(v, dtype=float) for v in np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in values))]
+
+
+def _closing_contact(x_c: Array, y_c: Array, r: Array, phi1: Array, phi2: Array,
+                     rho: Array, t_max: Array) -> tuple[Array, NDArray[np.bool_]]:
+    """First torque in ``(0, t_max]`` at which finger 2's link 4 meets the object.
+
+    Finger 2 closes freely, ``psi3 = phi1 + T``, ``psi4 = phi2 + rho T``; in
+    its finger frame the object is at ``(-x_c, y_c)``. Sampled on
+    ``CLOSING_SAMPLES`` torques, then bisected. Returns ``(T_hit, at_tip)``
+    with ``T_hit = inf`` where link 4 stays clear.
+    """
+    centre = np.stack([-x_c, y_c], axis=-1)[..., None, :]
+    frac = np.linspace(0.0, 1.0, CLOSING_SAMPLES + 1)[1:]
+    t = np.maximum(t_max, 0.0)[..., None] * frac
+
+    def penetrates(tt: Array) -> tuple[NDArray[np.bool_], Array]:
+        joint, tip = geo.finger_points(phi1[..., None] + tt, phi2[..., None] + rho[..., None] * tt)
+        dist, s = geo.segment_distance(joint, tip, centre)
+        return dist < r[..., None], s
+
+    inside, _ = penetrates(t)
+    inside &= t_max[..., None] > 0
+    hit = inside.any(axis=-1)
+    k = np.argmax(inside, axis=-1)
+    hi = np.take_along_axis(t, k[..., None], axis=-1)[..., 0]
+    lo = np.where(k > 0, np.take_along_axis(t, np.maximum(k - 1, 0)[..., None], axis=-1)[..., 0], 0.0)
+    for _ in range(BISECTION_STEPS):
+        mid = 0.5 * (lo + hi)
+        pen, _ = penetrates(mid[..., None])
+        pen = pen[..., 0]
+        hi = np.where(pen, mid, hi)
+        lo = np.where(pen, lo, mid)
+    _, s = penetrates(hi[..., None])
+    at_tip = s[..., 0] > 1.0 - 1e-6
+    return np.where(hit, hi, np.inf), hit & at_tip
+
+
+def plan(
+    scenario: str,
+    r: ArrayLike,
+    x_c: ArrayLike,
+    torque_ratio: ArrayLike,
+    *,
+    rest1: ArrayLike = np.radians(25.0),
+    rest2: ArrayLike = np.radians(45.0),
+    stiffness_ratio: ArrayLike = 1.0,
+    skin_stiffness: ArrayLike = 1000.0,
+    friction: ArrayLike = 2.0,
+    force_limit: ArrayLike = 1.0,
+    travel: ArrayLike = 0.0,
+) -> GraspPlan:
+    """Contact geometry and event torques of a batch of grasps.
+
+    Parameters
+    ----------
+    scenario : {"1", "1a", "2", "2b"}
+    r : object radius [l]
+    x_c : object offset from the centerline [l]; the sign picks the finger
+        touched first, results are mirror-symmetric.
+    torque_ratio : ``tau_r/k_r`` [-], the paper's "torque ratio".
+    rest1, rest2 : rest angles phi1 (proximal, from the palm line) and phi2
+        (distal, relative to link 1) [rad].
+    stiffness_ratio : ``k_r = k2/k1`` [-]; matters only with two links in contact.
+    skin_stiffness : ``k_s`` [k1/l**2].
+    friction : ``mu`` [-], static = kinetic.
+    force_limit : limit on ``F_Ru l/k1`` [-].
+    travel : forward travel ``y`` after first contact [l], scenario 1a only.
+    """
+    if scenario not in SCENARIOS:
+        raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+    r, x_c, rho, k_r, k_s, mu, phi1, phi2, limit, travel = _broadcast(
+        r, x_c, torque_ratio, stiffness_ratio, skin_stiffness, friction, rest1, rest2,
+        force_limit, travel,
+    )
+    side = np.where(x_c < 0, -1.0, 1.0)
+    xc = np.abs(x_c)
+    if scenario != "1a":
+        travel = np.zeros_like(travel)
+    outcome = np.full(r.shape, Outcome.SUCCESS, dtype=np.int8)
+
+    first, y0 = geo.first_contact(xc, r, phi1, phi2)
+    outcome[first == geo.FIRST_NONE] = Outcome.MISS
+    outcome[(first != geo.FIRST_NONE) & (first != geo.FIRST_PROXIMAL)] = Outcome.DISTAL_FIRST_CONTACT
+    alive = outcome == Outcome.SUCCESS
+
+    # Forward travel (scenario 1a): the object centre moves down by y relative
+    # to the hand; each proximal link it touches is pushed open, staying tangent.
+    y_c = np.where(alive, y0 - travel, 1.0)
+    reach = np.hypot(xc, y_c)
+    base = alive & (reach <= r * (1 + 1e-12))
+    y_c = np.where(base, 1.0 + r, y_c)
+    psi_t1, a = geo.tangent_angle(xc, y_c, r)
+    psi_t3, _ = geo.tangent_angle(-xc, y_c, r)
+    base |= alive & ((psi_t1 <= 0) | (np.minimum(psi_t3, phi1) <= 0))
+    outcome[base] = Outcome.BASE_CONTACT
+    alive &= ~base
+    # Without travel link 1 rests exactly at phi1 (avoid round-off in tc1).
+    psi_t1 = np.where(travel > 0, psi_t1, phi1)
+    a = np.where(alive, a, 0.5)
+
+    psi_dc = geo.distal_contact_angle(a, r)
+    tc1 = psi_t1 - phi1
+    tc3 = psi_t3 - phi1
+    td = (psi_dc - phi2) / rho
+
+    # Finger 2 closes freely until link 3 touches; link 4 may reach first.
+    t_hit, at_tip = _closing_contact(xc, y_c, r, phi1, phi2, rho, np.where(alive, tc3, 0.0))
+    t_fold = (np.pi - phi2) / rho
+    early = alive & (np.isfinite(t_hit) | (td < tc3))
+    folded = alive & ~np.isfinite(t_hit) & (t_fold < tc3)
+    outcome[early & at_tip] = Outcome.TIP_CONTACT
+    outcome[early & ~at_tip] = Outcome.SIDE_CONTACT
+    outcome[folded] = Outcome.FOLD
+    t_fail = np.where(early, np.minimum(t_hit, np.maximum(td, 0.0)), np.where(folded, t_fold, np.inf))
+    alive &= ~(early | folded)
+
+    t3 = np.maximum(tc3, 0.0)  # finger 2's torque at link 3 contact
+    three = np.zeros(r.shape, dtype=bool)
+    if scenario in ("1", "1a"):
+        s_end = td
+        final_links = 4
+    else:
+        # Scenario 2 and 2b: link 4 touches at s = td, link 2 at s = t3 + td.
+        s_end = t3 + td
+        final_links = 4
+        if scenario == "2":
+            gap3 = geo.max_angular_gap(_contact_directions(psi_t1, psi_t3, psi_dc, links=3))
+            three = alive & (gap3 < np.pi)
+            s_end = np.where(three, td, s_end)
+    gap = geo.max_angular_gap(_contact_directions(psi_t1, psi_t3, psi_dc, links=final_links))
+    outcome[alive & ~three & (gap >= np.pi)] = Outcome.NO_ENVELOPE
+    s_end = np.where(np.isfinite(t_fail), t_fail, s_end)
+    s_end = np.where(first == geo.FIRST_PROXIMAL, s_end, 0.0)
+
+    return GraspPlan(
+        scenario=scenario, r=r, x_c=xc, side=side, rho=rho, k_r=k_r, k_s=k_s, mu=mu,
+        phi1=phi1, phi2=phi2, force_limit=limit, travel=travel, first=first, y_c=y_c,
+        psi_t1=psi_t1, psi_t3=psi_t3, a=a, psi_dc=psi_dc, tc1=tc1, tc3=tc3, td=td,
+        s_end=s_end, outcome=outcome, three_contact=three,
+    )
+
+
+def _contact_directions(psi_t1: Array, psi_t3: Array, psi_dc: Array, links: int) -> Array:
+    """Directions from the object centre to the contacts of the final state."""
+    dirs = [geo.contact_direction(psi_t1, 1), geo.contact_direction(psi_t3, 2),
+            geo.contact_direction(psi_t3 + psi_dc, 2)]
+    if links == 4:
+        dirs.append(geo.contact_direction(psi_t1 + psi_dc, 1))
+    return np.stack(dirs, axis=-2)
+
+
+def proximal_torques(p: GraspPlan, s: Array) -> tuple[Array, Array]:
+    """Proximal torques ``(tau1, tau3)`` [k1] at progress ``s`` of each scenario."""
+    if p.scenario in ("1", "1a"):
+        return s, s
+    t3 = np.maximum(p.tc3, 0.0)
+    tau1 = np.maximum(s - t3, 0.0)
+    if p.scenario == "2":
+        return tau1, s
+    return tau1, np.minimum(s, t3 + p.td)  # 2b: finger 2 held once link 4 touches
+
+
+@dataclass(frozen=True)
+class GraspState:
+    """Quasi-static state of a batch of grasps at one progress value.
+
+    ``angles``: (psi1, psi2, psi3, psi4) [rad], proximal absolute from the palm
+    line, distal relative. ``normal``/``tangential``: forces of links 1-4 on the
+    object [k1/l] (tangential positive towards the link's joint).
+    ``force``: unbalanced object force vector in the hand frame [k1/l].
+    """
+
+    torques: Array  #: (..., 2) proximal torques (tau1, tau3) [k1]
+    angles: Array  #: (..., 4)
+    normal: Array  #: (..., 4)
+    tangential: Array  #: (..., 4)
+    force: Array  #: (..., 2)
+    converged: NDArray[np.bool_]
+    liftoff: NDArray[np.bool_]
+
+
+def _finger_state(p: GraspPlan, tau: Array, tc: Array, psi_t: Array, finger: int) -> tuple[Array, ...]:
+    """Angles, contact forces and force vector of one finger at proximal torque ``tau``."""
+    in_contact = tau >= tc
+    psi_p = np.where(in_contact, psi_t, p.phi1 + tau)
+    two_link = in_contact & (tau > p.td)
+    psi_d = np.where(two_link, p.psi_dc, p.phi2 + p.rho * tau)
+    psi_d = np.where(in_contact & (tau >= p.td), p.psi_dc, psi_d)
+
+    # Single contact on the proximal link, Section 2.1.1.
+    fn_p = np.where(in_contact, (tau - tc) / p.a, 0.0)
+    liftoff = np.zeros(fn_p.shape, dtype=bool)
+    fn_0 = np.maximum(-tc, 0.0) / p.a  # preload left by forward travel (1a)
+    ft_skin, _, _ = skin_single(np.maximum(fn_p - fn_0, 0.0), p.a, p.k_s, p.mu)
+    # Sliding during travel leaves the tangential force on the friction cone,
+    # opposing the object's slide towards the joint (OPEN-QUESTIONS 10).
+    ft_p = np.clip(ft_skin - p.mu * fn_0, -p.mu * fn_p, p.mu * fn_p)
+    fn_d = np.zeros_like(fn_p)
+    ft_d = np.zeros_like(fn_p)
+    converged = np.ones(fn_p.shape, dtype=bool)
+    if np.any(two_link):
+        forces, _, conv = two_link_contact(
+            psi_t[two_link], p.psi_dc[two_link], p.a[two_link], (tau - tc)[two_link],
+            (p.k_r * p.rho * (tau - p.td))[two_link], p.k_r[two_link], p.k_s[two_link],
+            p.mu[two_link],
+        )
+        fn_p[two_link], ft_p[two_link] = forces[:, 0], forces[:, 1]
+        fn_d[two_link], ft_d[two_link] = forces[:, 2], forces[:, 3]
+        converged[two_link] = conv
+    liftoff |= two_link & (fn_p < 0)
+    th_p, th_d = psi_p, psi_p + psi_d
+    vec = (fn_p[..., None] * geo.inner_normal(th_p) - ft_p[..., None] * geo.unit(th_p)
+           + fn_d[..., None] * geo.inner_normal(th_d) - ft_d[..., None] * geo.unit(th_d))
+    if finger == 2:
+        vec = vec * np.array([-1.0, 1.0])
+    return psi_p, psi_d, fn_p, ft_p, fn_d, ft_d, vec, converged, liftoff
+
+
+def state(p: GraspPlan, s: ArrayLike) -> GraspState:
+    """State of every grasp of the plan at progress ``s`` [k1] (clipped to ``[0, s_end]``).
+
+    ``s`` broadcasts against the batch shape. After a grasp envelops the
+    object (``s >= s_end`` of an enveloping grasp) the object is held and the
+    unbalanced force is zero; that final state is reported *before* closure.
+    """
+    s = np.asarray(s, dtype=float)
+    trailing = max(s.ndim - p.s_end.ndim, 0)
+    shape = np.broadcast_shapes(s.shape, p.s_end.shape + (1,) * trailing)
+    p = p.broadcast_to(shape, trailing)
+    s = np.clip(np.broadcast_to(s, shape), 0.0, p.s_end)
+    tau1, tau3 = proximal_torques(p, s)
+    tau1, tau3 = np.broadcast_arrays(tau1, tau3)
+    f1 = _finger_state(p, tau1, p.tc1, p.psi_t1, 1)
+    f3 = _finger_state(p, tau3, p.tc3, p.psi_t3, 2)
+    angles = np.stack([f1[0], f1[1], f3[0], f3[1]], axis=-1)
+    normal = np.stack([f1[2], f1[4], f3[2], f3[4]], axis=-1)
+    tangential = np.stack([f1[3], f1[5], f3[3], f3[5]], axis=-1)
+    side = np.stack([p.side, np.ones_like(p.side)], axis=-1)
+    force = (f1[6] + f3[6]) * side
+    return GraspState(
+        torques=np.stack([tau1, tau3], axis=-1), angles=angles, normal=normal,
+        tangential=tangential, force=force, converged=f1[7] & f3[7], liftoff=f1[8] | f3[8],
+    )
+
+
+def event_progress(p: GraspPlan) -> Array:
+    """Progress values (..., k) of the contact events, where the force can peak.
+
+    Between events every contact force is affine in ``s`` up to the skin's
+    tiny tangential term, so the magnitude of their sum is convex and its
+    maximum lies at an event (OPEN-QUESTIONS 15).
+    """
+    t3 = np.maximum(p.tc3, 0.0)
+    cand = np.stack([np.zeros_like(p.s_end), t3, p.td, t3 + p.td, p.s_end], axis=-1)
+    cand = np.where(np.isfinite(cand), cand, 0.0)
+    return np.minimum(cand, p.s_end[..., None])
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Per-grasp results of :func:`evaluate` (arrays of the batch shape)."""
+
+    outcome: NDArray[np.int8]
+    max_force: Array  #: max |F_Ru| l/k1 over the grasp; NaN where not simulated
+    first_contact: NDArray[np.int8]
+    link3_torque: Array  #: t3 [k1]: finger-2 torque at link 3 contact
+    distal_torque: Array  #: td [k1]: proximal torque at distal contact
+    end_progress: Array  #: s at which the sequence ended [k1]
+    lever_arm: Array  #: a1 = a3 [l]
+
+
+def evaluate(p: GraspPlan) -> BatchResult:
+    """Outcome and maximum unbalanced force of every grasp of a plan."""
+    outcome = p.outcome.copy()
+    simulated = (p.first == geo.FIRST_PROXIMAL) & (outcome != Outcome.BASE_CONTACT)
+    max_force = np.full(p.r.shape, np.nan)
+    if np.any(simulated):
+        sub = p.take(simulated)
+        ev = event_progress(sub)
+        st = state(sub, ev)
+        mag = np.linalg.norm(st.force, axis=-1)
+        mf = np.max(mag, axis=-1)
+        sub_out = outcome[simulated]
+        ok = sub_out == Outcome.SUCCESS
+        sub_out[ok & st.liftoff.any(axis=-1)] = Outcome.LIFTOFF
+        sub_out[(sub_out == Outcome.SUCCESS) & ~st.converged.all(axis=-1)] = Outcome.NOT_CONVERGED
+        sub_out[(sub_out == Outcome.SUCCESS) & (mf > sub.force_limit)] = Outcome.FORCE_LIMIT
+        outcome[simulated] = sub_out
+        max_force[simulated] = mf
+    # Travel that hits the base still exerted the travel force; keep it NaN-free.
+    base = p.outcome == Outcome.BASE_CONTACT
+    max_force[base] = np.nan
+    return BatchResult(outcome=outcome, max_force=max_force, first_contact=p.first,
+                       link3_torque=np.maximum(p.tc3, 0.0), distal_torque=p.td,
+                       end_progress=p.s_end, lever_arm=p.a)
+
+
+def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike,
+                **params: ArrayLike) -> BatchResult:
+    """Plan and evaluate a batch of grasps; see :func:`plan` for the parameters."""
+    return evaluate(plan(scenario, r, x_c, torque_ratio, **params))
