@@ -48,11 +48,11 @@ class Outcome(IntEnum):
 #: successful range by the default ``range_rule="envelope"``).
 ENVELOPED = (Outcome.SUCCESS, Outcome.FORCE_LIMIT)
 
-#: Outcomes for which the actuation phase was simulated, so a maximum
-#: unbalanced force exists. For the others ``max_force`` is NaN by design.
-FORCE_DEFINED = tuple(
-    o for o in Outcome if o not in (Outcome.DISTAL_FIRST_CONTACT, Outcome.MISS)
-)
+#: Outcomes that end before actuation is simulated: their ``max_force`` is
+#: NaN by design (the grasp never reaches the modelled contact sequence).
+NOT_SIMULATED = (Outcome.DISTAL_FIRST_CONTACT, Outcome.MISS, Outcome.BASE_CONTACT)
+#: Outcomes with a finite maximum unbalanced force.
+FORCE_DEFINED = tuple(o for o in Outcome if o not in NOT_SIMULATED)
 
 
 def flag_attributes() -> dict[str, object]:

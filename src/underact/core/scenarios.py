@@ -26,20 +26,22 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import geometry as geo
 from .contact import skin_single, two_link_contact
-from .outcomes import Outcome
+from .outcomes import NOT_SIMULATED, Outcome, is_enveloped
 
 Array = NDArray[np.float64]
 
 SCENARIOS = ("1", "1a", "2", "2b")
 
-#: Samples of finger 2's free closing used to find an early link-4 contact,
-#: refined by bisection (OPEN-QUESTIONS 4).
-CLOSING_SAMPLES = 48
+#: Finest torque step of the search for an early link-4 contact, as a
+#: fraction of finger 2's free closing (OPEN-QUESTIONS 4); steps are larger
+#: wherever the clearance certifies it.
+CLOSING_SAMPLES = 512
 BISECTION_STEPS = 40
 
 
@@ -99,39 +101,53 @@ def _broadcast(*values: ArrayLike) -> list[Array]:
     return [np.array(v, dtype=float) for v in np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in values))]
 
 
+@numba.njit(cache=True)
+def _link4_gap(x: float, y: float, r: float, psi3: float, psi4: float) -> tuple[float, float]:
+    """Clearance of finger 2's link 4 from the object and the closest-point parameter."""
+    jx, jy = np.cos(psi3), np.sin(psi3)
+    dx, dy = np.cos(psi3 + psi4), np.sin(psi3 + psi4)
+    s = min(max((x - jx) * dx + (y - jy) * dy, 0.0), 1.0)
+    return np.hypot(x - jx - s * dx, y - jy - s * dy) - r, s
+
+
+@numba.njit(cache=True)
 def _closing_contact(x_c: Array, y_c: Array, r: Array, phi1: Array, phi2: Array,
                      rho: Array, t_max: Array) -> tuple[Array, NDArray[np.bool_]]:
     """First torque in ``(0, t_max]`` at which finger 2's link 4 meets the object.
 
     Finger 2 closes freely, ``psi3 = phi1 + T``, ``psi4 = phi2 + rho T``; in
-    its finger frame the object is at ``(-x_c, y_c)``. Sampled on
-    ``CLOSING_SAMPLES`` torques, then bisected. Returns ``(T_hit, at_tip)``
-    with ``T_hit = inf`` where link 4 stays clear.
+    its finger frame the object is at ``(-x_c, y_c)``. No point of link 4
+    moves faster than ``2 + rho`` [l per unit torque], so a clearance ``g``
+    cannot close within a torque step ``g / (2 + rho)``: the search advances
+    by that certified step (never less than ``t_max / CLOSING_SAMPLES``) and
+    bisects the first step that ends inside the object. Returns ``(T_hit,
+    at_tip)`` for 1-D inputs, ``T_hit = inf`` where link 4 stays clear.
     """
-    centre = np.stack([-x_c, y_c], axis=-1)[..., None, :]
-    frac = np.linspace(0.0, 1.0, CLOSING_SAMPLES + 1)[1:]
-    t = np.maximum(t_max, 0.0)[..., None] * frac
-
-    def penetrates(tt: Array) -> tuple[NDArray[np.bool_], Array]:
-        joint, tip = geo.finger_points(phi1[..., None] + tt, phi2[..., None] + rho[..., None] * tt)
-        dist, s = geo.segment_distance(joint, tip, centre)
-        return dist < r[..., None], s
-
-    inside, _ = penetrates(t)
-    inside &= t_max[..., None] > 0
-    hit = inside.any(axis=-1)
-    k = np.argmax(inside, axis=-1)
-    hi = np.take_along_axis(t, k[..., None], axis=-1)[..., 0]
-    lo = np.where(k > 0, np.take_along_axis(t, np.maximum(k - 1, 0)[..., None], axis=-1)[..., 0], 0.0)
-    for _ in range(BISECTION_STEPS):
-        mid = 0.5 * (lo + hi)
-        pen, _ = penetrates(mid[..., None])
-        pen = pen[..., 0]
-        hi = np.where(pen, mid, hi)
-        lo = np.where(pen, lo, mid)
-    _, s = penetrates(hi[..., None])
-    at_tip = s[..., 0] > 1.0 - 1e-6
-    return np.where(hit, hi, np.inf), hit & at_tip
+    n = x_c.shape[0]
+    t_hit = np.full(n, np.inf)
+    at_tip = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        speed = 2.0 + rho[i]
+        min_step = t_max[i] / CLOSING_SAMPLES
+        lo = 0.0
+        gap, _ = _link4_gap(-x_c[i], y_c[i], r[i], phi1[i], phi2[i])
+        while lo < t_max[i]:
+            hi = min(lo + max(gap / speed, min_step), t_max[i])
+            gap, _ = _link4_gap(-x_c[i], y_c[i], r[i], phi1[i] + hi, phi2[i] + rho[i] * hi)
+            if gap < 0.0:
+                for _ in range(BISECTION_STEPS):
+                    mid = 0.5 * (lo + hi)
+                    g, _ = _link4_gap(-x_c[i], y_c[i], r[i], phi1[i] + mid, phi2[i] + rho[i] * mid)
+                    if g < 0.0:
+                        hi = mid
+                    else:
+                        lo = mid
+                _, s = _link4_gap(-x_c[i], y_c[i], r[i], phi1[i] + hi, phi2[i] + rho[i] * hi)
+                t_hit[i] = hi
+                at_tip[i] = s > 1.0 - 1e-6
+                break
+            lo = hi
+    return t_hit, at_tip
 
 
 def plan(
@@ -184,12 +200,11 @@ def plan(
 
     # Forward travel (scenario 1a): the object centre moves down by y relative
     # to the hand; each proximal link it touches is pushed open, staying tangent.
-    y_c = np.where(alive, y0 - travel, 1.0)
-    reach = np.hypot(xc, y_c)
-    base = alive & (reach <= r * (1 + 1e-12))
-    y_c = np.where(base, 1.0 + r, y_c)
-    psi_t1, a = geo.tangent_angle(xc, y_c, r)
-    psi_t3, _ = geo.tangent_angle(-xc, y_c, r)
+    y_c = np.where(alive, y0 - travel, np.where(np.isfinite(y0), y0, 2.0 + r))
+    base = alive & (np.hypot(xc, y_c) <= r * (1 + 1e-12))
+    y_safe = np.where(alive & ~base, y_c, 1.0 + r)
+    psi_t1, a = geo.tangent_angle(xc, y_safe, r)
+    psi_t3, _ = geo.tangent_angle(-xc, y_safe, r)
     base |= alive & ((psi_t1 <= 0) | (np.minimum(psi_t3, phi1) <= 0))
     outcome[base] = Outcome.BASE_CONTACT
     alive &= ~base
@@ -203,7 +218,13 @@ def plan(
     td = (psi_dc - phi2) / rho
 
     # Finger 2 closes freely until link 3 touches; link 4 may reach first.
-    t_hit, at_tip = _closing_contact(xc, y_c, r, phi1, phi2, rho, np.where(alive, tc3, 0.0))
+    t_hit = np.full(r.shape, np.inf)
+    at_tip = np.zeros(r.shape, dtype=bool)
+    closing = alive & (tc3 > 0)
+    if np.any(closing):
+        t_hit[closing], at_tip[closing] = _closing_contact(
+            xc[closing], y_c[closing], r[closing], phi1[closing], phi2[closing],
+            rho[closing], tc3[closing])
     t_fold = (np.pi - phi2) / rho
     early = alive & (np.isfinite(t_hit) | (td < tc3))
     folded = alive & ~np.isfinite(t_hit) & (t_fold < tc3)
@@ -256,7 +277,7 @@ def proximal_torques(p: GraspPlan, s: Array) -> tuple[Array, Array]:
     tau1 = np.maximum(s - t3, 0.0)
     if p.scenario == "2":
         return tau1, s
-    return tau1, np.minimum(s, t3 + p.td)  # 2b: finger 2 held once link 4 touches
+    return tau1, np.minimum(s, p.td)  # 2b: finger 2 held once link 4 touches
 
 
 @dataclass(frozen=True)
@@ -282,9 +303,11 @@ def _finger_state(p: GraspPlan, tau: Array, tc: Array, psi_t: Array, finger: int
     """Angles, contact forces and force vector of one finger at proximal torque ``tau``."""
     in_contact = tau >= tc
     psi_p = np.where(in_contact, psi_t, p.phi1 + tau)
-    two_link = in_contact & (tau > p.td)
-    psi_d = np.where(two_link, p.psi_dc, p.phi2 + p.rho * tau)
-    psi_d = np.where(in_contact & (tau >= p.td), p.psi_dc, psi_d)
+    # Distal contact once the distal torque exceeds its contact value; the
+    # tolerance keeps round-off at the contact event out of the two-link solve.
+    touching = in_contact & (tau >= p.td)
+    two_link = in_contact & (tau > p.td * (1 + 1e-9) + 1e-12)
+    psi_d = np.where(touching, p.psi_dc, p.phi2 + p.rho * tau)
 
     # Single contact on the proximal link, Section 2.1.1.
     fn_p = np.where(in_contact, (tau - tc) / p.a, 0.0)
@@ -350,7 +373,7 @@ def event_progress(p: GraspPlan) -> Array:
     maximum lies at an event (OPEN-QUESTIONS 15).
     """
     t3 = np.maximum(p.tc3, 0.0)
-    cand = np.stack([np.zeros_like(p.s_end), t3, p.td, t3 + p.td, p.s_end], axis=-1)
+    cand = np.stack([np.zeros_like(p.s_end), t3, p.td, p.s_end], axis=-1)
     cand = np.where(np.isfinite(cand), cand, 0.0)
     return np.minimum(cand, p.s_end[..., None])
 
@@ -371,7 +394,7 @@ class BatchResult:
 def evaluate(p: GraspPlan) -> BatchResult:
     """Outcome and maximum unbalanced force of every grasp of a plan."""
     outcome = p.outcome.copy()
-    simulated = (p.first == geo.FIRST_PROXIMAL) & (outcome != Outcome.BASE_CONTACT)
+    simulated = ~np.isin(outcome, NOT_SIMULATED)
     max_force = np.full(p.r.shape, np.nan)
     if np.any(simulated):
         sub = p.take(simulated)
@@ -380,15 +403,14 @@ def evaluate(p: GraspPlan) -> BatchResult:
         mag = np.linalg.norm(st.force, axis=-1)
         mf = np.max(mag, axis=-1)
         sub_out = outcome[simulated]
-        ok = sub_out == Outcome.SUCCESS
-        sub_out[ok & st.liftoff.any(axis=-1)] = Outcome.LIFTOFF
-        sub_out[(sub_out == Outcome.SUCCESS) & ~st.converged.all(axis=-1)] = Outcome.NOT_CONVERGED
         sub_out[(sub_out == Outcome.SUCCESS) & (mf > sub.force_limit)] = Outcome.FORCE_LIMIT
+        # A lifted-off or unconverged contact makes the force unreliable: it
+        # overrides both enveloping outcomes.
+        enveloped = is_enveloped(sub_out)
+        sub_out[enveloped & st.liftoff.any(axis=-1)] = Outcome.LIFTOFF
+        sub_out[enveloped & ~st.converged.all(axis=-1)] = Outcome.NOT_CONVERGED
         outcome[simulated] = sub_out
         max_force[simulated] = mf
-    # Travel that hits the base still exerted the travel force; keep it NaN-free.
-    base = p.outcome == Outcome.BASE_CONTACT
-    max_force[base] = np.nan
     return BatchResult(outcome=outcome, max_force=max_force, first_contact=p.first,
                        link3_torque=np.maximum(p.tc3, 0.0), distal_torque=p.td,
                        end_progress=p.s_end, lever_arm=p.a)
