@@ -1,0 +1,221 @@
+"""Simulate one grasp: :func:`simulate` returns a :class:`GraspResult`.
+
+The result carries the outcome, the maximum unbalanced force, the contact
+events and a quasi-static trace over the actuation, all computed by the same
+batch kernels (:mod:`underact.core.scenarios`) that sweeps use.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .core import geometry
+from .core import scenarios as sc
+from .core.outcomes import Outcome
+from .design import GraspObject, HandDesign, check_number
+from .errors import InvalidParameterError
+from .parameters.dollar_howe_2011 import CITATION
+
+
+@dataclass(frozen=True)
+class Event:
+    """A contact event of the grasp sequence.
+
+    ``progress`` and ``torques`` are in [k1]: progress is finger 2's proximal
+    torque schedule variable; ``torques`` are the proximal torques
+    ``(tau1/k1, tau3/k1)`` at the event.
+    """
+
+    name: str
+    progress: float
+    torques: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Trace:
+    """The quasi-static state sampled along the actuation (arrays over samples).
+
+    ``angles``: (psi1, psi2, psi3, psi4) [rad]; ``normal`` / ``tangential``:
+    forces of links 1-4 on the object [k1/l]; ``force``: the unbalanced force
+    vector (x, y) in the hand frame [k1/l]; ``torques``: (tau1, tau3) [k1].
+    """
+
+    progress: np.ndarray
+    torques: np.ndarray
+    angles: np.ndarray
+    normal: np.ndarray
+    tangential: np.ndarray
+    force: np.ndarray
+
+    @property
+    def force_magnitude(self) -> np.ndarray:
+        """``|F_Ru| l/k1`` along the trace."""
+        return np.linalg.norm(self.force, axis=-1)
+
+
+@dataclass(frozen=True)
+class GraspResult:
+    """Everything :func:`simulate` found about one grasp.
+
+    ``max_force`` is ``F_Ru l/k1`` maximised over the grasp before enclosure
+    (``None`` for outcomes that end before actuation: miss, distal first
+    contact, base contact). ``object_center`` is the object's centre in the
+    hand frame at the start of actuation [l]; the hand's joints 1 and 3 sit at
+    the origin, finger 1 towards ``+x`` when ``offset >= 0``.
+    """
+
+    scenario: str
+    hand: HandDesign
+    obj: GraspObject
+    travel: float
+    outcome: Outcome
+    max_force: float | None
+    first_contact: str
+    object_center: tuple[float, float]
+    events: tuple[Event, ...]
+    trace: Trace
+    version: str = field(default=__version__)
+
+    @property
+    def success(self) -> bool:
+        """True when the object was enveloped with the force below the limit."""
+        return self.outcome == Outcome.SUCCESS
+
+    @property
+    def final_angles(self) -> np.ndarray:
+        """Joint angles (psi1, psi2, psi3, psi4) [rad] at the end of the sequence."""
+        return self.trace.angles[-1]
+
+    def to_dict(self, trace: bool = True) -> dict[str, Any]:
+        """A JSON-ready dictionary: outcome, success, max_force, parameters, events, trace."""
+        out: dict[str, Any] = {
+            "outcome": self.outcome.name.lower(),
+            "success": self.success,
+            "max_force": self.max_force,
+            "force_limit": self.hand.force_limit,
+            "first_contact": self.first_contact,
+            "scenario": self.scenario,
+            "parameters": {
+                "object_radius": self.obj.radius,
+                "object_offset": self.obj.offset,
+                "torque_ratio": self.hand.torque_ratio,
+                "stiffness_ratio": self.hand.stiffness_ratio,
+                "rest_angles_deg": list(self.hand.rest_angles),
+                "skin_stiffness": self.hand.skin_stiffness,
+                "friction": self.hand.friction,
+                "travel": self.travel,
+            },
+            "units": "lengths in l, torques in k1, forces in k1/l, angles in rad",
+            "object_center": list(self.object_center),
+            "events": [
+                {"name": e.name, "progress": e.progress, "torques": list(e.torques)} for e in self.events
+            ],
+            "underact_version": self.version,
+            "citation": CITATION,
+        }
+        if trace:
+            t = self.trace
+            out["trace"] = {
+                "progress": t.progress.tolist(),
+                "torques": t.torques.tolist(),
+                "angles": t.angles.tolist(),
+                "normal_force": t.normal.tolist(),
+                "tangential_force": t.tangential.tolist(),
+                "unbalanced_force": t.force.tolist(),
+            }
+        return out
+
+    def plot(self, **kwargs: Any) -> Any:
+        """Draw the grasp and its force history (see :func:`underact.figures.grasp.plot_grasp_summary`)."""
+        from .figures.grasp import plot_grasp_summary
+
+        return plot_grasp_summary(self, **kwargs)
+
+
+_FAILURE_EVENTS = {
+    Outcome.TIP_CONTACT: "link 4 tip touches before link 3 (failure)",
+    Outcome.SIDE_CONTACT: "link 4 side touches before link 3 (failure)",
+    Outcome.FOLD: "joint 4 folds onto link 3 (failure)",
+}
+
+
+def _events(p: sc.GraspPlan, outcome: Outcome) -> list[tuple[str, float]]:
+    """Names and progress values of the contact events of a single-grasp plan."""
+    s_end = float(p.s_end)
+    t3 = max(float(p.tc3), 0.0)
+    if outcome in _FAILURE_EVENTS:
+        return [("actuation starts", 0.0), (_FAILURE_EVENTS[outcome], s_end)]
+    events = [("actuation starts", 0.0)]
+    if float(p.tc3) <= 0 and float(p.travel) > 0:
+        events.append(("link 3 in contact after travel", 0.0))
+    else:
+        events.append(("link 3 contact", t3))
+    if p.scenario in ("1", "1a"):
+        events.append(("links 2 and 4 contact", s_end))
+    else:
+        events.append(("link 4 contact", float(p.td)))
+        if not bool(p.three_contact):
+            events.append(("link 2 contact", s_end))
+    return [(n, min(s, s_end)) for n, s in events]
+
+
+def simulate(
+    hand: HandDesign,
+    obj: GraspObject,
+    scenario: str = "1",
+    travel: float = 0.0,
+    samples: int = 200,
+) -> GraspResult:
+    """Simulate one quasi-static grasp (Section 2.2).
+
+    Parameters
+    ----------
+    hand : the hand design.
+    obj : the object; it must fit the hand (:meth:`GraspObject.check_fits`).
+    scenario : "1", "1a", "2" or "2b" (see :mod:`underact.core.scenarios`).
+    travel : forward travel ``y`` after first contact [l], scenario 1a only, >= 0.
+    samples : number of trace samples over the actuation (>= 2).
+
+    Raises
+    ------
+    InvalidParameterError
+        For an unknown scenario, a negative travel, travel outside scenario
+        1a, or an object that cannot be grasped by this hand at all.
+    """
+    if scenario not in sc.SCENARIOS:
+        raise InvalidParameterError("scenario", scenario, f"one of {', '.join(sc.SCENARIOS)}")
+    travel = check_number("travel", travel, low=0.0)
+    if travel > 0 and scenario != "1a":
+        raise InvalidParameterError("travel", travel, "0 unless scenario is 1a")
+    if samples < 2:
+        raise InvalidParameterError("samples", samples, "an integer >= 2")
+    obj.check_fits(hand)
+    params = hand.core_parameters()
+    p = sc.plan(scenario, obj.radius, obj.offset, hand.torque_ratio, travel=travel, **params)
+    batch = sc.evaluate(p)
+    outcome = Outcome(int(batch.outcome))
+    events = _events(p, outcome) if math.isfinite(float(batch.max_force)) else []
+    grid = np.linspace(0.0, float(p.s_end), samples)
+    grid = np.unique(np.concatenate([grid, [s for _, s in events]]))
+    st = sc.state(p, grid)
+    ev_state = sc.state(p, np.array([s for _, s in events])) if events else None
+    side = float(p.side)
+    trace = Trace(progress=grid, torques=st.torques, angles=st.angles, normal=st.normal,
+                  tangential=st.tangential, force=st.force)
+    max_force = float(batch.max_force)
+    return GraspResult(
+        scenario=scenario, hand=hand, obj=obj, travel=travel, outcome=outcome,
+        max_force=max_force if math.isfinite(max_force) else None,
+        first_contact=geometry.FIRST_CONTACT_NAMES[int(p.first)],
+        object_center=(side * float(p.x_c), float(p.y_c)),
+        events=tuple(
+            Event(n, float(s), (float(ev_state.torques[i, 0]), float(ev_state.torques[i, 1])))
+            for i, (n, s) in enumerate(events)
+        ) if ev_state is not None else (),
+        trace=trace,
+    )
