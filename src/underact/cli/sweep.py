@@ -1,0 +1,159 @@
+"""``underact sweep``, ``underact quality`` and ``underact best``.
+
+Grid options take a comma list (``0.1,0.5,0.9``) or a range
+``start:stop:step`` (stop included); a single value fixes the parameter.
+Defaults are the grids of Dollar & Howe (2011), Section 2.3.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+import xarray as xr
+
+from ..errors import InvalidParameterError, UnderactError
+from ..io import read_dataset, write_dataset
+from ..parameters import dollar_howe_2011 as dh
+from ..quality import RANGE_RULES, best, quality
+from ..sweep import BACKENDS, parse_grid, sweep
+from ._app import app, fail
+
+
+def _spec(values: np.ndarray) -> str:
+    """Default grid as a ``start:stop:step`` string."""
+    step = float(np.round(values[1] - values[0], 10))
+    return f"{values[0]:g}:{values[-1]:g}:{step:g}"
+
+
+DEFAULT_RADII = _spec(dh.RADII)
+DEFAULT_TORQUE_RATIOS = _spec(dh.TORQUE_RATIOS)
+DEFAULT_TARGETS = _spec(dh.TARGETS)
+DEFAULT_SIGMA = ",".join(f"{s:g}" for s in dh.SIGMAS)
+
+
+def _grid_or_scalar(text: str, flag: str) -> np.ndarray | float:
+    values = parse_grid(text, flag)
+    return float(values[0]) if values.size == 1 else values
+
+
+def _rest_angles(text: str) -> tuple[float, float]:
+    values = parse_grid(text, "--rest-angles")
+    if values.size != 2 or ":" in text:
+        raise InvalidParameterError("--rest-angles", text, "two angles PROXIMAL,DISTAL in degrees, e.g. 25,45")
+    return float(values[0]), float(values[1])
+
+
+def _offsets(step: float, stop: float) -> np.ndarray:
+    if not (np.isfinite(step) and step > 0):
+        raise InvalidParameterError("--xc-step", step, "> 0 [l]")
+    if not (np.isfinite(stop) and stop >= 0):
+        raise InvalidParameterError("--xc-stop", stop, ">= 0 [l]")
+    return dh.offsets(step, stop)
+
+
+#: Command-line flag of each library parameter, for error messages.
+FLAGS = {"r": "--radius", "x_c": "--xc-step/--xc-stop", "rest_proximal": "--rest-angles",
+         "rest_distal": "--rest-angles", "x_t": "--targets", "path": "file"}
+
+
+@contextmanager
+def _clean_errors() -> Iterator[None]:
+    """Turn bad input into a one-line error naming the flag, and exit code 2."""
+    try:
+        yield
+    except InvalidParameterError as exc:
+        flag = FLAGS.get(exc.name, exc.name if exc.name.startswith("-") else
+                         "--" + exc.name.replace("_", "-"))
+        fail(str(InvalidParameterError(flag, exc.value, exc.allowed)))
+    except (UnderactError, FileNotFoundError, ImportError) as exc:
+        fail(str(exc))
+
+
+Out = Annotated[Path, typer.Option("--out", "-o", help="Output file, .nc or .zarr.")]
+
+
+@app.command("sweep")
+def sweep_command(
+    out: Out,
+    scenario: Annotated[str, typer.Option(help="Scenario(s): 1, 1a, 2, 2b, or a comma list.")] = "1",
+    radius: Annotated[str, typer.Option(help="Object radii r/l, in l.")] = DEFAULT_RADII,
+    xc_step: Annotated[float, typer.Option(help="Step of the offsets x_c/l from 0, in l.")] = dh.XC_STEP,
+    xc_stop: Annotated[float, typer.Option(help="Largest offset x_c/l, in l.")] = dh.XC_STOP,
+    torque_ratio: Annotated[str, typer.Option(help="Torque ratios tau_r/k_r [-].")] = DEFAULT_TORQUE_RATIOS,
+    travel: Annotated[str, typer.Option(help="Forward travel y/l after contact (scenario 1a), in l.")] = "0",
+    rest_angles: Annotated[str, typer.Option(help="Rest angles PROXIMAL,DISTAL, in degrees.")] = "25,45",
+    stiffness_ratio: Annotated[str, typer.Option(help="Stiffness ratio k_r = k2/k1 [-].")] = "1",
+    friction: Annotated[str, typer.Option(help="Coefficient of friction mu [-].")] = "2",
+    skin_stiffness: Annotated[str, typer.Option(help="Skin stiffness k_s, in k1/l^2.")] = "1000",
+    force_limit: Annotated[str, typer.Option(help="Limit on F_Ru l/k1, in k1/l.")] = "1",
+    jobs: Annotated[int | None, typer.Option(help="Worker processes (default: all cores).")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    backend: Annotated[str, typer.Option(help=f"One of {', '.join(BACKENDS)}.")] = "process",
+    dask_address: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
+) -> None:
+    """Simulate the grasp over a grid of object sizes, offsets and torque ratios."""
+    with _clean_errors():
+        proximal, distal = _rest_angles(rest_angles)
+        scenarios = scenario.split(",")
+        start = time.perf_counter()
+        ds = sweep(
+            _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
+            _grid_or_scalar(torque_ratio, "--torque-ratio"),
+            scenario=scenarios[0] if len(scenarios) == 1 else scenarios,
+            travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal, rest_distal=distal,
+            stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
+            friction=_grid_or_scalar(friction, "--friction"),
+            skin_stiffness=_grid_or_scalar(skin_stiffness, "--skin-stiffness"),
+            force_limit=_grid_or_scalar(force_limit, "--force-limit"),
+            jobs=jobs, progress=False if quiet else None, backend=backend, dask_address=dask_address,
+        )
+        elapsed = time.perf_counter() - start
+        write_dataset(ds, out)
+    typer.echo(f"wrote {out}: {ds['outcome'].size:,} grasps in {elapsed:.2f} s")
+
+
+def _quality(path: Path, sigma: str, targets: str, range_rule: str) -> xr.Dataset:
+    ds = read_dataset(path)
+    if "Q" in ds:
+        return ds
+    return quality(ds, sigma=parse_grid(sigma, "--sigma"), x_t=parse_grid(targets, "--targets"),
+                   range_rule=range_rule)
+
+
+Sigma = Annotated[str, typer.Option(help="Standard deviations sigma/l of the object position, in l.")]
+Targets = Annotated[str, typer.Option(help="Target positions x_t/l, in l.")]
+Rule = Annotated[str, typer.Option(help=f"Grasps inside the range: {' or '.join(RANGE_RULES)}.")]
+SweepFile = Annotated[Path, typer.Argument(help="A sweep file (.nc or .zarr).")]
+
+
+@app.command("quality")
+def quality_command(
+    sweep_file: SweepFile,
+    out: Out,
+    sigma: Sigma = DEFAULT_SIGMA,
+    targets: Targets = DEFAULT_TARGETS,
+    range_rule: Rule = "envelope",
+) -> None:
+    """Compute the quality measures Q_FRu, Q_xcmax and Q of a sweep (Section 3.1.1)."""
+    with _clean_errors():
+        write_dataset(_quality(sweep_file, sigma, targets, range_rule), out)
+    typer.echo(f"wrote {out}")
+
+
+@app.command("best")
+def best_command(
+    sweep_file: Annotated[Path, typer.Argument(help="A sweep or quality file (.nc or .zarr).")],
+    sigma: Annotated[float, typer.Option(help="Standard deviation sigma/l, in l.")] = dh.SIGMAS[0],
+    targets: Targets = DEFAULT_TARGETS,
+    range_rule: Rule = "envelope",
+) -> None:
+    """Print the recommended torque ratio and target per object size."""
+    with _clean_errors():
+        recommendation = best(_quality(sweep_file, str(sigma), targets, range_rule), sigma)
+    typer.echo(str(recommendation))

@@ -1,0 +1,287 @@
+"""Quality measures of a sweep Dataset: ``Q_FRu``, ``Q_xcmax`` and ``Q`` (Section 3.1.1).
+
+:func:`quality` lifts the kernels of :mod:`underact.core.quality` onto the
+named dimensions of a :func:`underact.sweep.sweep` Dataset;
+:func:`normalised_average`, :func:`figure12_curves` and :func:`best` reduce
+``Q`` the way Figures 11 (d) and 12 and the design recommendations do.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from typing import Literal
+
+import numpy as np
+import xarray as xr
+from numpy.typing import ArrayLike
+
+from .core import quality as cq
+from .core.outcomes import is_enveloped
+from .errors import InvalidParameterError
+from .parameters import dollar_howe_2011 as dh
+
+RangeRule = Literal["envelope", "strict"]
+RANGE_RULES = ("envelope", "strict")
+
+INTEGRATION_RULE = (
+    "trapezoid rule on the grid offsets of the run [-x_cmax, x_cmax], mirrored with "
+    "F_Ru(-x) = F_Ru(x), same rule for numerator and denominator; one-point run: "
+    "Q_FRu = F_Ru(0), Q_xcmax = 0; empty run: Q_FRu = NaN, Q_xcmax = 0; Q = 0 where Q_xcmax = 0"
+)
+
+
+def _weight_grid(name: str, value: ArrayLike, positive: bool) -> np.ndarray:
+    v = np.atleast_1d(np.asarray(value, dtype=float))
+    ok = v.ndim == 1 and v.size > 0 and np.all(np.isfinite(v)) and (not positive or np.all(v > 0))
+    if not ok or np.unique(v).size != v.size:
+        raise InvalidParameterError(name, value, "a non-empty 1-D grid of distinct finite "
+                                    + ("values > 0 [l]" if positive else "values [l]"))
+    return v
+
+
+def _accepted(ds: xr.Dataset, range_rule: str) -> xr.DataArray:
+    """Grasps inside the successful range under ``range_rule`` (OPEN-QUESTIONS 7)."""
+    if range_rule not in RANGE_RULES:
+        raise InvalidParameterError("range_rule", range_rule, f"one of {', '.join(RANGE_RULES)}")
+    if range_rule == "strict":
+        return ds["success"]
+    return xr.apply_ufunc(is_enveloped, ds["outcome"])
+
+
+def quality(
+    ds: xr.Dataset,
+    sigma: ArrayLike = dh.SIGMAS,
+    x_t: ArrayLike = dh.TARGETS,
+    range_rule: RangeRule = "envelope",
+) -> xr.Dataset:
+    """Quality measures ``Q_FRu``, ``Q_xcmax`` and ``Q`` of a sweep (Section 3.1.1).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`underact.sweep.sweep` result with an ``x_c`` dimension that
+        starts at the centre, 0.
+    sigma : array_like
+        Standard deviations ``sigma/l`` of the object position [l], > 0.
+    x_t : array_like
+        Target positions ``x_t/l`` [l].
+    range_rule : {"envelope", "strict"}
+        Grasps counted inside the range: enveloped (success or force limit,
+        the default, as Fig. 9's black areas lie inside the range) or
+        successful only.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``Q_FRu`` [k1/l], ``Q_xcmax`` [-], ``Q`` [l/k1] over the sweep's
+        dimensions without ``x_c``, then ``sigma`` and ``x_t``; ``x_cmax`` [l]
+        of the rule used. Attributes: those of ``ds``, ``range_rule``,
+        ``integration_rule``.
+    """
+    if "x_c" not in ds.dims:
+        raise InvalidParameterError("ds", "a Dataset without x_c", "a sweep over x_c")
+    sigma = _weight_grid("sigma", sigma, positive=True)
+    x_t = _weight_grid("x_t", x_t, positive=False)
+    accepted = _accepted(ds, range_rule)
+    x_c = ds["x_c"].values
+    n_run = xr.apply_ufunc(cq.run_length, accepted, input_core_dims=[["x_c"]])
+    weights = {"x_t": x_t[None, :], "sigma": sigma[:, None]}
+    q_force = xr.apply_ufunc(
+        cq.force_quality, ds["max_force"], n_run, input_core_dims=[["x_c"], []],
+        output_core_dims=[["sigma", "x_t"]], kwargs={"x_c": x_c, **weights})
+    x_cmax = xr.apply_ufunc(cq.largest_contiguous_range, accepted, input_core_dims=[["x_c"]],
+                            kwargs={"x_c": x_c})
+    q_range = xr.apply_ufunc(cq.range_quality, x_cmax, output_core_dims=[["sigma", "x_t"]],
+                             kwargs=weights)
+    q = xr.apply_ufunc(cq.overall_quality, q_range, q_force)
+    out = xr.Dataset(
+        {
+            "Q_FRu": q_force.assign_attrs(
+                long_name="Gaussian-weighted maximum unbalanced force Q_FRu", units="k1/l"),
+            "Q_xcmax": q_range.assign_attrs(
+                long_name="probability of an object inside the range Q_xcmax", units="1"),
+            "Q": q.assign_attrs(long_name="overall quality Q = Q_xcmax / Q_FRu", units="l/k1"),
+            "x_cmax": x_cmax.assign_attrs(
+                long_name=f"successful grasp range x_cmax/l ({range_rule} rule)", units="l"),
+        },
+        coords={
+            "sigma": ("sigma", sigma, {"long_name": "standard deviation of x_c sigma/l", "units": "l"}),
+            "x_t": ("x_t", x_t, {"long_name": "target position x_t/l", "units": "l"}),
+        },
+    )
+    out.attrs.update(ds.attrs, range_rule=range_rule, integration_rule=INTEGRATION_RULE)
+    return out
+
+
+def _require_dims(q: xr.DataArray, dims: Sequence[str]) -> None:
+    missing = [d for d in dims if d not in q.dims]
+    if missing:
+        raise InvalidParameterError("qds", f"dimensions {q.dims}", f"a quality Dataset with {missing}")
+
+
+def _normalised(q: xr.DataArray, over: Sequence[str]) -> xr.DataArray:
+    """``q`` divided by its maximum over ``over``; 0 where that maximum is 0."""
+    peak = q.max(over)
+    return (q / peak.where(peak > 0)).fillna(0.0)
+
+
+def normalised_average(qds: xr.Dataset) -> xr.DataArray:
+    """Normalised average of ``Q`` over object sizes, Fig. 11 (d) (Section 3.1.1).
+
+    Each size's ``Q`` is divided by its maximum over torque ratio and target
+    (sizes where nothing succeeds count as 0), then averaged over ``r``.
+
+    Parameters
+    ----------
+    qds : xarray.Dataset
+        A :func:`quality` result with ``r``, ``torque_ratio`` and ``x_t``
+        dimensions; select the sizes to average (Fig. 11 (d) uses
+        ``r/l = 0.1, 0.3 ... 0.9``) with ``qds.sel(r=...)``.
+
+    Returns
+    -------
+    xarray.DataArray
+        Normalised average [-] in [0, 1], the dimensions of ``Q`` without ``r``.
+    """
+    _require_dims(qds["Q"], ("r", "torque_ratio", "x_t"))
+    avg = _normalised(qds["Q"], ("torque_ratio", "x_t")).mean("r")
+    return avg.rename("Q_normalised_average").assign_attrs(
+        long_name="Q normalised per size by its maximum, averaged over r", units="1")
+
+
+def _sigma_index(qds: xr.Dataset, sigma: float) -> int:
+    values = qds["sigma"].values
+    hit = np.flatnonzero(np.isclose(values, sigma, rtol=1e-9, atol=1e-12))
+    if hit.size == 0:
+        raise InvalidParameterError("sigma", sigma, f"one of the computed values {values.tolist()}")
+    return int(hit[0])
+
+
+def figure12_curves(qds: xr.Dataset, sigma: float) -> xr.Dataset:
+    """Normalised best-target quality against torque ratio, Fig. 12 (Section 3.1.1).
+
+    Parameters
+    ----------
+    qds : xarray.Dataset
+        A :func:`quality` result with ``r``, ``torque_ratio`` and ``x_t``.
+    sigma : float
+        Standard deviation ``sigma/l`` [l], one of ``qds.sigma``.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``normalised`` (per ``r``: max of ``Q`` over ``x_t``, divided by its
+        max over torque ratio), ``mean`` and ``minimum`` of it across ``r`` [-].
+    """
+    q = qds["Q"].isel(sigma=_sigma_index(qds, sigma))
+    _require_dims(q, ("r", "torque_ratio", "x_t"))
+    curve = _normalised(q.max("x_t"), ("torque_ratio",))
+    attrs = {"units": "1", "sigma": float(q["sigma"])}
+    return xr.Dataset(
+        {
+            "normalised": curve.assign_attrs(long_name="max over x_t of Q, normalised per r", **attrs),
+            "mean": curve.mean("r").assign_attrs(long_name="average across r", **attrs),
+            "minimum": curve.min("r").assign_attrs(long_name="minimum across r", **attrs),
+        },
+        attrs={**qds.attrs, "sigma": float(q["sigma"])},
+    )
+
+
+@dataclass(frozen=True)
+class SizeChoice:
+    """Best torque ratio and target for one object size."""
+
+    r: float  #: object radius r/l [l]
+    torque_ratio: float  #: tau_r/k_r [-]
+    target: float  #: x_t/l [l]
+    quality: float  #: Q [l/k1]
+
+
+@dataclass(frozen=True)
+class Recommendation:
+    """Design recommendation of :func:`best` (Section 3.1.1, Figs. 11 (d), 12).
+
+    Ties go to the smallest torque ratio, then the smallest target.
+    """
+
+    sigma: float  #: [l]
+    per_size: tuple[SizeChoice, ...]
+    average_torque_ratio: float  #: argmax of Fig. 12's mean curve
+    average_quality: float  #: its value [-]
+    worst_case_torque_ratio: float  #: argmax of Fig. 12's minimum curve: the best worst case
+    worst_case_quality: float  #: its value [-]
+    fixed_target_torque_ratio: float  #: argmax of Fig. 11 (d), one target for all sizes
+    fixed_target: float  #: [l]
+    fixed_target_quality: float  #: [-]
+
+    def to_dict(self) -> dict[str, object]:
+        """Plain dictionary, e.g. for :func:`underact.io.write_json`."""
+        return asdict(self)
+
+    def __str__(self) -> str:
+        rows = [("r/l", "tau_r/k_r", "x_t/l", "Q")]
+        rows += [(f"{c.r:g}", f"{c.torque_ratio:g}", f"{c.target:g}", f"{c.quality:.4g}")
+                 for c in self.per_size]
+        rows += [
+            ("average", f"{self.average_torque_ratio:g}", "per size", f"{self.average_quality:.3f}"),
+            ("best worst case", f"{self.worst_case_torque_ratio:g}", "per size",
+             f"{self.worst_case_quality:.3f}"),
+            ("average, one target", f"{self.fixed_target_torque_ratio:g}",
+             f"{self.fixed_target:g}", f"{self.fixed_target_quality:.3f}"),
+        ]
+        widths = [max(len(row[i]) for row in rows) for i in range(4)]
+        lines = [f"sigma/l = {self.sigma:g}"]
+        lines += ["  ".join(cell.rjust(w) for cell, w in zip(row, widths, strict=True)) for row in rows]
+        return "\n".join(lines)
+
+
+def _argmax(q: xr.DataArray) -> dict[str, float]:
+    """Coordinates and value of the first maximum of ``q`` (C order)."""
+    values = q.values
+    if not np.any(np.isfinite(values)):
+        return {**{d: float("nan") for d in q.dims}, "value": float("nan")}
+    flat = int(np.nanargmax(values))
+    index = np.unravel_index(flat, values.shape)
+    coords = {d: float(q[d].values[i]) for d, i in zip(q.dims, index, strict=True)}
+    return {**coords, "value": float(values[index])}
+
+
+def best(qds: xr.Dataset, sigma: float) -> Recommendation:
+    """Recommended torque ratio and target per size, on average and for the worst case.
+
+    Parameters
+    ----------
+    qds : xarray.Dataset
+        A :func:`quality` result whose only dimensions are ``r``,
+        ``torque_ratio``, ``sigma`` and ``x_t`` (select any others first).
+    sigma : float
+        Standard deviation ``sigma/l`` [l], one of ``qds.sigma``.
+
+    Returns
+    -------
+    Recommendation
+        Printable as a table.
+    """
+    i = _sigma_index(qds, sigma)
+    q = qds["Q"].isel(sigma=i)
+    _require_dims(q, ("r", "torque_ratio", "x_t"))
+    extra = set(q.dims) - {"r", "torque_ratio", "x_t"}
+    if extra:
+        raise InvalidParameterError("qds", f"dimensions {q.dims}",
+                                    f"only r, torque_ratio, sigma, x_t; select {sorted(extra)} first")
+    q = q.transpose("r", "torque_ratio", "x_t")
+    per_size = []
+    for r in q["r"].values:
+        m = _argmax(q.sel(r=r))
+        per_size.append(SizeChoice(float(r), m["torque_ratio"], m["x_t"], m["value"]))
+    curves = figure12_curves(qds, sigma)
+    avg, worst = _argmax(curves["mean"]), _argmax(curves["minimum"])
+    fixed = _argmax(normalised_average(qds).isel(sigma=i).transpose("torque_ratio", "x_t"))
+    return Recommendation(
+        sigma=float(q["sigma"]), per_size=tuple(per_size),
+        average_torque_ratio=avg["torque_ratio"], average_quality=avg["value"],
+        worst_case_torque_ratio=worst["torque_ratio"], worst_case_quality=worst["value"],
+        fixed_target_torque_ratio=fixed["torque_ratio"], fixed_target=fixed["x_t"],
+        fixed_target_quality=fixed["value"],
+    )

@@ -1,0 +1,420 @@
+"""Parametric sweeps of the grasp model onto an :class:`xarray.Dataset` (Section 2.3).
+
+Every parameter of :func:`sweep` is either a scalar (fixed, stored as a
+Dataset attribute) or a 1-D sequence (swept, a dimension named after the
+parameter). The grid is the outer product of the swept parameters; it is cut
+into chunks of consecutive flat indices, each evaluated by the pure task
+:func:`run_chunk` serially, in local processes or on Dask.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import xarray as xr
+from numpy.typing import ArrayLike, NDArray
+from tqdm.auto import tqdm
+
+from . import __version__
+from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
+from .core.quality import largest_contiguous_range
+from .core.scenarios import SCENARIOS, grasp_batch
+from .errors import InvalidParameterError
+from .parameters import dollar_howe_2011 as dh
+
+Backend = Literal["process", "serial", "dask"]
+BACKENDS = ("process", "serial", "dask")
+
+#: Grasps per task. At ~3.5 kB of kernel temporaries per grasp a chunk needs
+#: ~60 MB, so memory stays bounded whatever the grid size.
+CHUNK_SIZE = 16384
+
+UNITS_NOTE = (
+    "Non-dimensional units of Dollar & Howe (2011): lengths in link lengths l, forces "
+    "F_Ru l/k1 in k1/l, skin stiffness in k1/l^2, torque and stiffness ratios and friction "
+    "dimensionless; rest angles in degrees."
+)
+
+
+@dataclass(frozen=True)
+class _Spec:
+    """Validation rule and metadata of one sweep parameter."""
+
+    long_name: str
+    units: str
+    allowed: str
+    check: Callable[[NDArray[np.float64]], NDArray[np.bool_]]
+
+
+def _finite(v: NDArray[np.float64]) -> NDArray[np.bool_]:
+    return np.isfinite(v)
+
+
+#: Numeric parameters of :func:`sweep`, in the order of its dimensions.
+PARAMETERS: dict[str, _Spec] = {
+    "r": _Spec("object radius r/l", "l", "finite and > 0 [l]", lambda v: _finite(v) & (v > 0)),
+    "x_c": _Spec("object offset from the centerline x_c/l", "l", "finite and >= 0 [l]",
+                 lambda v: _finite(v) & (v >= 0)),
+    "torque_ratio": _Spec("torque ratio tau_r/k_r", "1", "finite and > 0",
+                          lambda v: _finite(v) & (v > 0)),
+    "travel": _Spec("forward travel after first contact y/l", "l", "finite and >= 0 [l]",
+                    lambda v: _finite(v) & (v >= 0)),
+    "rest_proximal": _Spec("proximal rest angle phi1 (from the palm line)", "degree",
+                           "in (0, 90) degrees", lambda v: _finite(v) & (v > 0) & (v < 90)),
+    "rest_distal": _Spec("distal rest angle phi2 (relative to link 1)", "degree",
+                         "in [0, 180) degrees", lambda v: _finite(v) & (v >= 0) & (v < 180)),
+    "stiffness_ratio": _Spec("stiffness ratio k_r = k2/k1", "1", "finite and > 0",
+                             lambda v: _finite(v) & (v > 0)),
+    "skin_stiffness": _Spec("fingerpad skin stiffness k_s", "k1/l^2", "finite and > 0 [k1/l^2]",
+                            lambda v: _finite(v) & (v > 0)),
+    "friction": _Spec("coefficient of friction mu", "1", "finite and >= 0",
+                      lambda v: _finite(v) & (v >= 0)),
+    "force_limit": _Spec("limit on the unbalanced force F_Ru l/k1", "k1/l",
+                         "finite and > 0 [k1/l]", lambda v: _finite(v) & (v > 0)),
+}
+
+
+def parse_grid(text: str, name: str = "grid") -> NDArray[np.float64]:
+    """Parse a grid specification: ``0.1,0.5,0.9`` or ``start:stop:step``.
+
+    A range includes ``stop`` when it lies on the grid within rounding
+    (1e-9 of a step); values are rounded to 10 decimals so ``0.1:0.9:0.1``
+    gives exactly 0.1, 0.2, ... 0.9.
+
+    Parameters
+    ----------
+    text : str
+        The specification.
+    name : str
+        Name of the flag or parameter, used in error messages.
+
+    Returns
+    -------
+    ndarray
+        The grid values, 1-D and non-empty.
+
+    Raises
+    ------
+    InvalidParameterError
+        For non-numbers, a zero or negative step, or an empty range.
+    """
+    allowed = "a comma list like 0.1,0.5,0.9 or a range start:stop:step with step > 0"
+    parts = text.split(":")
+    try:
+        numbers = [float(p) for p in (parts if len(parts) == 3 else text.split(","))]
+    except ValueError:
+        raise InvalidParameterError(name, text, allowed) from None
+    if len(parts) not in (1, 3) or not np.all(np.isfinite(numbers)):
+        raise InvalidParameterError(name, text, allowed)
+    if len(parts) == 1:
+        return np.array(numbers)
+    start, stop, step = numbers
+    if step <= 0 or stop < start:
+        raise InvalidParameterError(name, text, "a non-empty range start:stop:step with step > 0 and stop >= start")
+    n = math.floor((stop - start) / step + 1e-9) + 1
+    return np.round(start + np.arange(n) * step, 10)
+
+
+def _grid(name: str, value: ArrayLike) -> NDArray[np.float64] | float:
+    """Validated scalar (fixed) or 1-D array (swept) of one numeric parameter."""
+    spec = PARAMETERS[name]
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(name, value, f"a number or 1-D sequence, {spec.allowed}") from None
+    if v.ndim > 1 or v.size == 0:
+        raise InvalidParameterError(name, value, f"a number or a non-empty 1-D sequence, {spec.allowed}")
+    ok = spec.check(v)
+    if not np.all(ok):
+        raise InvalidParameterError(name, float(v[~ok].flat[0]), spec.allowed)
+    if v.ndim == 0:
+        return float(v)
+    if np.unique(v).size != v.size:
+        raise InvalidParameterError(name, value, "a sequence without repeated values")
+    if name == "x_c" and np.any(np.diff(v) <= 0):
+        raise InvalidParameterError(name, value, "increasing (the range is the run from the centre)")
+    return v
+
+
+def _scenarios(value: str | Sequence[str]) -> str | list[str]:
+    allowed = f"one of {', '.join(SCENARIOS)} or a sequence of them"
+    names = [value] if isinstance(value, str) else list(value)
+    if not names or any(s not in SCENARIOS for s in names) or len(set(names)) != len(names):
+        raise InvalidParameterError("scenario", value, allowed)
+    return value if isinstance(value, str) else names
+
+
+def _kernel_parameters(values: Mapping[str, ArrayLike]) -> dict[str, ArrayLike]:
+    """Map sweep parameters onto :func:`grasp_batch` keywords (rest angles to radians)."""
+    kw = dict(values)
+    kw["rest1"] = np.radians(kw.pop("rest_proximal"))
+    kw["rest2"] = np.radians(kw.pop("rest_distal"))
+    return kw
+
+
+def run_chunk(scenario: str, axes: Mapping[str, NDArray[np.float64]],
+              fixed: Mapping[str, float], start: int, stop: int
+              ) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
+    """Evaluate grasps ``start:stop`` (flat C-order indices) of an outer-product grid.
+
+    A pure task: plain arrays and scalars in, arrays out.
+
+    Parameters
+    ----------
+    scenario : str
+        Grasp scenario, one of :data:`~underact.core.scenarios.SCENARIOS`.
+    axes : mapping of str to ndarray
+        Swept numeric parameters, in grid-axis order, in :func:`sweep` units.
+    fixed : mapping of str to float
+        The other numeric parameters of :func:`sweep`.
+    start, stop : int
+        Range of flat grid indices.
+
+    Returns
+    -------
+    outcome : ndarray of int8
+        :class:`~underact.core.outcomes.Outcome` codes, shape ``(stop - start,)``.
+    max_force : ndarray of float
+        ``F_Ru l/k1`` [k1/l], NaN where no force was simulated.
+    """
+    shape = tuple(a.size for a in axes.values())
+    index = np.unravel_index(np.arange(start, stop), shape)
+    values = {name: a[i] for (name, a), i in zip(axes.items(), index, strict=True)}
+    kw = _kernel_parameters({**fixed, **values})
+    res = grasp_batch(scenario, kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"), **kw)
+    defined = np.isin(res.outcome, np.array(FORCE_DEFINED, dtype=np.int8))
+    return res.outcome.astype(np.int8), np.where(defined, res.max_force, np.nan)
+
+
+Task = tuple[int, str, dict[str, NDArray[np.float64]], dict[str, float], int, int]
+
+
+def _tasks(scenarios: list[str], axes: dict[str, NDArray[np.float64]],
+           fixed: dict[str, float], chunk_size: int) -> Iterator[Task]:
+    n = math.prod(a.size for a in axes.values())
+    for k, scenario in enumerate(scenarios):
+        for start in range(0, n, chunk_size):
+            yield k, scenario, axes, fixed, start, min(start + chunk_size, n)
+
+
+def _run_serial(tasks: list[Task], jobs: int, address: str | None) -> Iterator[tuple[Task, tuple]]:
+    for t in tasks:
+        yield t, run_chunk(*t[1:])
+
+
+def _run_process(tasks: list[Task], jobs: int, address: str | None) -> Iterator[tuple[Task, tuple]]:
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = {pool.submit(run_chunk, *t[1:]): t for t in tasks}
+        for f in as_completed(futures):
+            yield futures[f], f.result()
+
+
+def _run_dask(tasks: list[Task], jobs: int, address: str | None) -> Iterator[tuple[Task, tuple]]:
+    try:
+        from dask.distributed import Client, LocalCluster
+        from dask.distributed import as_completed as dask_completed
+    except ImportError:
+        raise ImportError(
+            "backend='dask' needs dask.distributed: pip install 'underact[dask]'"
+        ) from None
+    cluster = None if address else LocalCluster(
+        n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None)
+    try:
+        with Client(address or cluster) as client:
+            futures = {client.submit(run_chunk, *t[1:], pure=True): t for t in tasks}
+            for f in dask_completed(futures):
+                yield futures[f], f.result()
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+_RUNNERS = {"serial": _run_serial, "process": _run_process, "dask": _run_dask}
+
+
+def _show_progress(progress: bool | None) -> bool:
+    return sys.stderr.isatty() if progress is None else bool(progress)
+
+
+def _default_jobs() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def _check_engine(jobs: int | None, chunk_size: int, backend: str) -> int:
+    if backend not in BACKENDS:
+        raise InvalidParameterError("backend", backend, f"one of {', '.join(BACKENDS)}")
+    if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
+        raise InvalidParameterError("jobs", jobs, "None (all cores) or an integer >= 1")
+    if not isinstance(chunk_size, int) or chunk_size < 1:
+        raise InvalidParameterError("chunk_size", chunk_size, "an integer >= 1")
+    return _default_jobs() if jobs is None else jobs
+
+
+def sweep(
+    r: ArrayLike,
+    x_c: ArrayLike,
+    torque_ratio: ArrayLike,
+    *,
+    scenario: str | Sequence[str] = "1",
+    travel: ArrayLike = 0.0,
+    rest_proximal: ArrayLike = dh.REST_ANGLES_DEG[0],
+    rest_distal: ArrayLike = dh.REST_ANGLES_DEG[1],
+    stiffness_ratio: ArrayLike = dh.STIFFNESS_RATIO,
+    skin_stiffness: ArrayLike = dh.SKIN_STIFFNESS,
+    friction: ArrayLike = dh.FRICTION,
+    force_limit: ArrayLike = dh.FORCE_LIMIT,
+    jobs: int | None = None,
+    chunk_size: int = CHUNK_SIZE,
+    progress: bool | None = None,
+    backend: Backend = "process",
+    dask_address: str | None = None,
+) -> xr.Dataset:
+    """Simulate every grasp of an outer-product parameter grid (Section 2.3).
+
+    Parameters
+    ----------
+    r : float or sequence
+        Object radius ``r/l`` [l], > 0.
+    x_c : float or sequence
+        Object offset ``x_c/l`` from the centerline [l], >= 0 (results are
+        mirror-symmetric); increasing when swept. ``x_cmax`` is derived only
+        when ``x_c`` is swept.
+    torque_ratio : float or sequence
+        ``tau_r/k_r`` [-], > 0.
+    scenario : str or sequence of str
+        Grasp scenario(s), ``"1"``, ``"1a"``, ``"2"``, ``"2b"`` (Section 2.2).
+    travel : float or sequence
+        Forward travel ``y/l`` after first contact [l], used by scenario 1a.
+    rest_proximal, rest_distal : float or sequence
+        Rest angles ``phi1`` (from the palm line) and ``phi2`` (relative to
+        link 1) [degree].
+    stiffness_ratio : float or sequence
+        ``k_r = k2/k1`` [-].
+    skin_stiffness : float or sequence
+        ``k_s`` [k1/l^2].
+    friction : float or sequence
+        ``mu`` [-], static = kinetic.
+    force_limit : float or sequence
+        Limit on ``F_Ru l/k1`` [k1/l].
+    jobs : int, optional
+        Worker processes; default all available cores.
+    chunk_size : int
+        Grasps per task; bounds memory (~3.5 kB per grasp in the kernel).
+    progress : bool, optional
+        Show a progress bar on stderr; default only when stderr is a terminal.
+    backend : {"process", "serial", "dask"}
+        Local process pool (serial when one chunk or ``jobs == 1``), the
+        calling process, or Dask (``pip install 'underact[dask]'``).
+    dask_address : str, optional
+        Scheduler address for ``backend="dask"``; default a temporary local
+        cluster of ``jobs`` single-threaded workers.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``success`` (bool), ``max_force`` [k1/l] (NaN where no force was
+        simulated), ``outcome`` (int8 :class:`~underact.core.outcomes.Outcome`
+        codes with CF flag attributes), and, when ``x_c`` is swept,
+        ``x_cmax`` (envelope rule: run of successful or force-limited grasps
+        from the centre) and ``x_cmax_strict`` (run of successful grasps)
+        [l], NaN where the centre fails. Dimensions: the swept parameters,
+        ``scenario`` first, then in signature order.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a parameter outside its allowed range or an empty grid.
+    """
+    scen = _scenarios(scenario)
+    values = dict(r=r, x_c=x_c, torque_ratio=torque_ratio, travel=travel,
+                  rest_proximal=rest_proximal, rest_distal=rest_distal,
+                  stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness,
+                  friction=friction, force_limit=force_limit)
+    grids = {name: _grid(name, v) for name, v in values.items()}
+    jobs = _check_engine(jobs, chunk_size, backend)
+    axes = {k: v for k, v in grids.items() if isinstance(v, np.ndarray)}
+    fixed = {k: v for k, v in grids.items() if not isinstance(v, np.ndarray)}
+    scenarios = [scen] if isinstance(scen, str) else scen
+    outcome, max_force = _evaluate(scenarios, axes, fixed, jobs, chunk_size, progress,
+                                   backend, dask_address)
+    return _dataset(scen, axes, fixed, outcome, max_force)
+
+
+def _evaluate(scenarios: list[str], axes: dict[str, NDArray[np.float64]],
+              fixed: dict[str, float], jobs: int, chunk_size: int, progress: bool | None,
+              backend: str, address: str | None
+              ) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
+    """Run all chunks; arrays of shape ``(len(scenarios), *grid shape)``."""
+    shape = (len(scenarios),) + tuple(a.size for a in axes.values())
+    tasks = list(_tasks(scenarios, axes, fixed, chunk_size))
+    if backend == "process" and (len(tasks) == 1 or jobs == 1):
+        backend = "serial"
+    outcome = np.empty((shape[0], math.prod(shape[1:])), dtype=np.int8)
+    max_force = np.empty(outcome.shape)
+    with tqdm(total=outcome.size, unit="grasp", unit_scale=True, file=sys.stderr,
+              disable=not _show_progress(progress), desc="sweep") as bar:
+        for (k, _, _, _, start, stop), (code, force) in _RUNNERS[backend](tasks, jobs, address):
+            outcome[k, start:stop], max_force[k, start:stop] = code, force
+            bar.update(stop - start)
+    return outcome.reshape(shape), max_force.reshape(shape)
+
+
+def _dataset(scenario: str | list[str], axes: dict[str, NDArray[np.float64]],
+             fixed: dict[str, float], outcome: NDArray[np.int8],
+             max_force: NDArray[np.float64]) -> xr.Dataset:
+    """Assemble the sweep Dataset with coordinates, units and provenance."""
+    dims = ["scenario", *axes]
+    coords = {k: (k, v, {"long_name": PARAMETERS[k].long_name, "units": PARAMETERS[k].units})
+              for k, v in axes.items()}
+    if isinstance(scenario, str):
+        dims, outcome, max_force = dims[1:], outcome[0], max_force[0]
+    else:
+        coords["scenario"] = ("scenario", np.array(scenario),
+                              {"long_name": "grasp scenario (Section 2.2)"})
+    ds = xr.Dataset(
+        {
+            "success": (dims, outcome == Outcome.SUCCESS, {
+                "long_name": "grasp succeeded: enveloped within the force limit",
+                "units": "1"}),
+            "max_force": (dims, max_force, {
+                "long_name": "maximum unbalanced object force F_Ru l/k1", "units": "k1/l"}),
+            "outcome": (dims, outcome, {
+                "long_name": "grasp outcome code", "units": "1", **flag_attributes()}),
+        },
+        coords=coords,
+    )
+    if "x_c" in axes:
+        ds = _with_ranges(ds)
+    fixed_attrs = {"scenario": scenario, **fixed} if isinstance(scenario, str) else dict(fixed)
+    ds.attrs.update(
+        fixed_attrs,
+        underact_version=__version__,
+        citation=dh.CITATION,
+        units_note=UNITS_NOTE,
+        range_rule="envelope",
+    )
+    return ds
+
+
+def _range(ds: xr.Dataset, mask: xr.DataArray, rule: str, what: str) -> xr.DataArray:
+    x_cmax = xr.apply_ufunc(largest_contiguous_range, mask, input_core_dims=[["x_c"]],
+                            kwargs={"x_c": ds["x_c"].values, "axis": -1})
+    return x_cmax.assign_attrs(
+        long_name=f"successful grasp range x_cmax/l ({rule} rule)", units="l",
+        description=f"largest x_c of the contiguous run from the centre of {what}; "
+                    "NaN where the centre fails")
+
+
+def _with_ranges(ds: xr.Dataset) -> xr.Dataset:
+    enveloped = xr.apply_ufunc(is_enveloped, ds["outcome"])
+    return ds.assign(
+        x_cmax=_range(ds, enveloped, "envelope", "enveloped grasps (success or force_limit)"),
+        x_cmax_strict=_range(ds, ds["success"], "strict", "successful grasps"),
+    )
