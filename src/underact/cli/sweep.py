@@ -23,6 +23,7 @@ from ..parameters import dollar_howe_2011 as dh
 from ..quality import RANGE_RULES, best, quality
 from ..sweep import BACKENDS, parse_grid, sweep
 from ._app import app, fail
+from .grasp import parse_pair
 
 
 def _spec(values: np.ndarray) -> str:
@@ -40,13 +41,6 @@ DEFAULT_SIGMA = ",".join(f"{s:g}" for s in dh.SIGMAS)
 def _grid_or_scalar(text: str, flag: str) -> np.ndarray | float:
     values = parse_grid(text, flag)
     return float(values[0]) if values.size == 1 else values
-
-
-def _rest_angles(text: str) -> tuple[float, float]:
-    values = parse_grid(text, "--rest-angles")
-    if values.size != 2 or ":" in text:
-        raise InvalidParameterError("--rest-angles", text, "two angles PROXIMAL,DISTAL in degrees, e.g. 25,45")
-    return float(values[0]), float(values[1])
 
 
 def _offsets(step: float, stop: float) -> np.ndarray:
@@ -99,7 +93,7 @@ def sweep_command(
 ) -> None:
     """Simulate the grasp over a grid of object sizes, offsets and torque ratios."""
     with _clean_errors():
-        proximal, distal = _rest_angles(rest_angles)
+        proximal, distal = parse_pair(rest_angles, "--rest-angles")
         scenarios = scenario.split(",")
         start = time.perf_counter()
         ds = sweep(

@@ -1,0 +1,91 @@
+"""``underact sweep``, ``quality`` and ``best`` through the Typer app."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from underact.cli import app
+from underact.io import read_dataset
+
+runner = CliRunner()
+SMALL = ["--radius", "0.3,0.9", "--xc-step", "0.05", "--xc-stop", "0.6",
+         "--torque-ratio", "0.5:2.0:0.5", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def sweep_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("cli") / "sweep.nc"
+    result = runner.invoke(app, ["sweep", "--out", str(path), *SMALL])
+    assert result.exit_code == 0, result.output
+    assert "grasps" in result.stdout
+    return path
+
+
+def test_sweep_writes_the_grid(sweep_file):
+    ds = read_dataset(sweep_file)
+    np.testing.assert_array_equal(ds["r"], [0.3, 0.9])
+    np.testing.assert_array_equal(ds["torque_ratio"], [0.5, 1.0, 1.5, 2.0])
+    assert ds.sizes["x_c"] == 13 and ds["x_c"].values[-1] == 0.6
+    assert ds.attrs["scenario"] == "1" and ds.attrs["rest_distal"] == 45.0
+
+
+def test_sweep_multiple_scenarios_and_friction(tmp_path):
+    out = tmp_path / "s.zarr"
+    result = runner.invoke(app, ["sweep", "--out", str(out), *SMALL, "--scenario", "1,2",
+                                 "--friction", "0.5,2", "--backend", "serial"])
+    assert result.exit_code == 0, result.output
+    ds = read_dataset(out)
+    assert list(ds["scenario"].values) == ["1", "2"] and ds.sizes["friction"] == 2
+
+
+def test_quality_and_best(sweep_file, tmp_path):
+    out = tmp_path / "q.nc"
+    result = runner.invoke(app, ["quality", str(sweep_file), "--out", str(out), "--sigma", "1.5,0.1",
+                                 "--targets", "0:0.4:0.1", "--range-rule", "strict"])
+    assert result.exit_code == 0, result.output
+    qds = read_dataset(out)
+    np.testing.assert_array_equal(qds["sigma"], [1.5, 0.1])
+    assert qds.sizes["x_t"] == 5 and qds.attrs["range_rule"] == "strict"
+    for source in (sweep_file, out):
+        result = runner.invoke(app, ["best", str(source), "--sigma", "1.5"])
+        assert result.exit_code == 0, result.output
+        lines = result.stdout.splitlines()
+        assert lines[0] == "sigma/l = 1.5" and lines[1].split() == ["r/l", "tau_r/k_r", "x_t/l", "Q"]
+        assert [ln.split()[0] for ln in lines[2:4]] == ["0.3", "0.9"]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["sweep", "--out", "x.nc", "--radius", "0.9:0.1:0.1"], "--radius"),
+        (["sweep", "--out", "x.nc", "--radius", "big"], "--radius"),
+        (["sweep", "--out", "x.nc", "--torque-ratio", "0:1:0.5"], "--torque-ratio"),
+        (["sweep", "--out", "x.nc", "--friction", "-1"], "--friction"),
+        (["sweep", "--out", "x.nc", "--scenario", "3"], "--scenario"),
+        (["sweep", "--out", "x.nc", "--xc-step", "0"], "--xc-step"),
+        (["sweep", "--out", "x.nc", "--rest-angles", "25"], "--rest-angles"),
+        (["sweep", "--out", "x.nc", "--jobs", "0"], "--jobs"),
+        (["sweep", "--out", "x.txt", "--radius", "0.5"], ".nc or .zarr"),
+        (["best", "missing.nc"], "no such file"),
+        (["quality", "missing.nc", "--out", "q.nc"], "no such file"),
+    ],
+)
+def test_bad_input_is_one_line(args, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2
+    assert result.exception is None or isinstance(result.exception, SystemExit)
+    assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
+    assert "Traceback" not in result.output
+
+
+def test_bad_quality_options(sweep_file, tmp_path):
+    for option in (["--sigma", "0"], ["--targets", "a"], ["--range-rule", "loose"]):
+        result = runner.invoke(app, ["quality", str(sweep_file), "--out", str(tmp_path / "q.nc"), *option])
+        assert result.exit_code == 2 and option[0] in result.stderr
+    result = runner.invoke(app, ["best", str(sweep_file), "--sigma", "0.3", "--targets", "0,0.2"])
+    assert result.exit_code == 0  # sigma is computed on demand from a sweep file
+    result = runner.invoke(app, ["best", str(sweep_file), "--sigma", "-1"])
+    assert result.exit_code == 2 and "--sigma" in result.stderr

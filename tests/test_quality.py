@@ -1,0 +1,190 @@
+"""Quality measures of Section 3.1.1: kernels against hand values and quadrature, Dataset API."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy.integrate import quad
+
+from underact.core import quality as cq
+from underact.core.outcomes import Outcome
+from underact.errors import InvalidParameterError
+from underact.quality import best, figure12_curves, normalised_average, quality
+from underact.sweep import sweep
+
+STEP = 0.0025
+X_C = np.round(np.arange(0.0, 1.0 + 1e-9, STEP), 10)
+
+
+def test_range_quality_hand_values():
+    """Standard normal CDF from tables (7 digits, so atol 1e-7).
+
+    x_cmax 0.5, x_t 0.2, sigma 0.5: Phi(0.6) - Phi(-1.4) = 0.7257469 - 0.0807567 = 0.6449902.
+    x_cmax 0.3, x_t 0, sigma 1.5: Phi(0.2) - Phi(-0.2) = 2 (0.5792597) - 1 = 0.1585194.
+    """
+    np.testing.assert_allclose(cq.range_quality(0.5, 0.2, 0.5), 0.6449902, atol=1e-7)
+    np.testing.assert_allclose(cq.range_quality(0.3, 0.0, 1.5), 0.1585194, atol=1e-7)
+    assert cq.range_quality(np.nan, 0.2, 0.5) == 0.0
+    assert cq.range_quality(0.0, 0.2, 0.5) == 0.0
+
+
+def test_range_quality_is_outer_product():
+    q = cq.range_quality(np.array([0.1, 0.5]), np.array([0.0, 0.2])[None, :], np.array([1.5, 0.5, 0.1])[:, None])
+    assert q.shape == (2, 3, 2)
+    np.testing.assert_allclose(q[1, 1, 1], 0.6449902, atol=1e-7)
+
+
+def test_gaussian_weight_is_normal_density():
+    np.testing.assert_allclose(cq.gaussian_weight(0.2, 0.2, 0.5), 1 / (0.5 * np.sqrt(2 * np.pi)))
+    assert quad(lambda x: cq.gaussian_weight(x, 0.3, 0.1), -5, 5)[0] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(("x_t", "sigma"), [(0.0, 1.5), (0.2, 0.5), (0.4, 0.1), (0.85, 0.1)])
+def test_force_quality_equals_quadrature(x_t, sigma):
+    """Q_FRu against quad of the piecewise-linear force interpolant times the exact density.
+
+    The rule is the trapezoid rule on the grid, whose relative error is about
+    h**2 / (12 sigma**2) (the density's curvature scale is sigma); the tolerance is twice that.
+    """
+    force = 2.0 - X_C + 0.5 * np.sin(4 * X_C)
+    accepted = X_C <= 0.6 + 1e-12
+    n_run = cq.run_length(accepted)
+    assert X_C[n_run - 1] == 0.6
+
+    def weighted(u: float) -> float:
+        return np.interp(abs(u), X_C, force) * cq.gaussian_weight(u, x_t, sigma)
+
+    num = quad(weighted, -0.6, 0.6, points=[0.0], limit=200)[0]
+    den = quad(lambda u: cq.gaussian_weight(u, x_t, sigma), -0.6, 0.6)[0]
+    got = cq.force_quality(np.where(accepted, force, np.nan), n_run, X_C, x_t, sigma)
+    np.testing.assert_allclose(got, num / den, rtol=2 * STEP**2 / (12 * sigma**2))
+
+
+def test_force_quality_special_runs():
+    x_c = np.array([0.0, 0.1, 0.2, 0.3])
+    force = np.array([[3.0, 3.0, 3.0, np.nan], [5.0, 9.0, np.nan, 1.0], [np.nan] * 4])
+    n_run = np.array([3, 1, 0])
+    q = cq.force_quality(force, n_run, x_c, np.array([0.0, 0.25]), 0.5)
+    np.testing.assert_allclose(q[0], 3.0, rtol=1e-15)  # constant force: exactly the constant
+    np.testing.assert_array_equal(q[1], 5.0)  # centre only: F_Ru(0)
+    assert np.isnan(q[2]).all()  # empty run
+    with pytest.raises(InvalidParameterError, match="x_c"):
+        cq.force_quality(force, n_run, x_c + 0.1, 0.0, 0.5)
+
+
+def test_trapezoid_weights():
+    w = cq.trapezoid_weights(np.array([0.0, 0.1, 0.3, 0.6]), np.array([0, 1, 2, 3, 4]))
+    np.testing.assert_allclose(w, [[0, 0, 0, 0], [0, 0, 0, 0], [0.05, 0.05, 0, 0],
+                                   [0.05, 0.15, 0.1, 0], [0.05, 0.15, 0.25, 0.15]])
+
+
+def test_run_length_and_range():
+    mask = np.array([[True, True, False, True], [False, True, True, True], [True] * 4])
+    np.testing.assert_array_equal(cq.run_length(mask), [2, 0, 4])
+    np.testing.assert_array_equal(cq.largest_contiguous_range(mask, [0, 0.1, 0.2, 0.3]), [0.1, np.nan, 0.3])
+    np.testing.assert_array_equal(cq.run_length(mask.T, axis=0), [2, 0, 4])
+
+
+def test_overall_quality_zero_without_range():
+    q = cq.overall_quality(np.array([0.5, 0.0, 0.0, 0.2]), np.array([2.0, np.nan, 4.0, 0.0]))
+    np.testing.assert_array_equal(q, [0.25, 0.0, 0.0, np.inf])
+
+
+def _synthetic_sweep() -> xr.Dataset:
+    """Two sizes, two torque ratios; outcomes chosen so both range rules differ."""
+    x_c = np.array([0.0, 0.1, 0.2, 0.3])
+    S, F, M = Outcome.SUCCESS, Outcome.FORCE_LIMIT, Outcome.MISS
+    outcome = np.array([[[S, S], [F, S], [S, M], [M, M]],
+                        [[F, M], [F, M], [M, M], [M, M]]], dtype=np.int8)  # (r, x_c, torque_ratio)
+    force = np.where(outcome == M, np.nan, 1.0 + np.arange(outcome.size).reshape(outcome.shape))
+    dims = ("r", "x_c", "torque_ratio")
+    return xr.Dataset(
+        {"outcome": (dims, outcome), "success": (dims, outcome == S), "max_force": (dims, force)},
+        coords={"r": [0.2, 0.6], "x_c": x_c, "torque_ratio": [0.5, 2.0]},
+        attrs={"scenario": "1"},
+    )
+
+
+@pytest.mark.parametrize(("rule", "x_cmax", "n_run"), [
+    ("envelope", [[0.2, 0.1], [0.1, np.nan]], [[3, 2], [2, 0]]),
+    ("strict", [[0.0, 0.1], [np.nan, np.nan]], [[1, 2], [0, 0]]),
+])
+def test_quality_dataset_matches_kernels(rule, x_cmax, n_run):
+    ds = _synthetic_sweep()
+    sigma, x_t = [1.5, 0.1], [0.0, 0.2, 0.4]
+    qds = quality(ds, sigma=sigma, x_t=x_t, range_rule=rule)
+    assert qds["Q"].dims == ("r", "torque_ratio", "sigma", "x_t")
+    np.testing.assert_array_equal(qds["x_cmax"].values, x_cmax)
+    assert qds.attrs["range_rule"] == rule and qds.attrs["scenario"] == "1"
+    force = ds["max_force"].transpose("r", "torque_ratio", "x_c").values
+    want_f = cq.force_quality(force, np.array(n_run), ds["x_c"].values, np.array(x_t)[None, :], np.array(sigma)[:, None])
+    want_r = cq.range_quality(np.array(x_cmax), np.array(x_t)[None, :], np.array(sigma)[:, None])
+    np.testing.assert_array_equal(qds["Q_FRu"].values, want_f)
+    np.testing.assert_array_equal(qds["Q_xcmax"].values, want_r)
+    np.testing.assert_array_equal(qds["Q"].values, cq.overall_quality(want_r, want_f))
+    for name in ("Q_FRu", "Q_xcmax", "Q", "x_cmax"):
+        assert "units" in qds[name].attrs
+
+
+def test_quality_rejects_bad_input():
+    ds = _synthetic_sweep()
+    with pytest.raises(InvalidParameterError, match="^sigma"):
+        quality(ds, sigma=[0.0])
+    with pytest.raises(InvalidParameterError, match="^range_rule"):
+        quality(ds, range_rule="loose")
+    with pytest.raises(InvalidParameterError, match="^x_c"):
+        quality(ds.isel(x_c=slice(1, None)))
+
+
+def _synthetic_quality() -> xr.Dataset:
+    """Q over (r, torque_ratio, sigma, x_t) with known maxima."""
+    q = np.zeros((3, 4, 1, 2))
+    q[0, :, 0, :] = [[1, 2], [4, 1], [2, 2], [1, 1]]  # best tau index 1, x_t 0
+    q[1, :, 0, :] = [[0, 1], [1, 2], [2, 3], [3, 10]]  # best tau index 3, x_t 1
+    q[2, :, 0, :] = 0.0  # nothing succeeds
+    return xr.Dataset({"Q": (("r", "torque_ratio", "sigma", "x_t"), q)},
+                      coords={"r": [0.1, 0.5, 0.9], "torque_ratio": [0.5, 1.0, 2.0, 3.0],
+                              "sigma": [0.1], "x_t": [0.0, 0.4]})
+
+
+def test_normalised_average():
+    avg = normalised_average(_synthetic_quality())
+    assert avg.dims == ("torque_ratio", "sigma", "x_t")
+    want = (np.array([[1, 2], [4, 1], [2, 2], [1, 1]]) / 4 + np.array([[0, 1], [1, 2], [2, 3], [3, 10]]) / 10) / 3
+    np.testing.assert_allclose(avg.isel(sigma=0).values, want)
+
+
+def test_figure12_curves_and_best():
+    qds = _synthetic_quality()
+    curves = figure12_curves(qds, 0.1)
+    np.testing.assert_allclose(curves["normalised"].values,
+                               [[0.5, 1.0, 0.5, 0.25], [0.1, 0.2, 0.3, 1.0], [0, 0, 0, 0]])
+    np.testing.assert_allclose(curves["mean"].values, [0.2, 0.4, 0.8 / 3, 1.25 / 3])
+    np.testing.assert_allclose(curves["minimum"].values, 0.0)
+    rec = best(qds, 0.1)
+    assert [(c.r, c.torque_ratio, c.target, c.quality) for c in rec.per_size[:2]] == [
+        (0.1, 1.0, 0.0, 4.0), (0.5, 3.0, 0.4, 10.0)]
+    assert rec.average_torque_ratio == 3.0 and rec.average_quality == pytest.approx(1.25 / 3)
+    assert rec.worst_case_torque_ratio == 0.5  # all-zero minimum: ties go to the smallest
+    assert rec.fixed_target_torque_ratio == 3.0 and rec.fixed_target == 0.4
+    table = str(rec)
+    assert "sigma/l = 0.1" in table and "best worst case" in table
+    with pytest.raises(InvalidParameterError, match="^sigma"):
+        best(qds, 0.5)
+
+
+def test_best_needs_single_extra_values():
+    qds = xr.concat([_synthetic_quality()] * 2, dim=xr.DataArray(["1", "2"], dims="scenario"))
+    with pytest.raises(InvalidParameterError, match="scenario"):
+        best(qds, 0.1)
+
+
+def test_quality_on_model_sweep():
+    """End to end on the model: every Q is finite and >= 0, zero where nothing is enveloped."""
+    ds = sweep([0.3, 0.9], np.round(np.arange(0, 1.0001, 0.01), 10), [0.5, 1.0, 2.0], backend="serial")
+    qds = quality(ds)
+    assert np.isfinite(qds["Q"]).all() and (qds["Q"] >= 0).all()
+    no_range = qds["x_cmax"].isnull() | (qds["x_cmax"] == 0)
+    assert (qds["Q"].where(no_range, 0.0) == 0).all()
+    assert (qds["Q_xcmax"] <= 1).all()

@@ -1,0 +1,175 @@
+"""Sweeps: agreement with the batch kernel, Dataset schema, ranges, validation, backends."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import numpy as np
+import pytest
+
+from underact import __version__
+from underact.core.outcomes import FORCE_DEFINED, Outcome, is_enveloped
+from underact.core.scenarios import grasp_batch
+from underact.errors import InvalidParameterError
+from underact.parameters import dollar_howe_2011 as dh
+from underact.sweep import parse_grid, sweep
+
+R = [0.1, 0.5, 0.9]
+XC = np.round(np.arange(0.0, 0.9, 0.05), 10)
+TAU = [0.3, 1.0, 2.5]
+
+
+@pytest.fixture(scope="module")
+def two_scenarios():
+    """A sweep over scenario, size, offset, torque ratio and friction, in odd-sized chunks."""
+    return sweep(R, XC, TAU, scenario=["1", "2"], friction=[0.5, 2.0], chunk_size=37,
+                 backend="serial")
+
+
+def test_matches_grasp_batch_on_random_points(two_scenarios):
+    ds = two_scenarios
+    rng = np.random.default_rng(2011)
+    for _ in range(40):
+        point = {d: ds[d].values[rng.integers(ds.sizes[d])] for d in ds.dims}
+        res = grasp_batch(str(point["scenario"]), point["r"], point["x_c"], point["torque_ratio"],
+                          rest1=np.radians(25.0), rest2=np.radians(45.0), stiffness_ratio=1.0,
+                          skin_stiffness=1000.0, friction=point["friction"], force_limit=1.0,
+                          travel=0.0)
+        got = ds.sel(point)
+        assert int(got["outcome"]) == int(res.outcome)
+        np.testing.assert_equal(float(got["max_force"]), float(res.max_force))
+        assert bool(got["success"]) == (int(res.outcome) == Outcome.SUCCESS)
+
+
+def test_process_backend_equals_serial(two_scenarios):
+    ds = sweep(R, XC, TAU, scenario=["1", "2"], friction=[0.5, 2.0], chunk_size=37, jobs=2,
+               backend="process")
+    assert ds.identical(two_scenarios)
+
+
+def test_schema(two_scenarios):
+    ds = two_scenarios
+    assert ds["outcome"].dims == ("scenario", "r", "x_c", "torque_ratio", "friction")
+    assert ds["x_cmax"].dims == ("scenario", "r", "torque_ratio", "friction")
+    assert list(ds["scenario"].values) == ["1", "2"]
+    assert ds["success"].dtype == bool and ds["outcome"].dtype == np.int8
+    assert ds["outcome"].attrs["flag_meanings"].split()[0] == "success"
+    for name in ds.variables:
+        if name != "scenario":
+            assert {"units", "long_name"} <= set(ds[name].attrs), name
+    assert ds.attrs["underact_version"] == __version__
+    assert ds.attrs["citation"] == dh.CITATION
+    assert ds.attrs["range_rule"] == "envelope"
+    assert ds.attrs["rest_proximal"] == 25.0 and ds.attrs["force_limit"] == 1.0
+    assert "friction" not in ds.attrs and "scenario" not in ds.attrs
+
+
+def test_fixed_parameters_become_attributes():
+    ds = sweep(0.5, XC, 1.0, scenario="1a", travel=0.05, backend="serial")
+    assert ds["outcome"].dims == ("x_c",)
+    assert ds["x_cmax"].dims == ()
+    assert ds.attrs["scenario"] == "1a" and ds.attrs["r"] == 0.5 and ds.attrs["travel"] == 0.05
+
+
+def test_max_force_nan_exactly_where_not_simulated(two_scenarios):
+    ds = two_scenarios
+    defined = np.isin(ds["outcome"].values, np.array(FORCE_DEFINED, dtype=np.int8))
+    assert not np.isnan(ds["max_force"].values[ds["success"].values]).any()
+    assert np.isnan(ds["max_force"].values[~defined]).all()
+
+
+def _run_end(accepted: np.ndarray, x_c: np.ndarray) -> float:
+    """x_cmax by a plain loop: last accepted offset before the first rejected one."""
+    best = np.nan
+    for ok, x in zip(accepted, x_c, strict=True):
+        if not ok:
+            break
+        best = x
+    return best
+
+
+def test_x_cmax_is_contiguous_run_from_centre(two_scenarios):
+    ds = two_scenarios.transpose(..., "x_c")
+    x_c = ds["x_c"].values
+    env, strict = is_enveloped(ds["outcome"].values), ds["success"].values
+    for idx in np.ndindex(env.shape[:-1]):
+        np.testing.assert_equal(ds["x_cmax"].values[idx], _run_end(env[idx], x_c))
+        np.testing.assert_equal(ds["x_cmax_strict"].values[idx], _run_end(strict[idx], x_c))
+
+
+def test_x_cmax_falls_as_torque_ratio_rises():
+    """Section 3.1: "as torque ratios increase, the position range ... is decreased" (r/l = 0.5).
+
+    The trend may step back up by at most one offset step: Fig. 9's "jagged edges are an
+    artifact of the torque ratio and object location step size".
+    """
+    tau = np.round(np.arange(0.1, 3.0001, 0.1), 10)
+    ds = sweep(0.5, dh.offsets(), tau, scenario="1")
+    x_cmax = ds["x_cmax"].values
+    assert np.isfinite(x_cmax).all()
+    assert np.all(np.diff(x_cmax) <= dh.XC_STEP + 1e-12)
+    assert x_cmax[-1] < 0.5 * x_cmax[0]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"r": 0.0}, "r"), ({"r": -0.2}, "r"), ({"r": np.nan}, "r"), ({"r": []}, "r"),
+        ({"r": [[0.5]]}, "r"), ({"r": [0.5, 0.5]}, "r"), ({"r": "big"}, "r"),
+        ({"x_c": [0.2, 0.1]}, "x_c"), ({"x_c": -0.1}, "x_c"),
+        ({"torque_ratio": 0.0}, "torque_ratio"), ({"torque_ratio": [1.0, -1.0]}, "torque_ratio"),
+        ({"friction": -0.1}, "friction"), ({"scenario": "3"}, "scenario"),
+        ({"scenario": []}, "scenario"), ({"travel": -0.01}, "travel"),
+        ({"rest_proximal": 90.0}, "rest_proximal"), ({"rest_distal": 180.0}, "rest_distal"),
+        ({"skin_stiffness": 0.0}, "skin_stiffness"), ({"force_limit": np.inf}, "force_limit"),
+        ({"stiffness_ratio": 0.0}, "stiffness_ratio"), ({"jobs": 0}, "jobs"),
+        ({"chunk_size": 0}, "chunk_size"), ({"backend": "gpu"}, "backend"),
+    ],
+)
+def test_invalid_parameters_are_named(kwargs, name):
+    args = {"r": 0.5, "x_c": [0.0, 0.1], "torque_ratio": 1.0, **kwargs}
+    with pytest.raises(InvalidParameterError, match=rf"^{name} = ") as err:
+        sweep(args.pop("r"), args.pop("x_c"), args.pop("torque_ratio"), **args)
+    assert err.value.name == name
+
+
+def test_progress_bar_only_when_asked(capsys):
+    sweep(0.5, XC, TAU, progress=True, backend="serial")
+    assert "grasp" in capsys.readouterr().err
+    sweep(0.5, XC, TAU, progress=False, backend="serial")
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("0.1,0.5,0.9", [0.1, 0.5, 0.9]),
+        ("0.5", [0.5]),
+        ("0.1:0.9:0.1", [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]),
+        ("0:1:0.25", [0.0, 0.25, 0.5, 0.75, 1.0]),
+        ("0:0.95:0.25", [0.0, 0.25, 0.5, 0.75]),
+        ("2:2:1", [2.0]),
+    ],
+)
+def test_parse_grid(text, expected):
+    np.testing.assert_array_equal(parse_grid(text), expected)
+
+
+def test_parse_grid_paper_ranges():
+    np.testing.assert_array_equal(parse_grid("0.1:3.0:0.05"), dh.TORQUE_RATIOS)
+    np.testing.assert_array_equal(parse_grid("0:0.85:0.05"), dh.TARGETS)
+
+
+@pytest.mark.parametrize("text", ["", "a,b", "0.1,,0.2", "nan", "1,inf", "0:1", "0:1:0", "0:1:-0.1",
+                                  "1:0:0.1", "0:1:x", "0:1:0.1:2"])
+def test_parse_grid_rejects(text):
+    with pytest.raises(InvalidParameterError, match=r"^--radius = .* is invalid"):
+        parse_grid(text, "--radius")
+
+
+@pytest.mark.skipif(importlib.util.find_spec("distributed") is None, reason="dask.distributed not installed")
+def test_dask_backend_equals_serial():
+    kwargs = {"scenario": ["1", "2b"], "chunk_size": 50}
+    serial = sweep(R, XC, TAU, backend="serial", **kwargs)
+    dask = sweep(R, XC, TAU, backend="dask", jobs=2, **kwargs)
+    assert dask.identical(serial)
