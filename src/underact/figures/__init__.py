@@ -1,0 +1,77 @@
+"""Figures: the paper's result plots and drawings of single grasps.
+
+Every plot function takes ``ax=None`` or ``fig=None`` and returns the
+figure or axes it drew on, so tests can inspect it. matplotlib is imported
+only inside this package, with the non-interactive Agg backend.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+#: Axis labels of the swept quantities, in the paper's normalised units.
+LABELS = {
+    "r": r"object radius $r/l$",
+    "x_c": r"object position $x_c/l$",
+    "torque_ratio": r"torque ratio $\tau_r/k_r$",
+    "x_t": r"target position $x_t/l$",
+    "sigma": r"position spread $\sigma/l$",
+    "max_force": r"max unbalanced force $F_{Ru}\,l/k_1$",
+}
+
+#: Shared look of every figure (applied with ``matplotlib.rc_context``).
+STYLE = {
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "figure.dpi": 110,
+    "savefig.dpi": 130,
+    "svg.fonttype": "none",
+    "hatch.linewidth": 0.6,
+}
+
+#: Colour maps: forces (low is good) and quality measures (high is good).
+FORCE_CMAP = "YlOrRd"
+QUALITY_CMAP = "viridis"
+
+
+def save_figure(fig: Figure, directory: Path, stem: str,
+                formats: Sequence[str] = ("png", "svg")) -> list[Path]:
+    """Write ``fig`` as ``directory/stem.<format>`` for each format, then close it.
+
+    Closing releases pyplot's reference; the figure object stays inspectable.
+
+    Parameters
+    ----------
+    fig : the figure to write.
+    directory : output folder; created if missing.
+    stem : file name without suffix.
+    formats : file formats understood by matplotlib.
+
+    Returns
+    -------
+    list of Path
+        The files written, in the order of ``formats``.
+    """
+    directory.mkdir(parents=True, exist_ok=True)
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        # Lay out once for all formats: the layout dominates the cost of a save.
+        engine.execute(fig)
+        fig.set_layout_engine("none")
+    paths = []
+    with matplotlib.rc_context(STYLE):
+        for fmt in formats:
+            path = directory / f"{stem}.{fmt}"
+            fig.savefig(path, format=fmt)
+            paths.append(path)
+    plt.close(fig)
+    return paths

@@ -1,0 +1,116 @@
+"""Unbalanced-force maps over object position and torque ratio (Figs. 9 and 14).
+
+Each panel shows, for one object radius, the maximum unbalanced force
+``F_Ru l/k1`` of every enveloping grasp over torque ratio (horizontal) and
+object position ``x_c/l`` (vertical). Grasps that never envelop the object are
+hatched; enveloping grasps whose force exceeded the limit are black. All panels
+share one colour scale, from 0 to the force limit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+from matplotlib.axes import Axes
+from matplotlib.colors import ListedColormap, Normalize
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch, Rectangle
+
+from ..core.outcomes import Outcome, is_enveloped
+from . import FORCE_CMAP, LABELS, STYLE
+
+#: Headroom above the largest enveloped position in each panel [fraction].
+_HEADROOM = 0.15
+_HATCH = "////"
+_LIMIT_COLOUR = "black"
+_RANGE_COLOUR = "tab:blue"
+
+
+def _cells(ds_r: xr.Dataset, key: str) -> np.ndarray:
+    """A (x_c, torque_ratio) array of one radius, x_c along the first axis."""
+    return ds_r[key].transpose("x_c", "torque_ratio").values
+
+
+def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
+                norm: Normalize | None = None, range_var: str = "x_cmax") -> Axes:
+    """Draw the force map of one object radius.
+
+    Parameters
+    ----------
+    ds_r : sweep Dataset of one radius, dims ``x_c`` and ``torque_ratio``,
+        with variables ``outcome``, ``max_force`` [k1/l] and ``range_var`` [l].
+    ax : axes to draw on; a new figure is made if None.
+    norm : colour normalisation of the force; 0 to ``ds_r.force_limit`` if None.
+    range_var : the successful-range variable drawn as a step line.
+
+    Returns
+    -------
+    Axes
+        The axes drawn on; its first QuadMesh holds the in-limit forces.
+    """
+    if ax is None:
+        _, ax = plt.subplots()
+    norm = norm or Normalize(0.0, float(ds_r.attrs["force_limit"]))
+    tr = ds_r["torque_ratio"].values
+    xc = ds_r["x_c"].values
+    code = _cells(ds_r, "outcome")
+    force = _cells(ds_r, "max_force")
+    ax.add_patch(Rectangle((0, 0), 1, 1, transform=ax.transAxes, facecolor="white",
+                           edgecolor="0.6", hatch=_HATCH, linewidth=0, zorder=0))
+    ax.pcolormesh(tr, xc, np.ma.masked_where(code != Outcome.SUCCESS, force),
+                  cmap=FORCE_CMAP, norm=norm, shading="nearest", rasterized=True)
+    ax.pcolormesh(tr, xc, np.ma.masked_where(code != Outcome.FORCE_LIMIT, np.ones_like(force)),
+                  cmap=ListedColormap([_LIMIT_COLOUR]), shading="nearest", rasterized=True)
+    ax.step(tr, ds_r[range_var].values, where="mid", color=_RANGE_COLOUR, linewidth=0.9)
+    enveloped = is_enveloped(code)
+    top = xc[enveloped.any(axis=1)].max(initial=0.0)
+    step = xc[1] - xc[0] if xc.size > 1 else 0.0
+    ax.set_ylim(0.0, min(xc[-1], top * (1 + _HEADROOM) + step) or xc[-1])
+    ax.set_xlim(tr[0], tr[-1])
+    ax.set_xlabel(LABELS["torque_ratio"])
+    ax.set_ylabel(LABELS["x_c"])
+    ax.set_title(f"$r/l = {float(ds_r['r']):.1f}$")
+    return ax
+
+
+def force_map(ds: xr.Dataset, *, radii: Sequence[float] | None = None,
+              fig: Figure | None = None, title: str = "", range_var: str = "x_cmax") -> Figure:
+    """Force maps of several radii side by side with one colour bar (Fig. 9, Fig. 14).
+
+    Parameters
+    ----------
+    ds : sweep Dataset with dims ``r``, ``x_c``, ``torque_ratio`` and a
+        ``force_limit`` attribute [k1/l].
+    radii : object radii to draw [l]; all of ``ds.r`` if None.
+    fig : figure to draw on; a new one is made if None.
+    title : figure title.
+    range_var : successful-range variable drawn as a step line in each panel.
+
+    Returns
+    -------
+    Figure
+        One axes per radius followed by the colour-bar axes.
+    """
+    radii = ds["r"].values if radii is None else np.asarray(radii)
+    with plt.rc_context(STYLE):
+        fig = fig or plt.figure(figsize=(2.9 * len(radii) + 1.2, 3.6), layout="constrained")
+        axes = fig.subplots(1, len(radii), squeeze=False)[0]
+        norm = Normalize(0.0, float(ds.attrs["force_limit"]))
+        for ax, r in zip(axes, radii, strict=True):
+            force_panel(ds.sel(r=r), ax, norm=norm, range_var=range_var)
+        for ax in axes[1:]:
+            ax.set_ylabel("")
+        bar = fig.colorbar(axes[0].collections[0], ax=list(axes), shrink=0.9, pad=0.01)
+        bar.set_label(LABELS["max_force"])
+        handles = [
+            Patch(facecolor=_LIMIT_COLOUR, label=f"enveloped, force > {norm.vmax:g}"),
+            Patch(facecolor="white", edgecolor="0.6", hatch=_HATCH, label="not enveloped"),
+            plt.Line2D([], [], color=_RANGE_COLOUR, label=r"successful range $x_{c\,max}$"),
+        ]
+        fig.legend(handles=handles, loc="outside lower center", ncols=3, frameon=False)
+        if title:
+            fig.suptitle(title)
+    return fig

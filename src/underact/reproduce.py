@@ -1,0 +1,300 @@
+"""Reproduce the paper's Figures 9-14 and check its Section 3 claims.
+
+:func:`reproduce` runs the sweeps the figures need (reusing NetCDF caches
+made with the same parameters and underact version), computes the quality
+measures under both range rules (OPEN-QUESTIONS 7), checks every claim of
+:mod:`underact.claims`, draws the figures and writes ``report.md`` and
+``report.html``. Each step is a function returning objects or paths.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+from tqdm.auto import tqdm
+
+from . import __version__
+from .claims import ClaimResult, check_all
+from .core.outcomes import Outcome
+from .design import GraspObject, HandDesign
+from .io import read_dataset, write_dataset
+from .parameters import dollar_howe_2011 as dh
+from .quality import RANGE_RULES, quality
+from .simulate import GraspResult, simulate
+from .sweep import sweep
+
+#: Default output folder of ``underact reproduce``.
+DEFAULT_OUT = Path("underact-results")
+#: Quick mode: object-offset step [l] and every n-th paper torque ratio.
+QUICK_XC_STEP = 0.01
+QUICK_TORQUE_STRIDE = 2
+#: Size and spread of Figs. 10 and 13, and rows of Fig. 11 (Section 3.1.1) [l].
+FIG10_RADIUS = 0.9
+FIG10_SIGMA = 1.5
+FIG11_RADII = (0.1, 0.5, 0.9)
+FIG12_SIGMA = 0.1
+FIG12_RADII = (0.1, 0.5, 0.9)
+#: Gallery outcomes, in order: a success, early contacts of finger 2, a force-limit case.
+GALLERY_OUTCOMES = (Outcome.SUCCESS, Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, Outcome.FORCE_LIMIT)
+#: Figure file stems, in the order they are drawn.
+FIGURES = ("fig09", "fig10", "fig11", "fig12", "fig13", "fig14", "gallery")
+
+
+@dataclass(frozen=True)
+class SweepRequest:
+    """The parameters of one sweep, and the cache file it is kept in.
+
+    ``options`` holds extra keyword arguments of :func:`underact.sweep.sweep`
+    (model options such as a rule for side contact); they enter the cache key.
+    """
+
+    name: str
+    scenario: tuple[str, ...]
+    r: tuple[float, ...]
+    x_c: tuple[float, ...]
+    torque_ratio: tuple[float, ...]
+    travel: float = 0.0
+    options: Mapping[str, Any] = field(default_factory=dict)
+
+    def key(self) -> str:
+        """Canonical JSON of every parameter: the cache key stored in the Dataset attrs."""
+        return json.dumps(asdict(self), sort_keys=True)
+
+
+def grids(quick: bool = False) -> dict[str, np.ndarray]:
+    """The sweep grids: the paper's (Section 2.3) or coarse ones for ``quick``.
+
+    Returns
+    -------
+    dict
+        ``r`` (the five figure radii) [l], ``x_c`` [l] and ``torque_ratio`` [-].
+    """
+    if quick:
+        return {"r": dh.FIGURE_RADII, "x_c": dh.offsets(QUICK_XC_STEP),
+                "torque_ratio": dh.TORQUE_RATIOS[::QUICK_TORQUE_STRIDE]}
+    return {"r": dh.FIGURE_RADII, "x_c": dh.offsets(), "torque_ratio": dh.TORQUE_RATIOS}
+
+
+def requests(quick: bool = False, options: Mapping[str, Any] | None = None) -> list[SweepRequest]:
+    """The sweeps behind the figures: scenarios 1 and 2 at every size, 1a for Fig. 13."""
+    g = {k: tuple(float(v) for v in a) for k, a in grids(quick).items()}
+    opts = dict(options or {})
+    return [
+        SweepRequest("sweep-1-2", ("1", "2"), g["r"], g["x_c"], g["torque_ratio"], options=opts),
+        SweepRequest("sweep-1a", ("1a",), (FIG10_RADIUS,), g["x_c"], g["torque_ratio"],
+                     travel=dh.TRAVEL_FIG13, options=opts),
+    ]
+
+
+def cached(path: Path, request: SweepRequest) -> xr.Dataset | None:
+    """The Dataset at ``path`` if it was made for ``request`` by this underact version.
+
+    Compares the ``reproduce_request`` and ``underact_version`` attributes;
+    a missing or unreadable file gives None.
+    """
+    try:
+        ds = read_dataset(path)
+    except (OSError, ValueError):
+        return None
+    same = ds.attrs.get("reproduce_request") == request.key()
+    return ds if same and ds.attrs.get("underact_version") == __version__ else None
+
+
+def run_sweep(request: SweepRequest, out: Path, *, jobs: int | None = None,
+              progress: bool = False) -> tuple[xr.Dataset, bool]:
+    """Load the sweep from its cache in ``out`` or run and cache it.
+
+    Returns
+    -------
+    (Dataset, bool)
+        The sweep (with a ``scenario`` dimension) and whether the cache was reused.
+    """
+    path = out / f"{request.name}.nc"
+    ds = cached(path, request)
+    if ds is not None:
+        return ds, True
+    ds = sweep(request.r, request.x_c, request.torque_ratio, scenario=list(request.scenario),
+               travel=request.travel, jobs=jobs, progress=progress, **request.options)
+    ds.attrs["reproduce_request"] = request.key()
+    write_dataset(ds, path)
+    return ds, False
+
+
+def split_scenarios(ds: xr.Dataset) -> dict[str, xr.Dataset]:
+    """One Dataset per scenario, the scenario name moved into the attributes."""
+    return {str(s): ds.sel(scenario=s).drop_vars("scenario").assign_attrs(scenario=str(s))
+            for s in ds["scenario"].values}
+
+
+@dataclass(frozen=True)
+class GalleryCase:
+    """One grasp of a sweep: its grid point and its outcome there."""
+
+    outcome: Outcome
+    r: float  #: object radius [l]
+    x_c: float  #: object offset [l]
+    torque_ratio: float  #: tau_r/k_r [-]
+
+
+def pick_cases(ds: xr.Dataset, outcomes: Sequence[Outcome] = GALLERY_OUTCOMES) -> list[GalleryCase]:
+    """One representative grid point per outcome present in a sweep.
+
+    The representative is the median point (in C order over ``r``, ``x_c``,
+    ``torque_ratio``) among those with that outcome, so the pick is
+    deterministic and away from the edges of the region.
+
+    Parameters
+    ----------
+    ds : sweep Dataset of one scenario, dims ``r``, ``x_c``, ``torque_ratio``.
+    outcomes : outcomes wanted; those absent from ``ds`` are skipped.
+
+    Returns
+    -------
+    list of GalleryCase
+    """
+    code = ds["outcome"].transpose("r", "x_c", "torque_ratio")
+    cases = []
+    for outcome in outcomes:
+        hits = np.argwhere(code.values == outcome)
+        if hits.size:
+            i, j, k = hits[len(hits) // 2]
+            cases.append(GalleryCase(Outcome(outcome), float(code["r"][i]), float(code["x_c"][j]),
+                                     float(code["torque_ratio"][k])))
+    return cases
+
+
+def simulate_case(case: GalleryCase, ds: xr.Dataset) -> GraspResult:
+    """Re-simulate a gallery case with the fixed parameters of the sweep ``ds`` came from."""
+    a = ds.attrs
+    hand = HandDesign(rest_angles=(a["rest_proximal"], a["rest_distal"]),
+                      torque_ratio=case.torque_ratio, stiffness_ratio=a["stiffness_ratio"],
+                      skin_stiffness=a["skin_stiffness"], friction=a["friction"],
+                      force_limit=a["force_limit"])
+    return simulate(hand, GraspObject(case.r, case.x_c), scenario=str(a["scenario"]),
+                    travel=float(a["travel"]))
+
+
+@dataclass
+class Results:
+    """Everything the figures and the report are drawn from."""
+
+    sweeps: dict[str, xr.Dataset]  #: scenario name -> sweep
+    quality: dict[str, dict[str, xr.Dataset]]  #: range rule -> scenario -> quality
+    claims: dict[str, list[ClaimResult]]  #: range rule -> claim verdicts
+    reused: dict[str, bool]  #: cache name -> reused
+    quick: bool
+    options: dict[str, Any]
+
+
+def analyse(sweeps: Mapping[str, xr.Dataset]) -> tuple[dict[str, dict[str, xr.Dataset]],
+                                                       dict[str, list[ClaimResult]]]:
+    """Quality measures and claim verdicts of scenarios 1, 2 and 1a under every range rule."""
+    qualities, verdicts = {}, {}
+    for rule in RANGE_RULES:
+        q = {s: quality(ds, range_rule=rule) for s, ds in sweeps.items()}
+        data = {"sweep_1": sweeps["1"], "sweep_2": sweeps["2"], "quality_1": q["1"],
+                "quality_2": q["2"], "quality_1a": q["1a"]}
+        qualities[rule], verdicts[rule] = q, check_all(data, rule)
+    return qualities, verdicts
+
+
+def show_progress(quiet: bool) -> bool:
+    """Progress bars on unless ``quiet`` or stderr is not a terminal."""
+    return not quiet and sys.stderr.isatty()
+
+
+@contextmanager
+def _step(bar: tqdm, name: str) -> Iterator[None]:
+    bar.set_postfix_str(name)
+    yield
+    bar.update()
+
+
+def draw_figures(results: Results, out: Path, bar: tqdm) -> dict[str, list[Path]]:
+    """Draw every figure of :data:`FIGURES` into ``out``; stem -> files written."""
+    from .figures import quality as qfig
+    from .figures import save_figure
+    from .figures.gallery import gallery
+    from .figures.maps import force_map
+    from .quality import figure12_curves
+
+    q1 = results.quality["envelope"]["1"]
+    s1, s2 = results.sweeps["1"], results.sweeps["2"]
+    cases = pick_cases(s1)
+    makers = {
+        "fig09": lambda: force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)"),
+        "fig10": lambda: qfig.figure10(q1, r=FIG10_RADIUS, sigma=FIG10_SIGMA),
+        "fig11": lambda: qfig.figure11(q1, radii=FIG11_RADII, sigmas=dh.SIGMAS),
+        "fig12": lambda: qfig.figure12(figure12_curves(q1, FIG12_SIGMA), radii=FIG12_RADII).figure,
+        "fig13": lambda: qfig.figure13(
+            {f"scenario 1a, travel $y/l = {dh.TRAVEL_FIG13:g}$": results.quality["envelope"]["1a"],
+             "scenario 1, no travel": q1}, r=FIG10_RADIUS, sigma=FIG10_SIGMA),
+        "fig14": lambda: force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)"),
+        "gallery": lambda: gallery([simulate_case(c, s1) for c in cases],
+                                   title="Grasps at their final state (scenario 1)"),
+    }
+    paths = {}
+    for stem in FIGURES:
+        with _step(bar, stem):
+            paths[stem] = save_figure(makers[stem](), out, stem)
+    return paths
+
+
+@dataclass(frozen=True)
+class ReproduceOutput:
+    """What :func:`reproduce` wrote and found."""
+
+    out: Path
+    figures: dict[str, list[Path]]
+    report_md: Path
+    report_html: Path
+    claims: list[ClaimResult]  #: verdicts under the default (envelope) range rule
+    seconds: float
+
+
+def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None = None,
+              progress: bool = False, options: Mapping[str, Any] | None = None) -> ReproduceOutput:
+    """Run the sweeps, draw Figures 9-14 and the gallery, write the report.
+
+    Parameters
+    ----------
+    out : output folder; created if missing. Sweep caches (``*.nc``) are kept here.
+    quick : coarse grids (x_c step 0.01 l, every second torque ratio).
+    jobs : worker processes of the sweeps; default all cores.
+    progress : show progress bars on stderr.
+    options : extra model options passed to every :func:`underact.sweep.sweep`.
+
+    Returns
+    -------
+    ReproduceOutput
+    """
+    from .report import write_report
+
+    start = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    reqs = requests(quick, options)
+    total = len(reqs) + 1 + len(FIGURES) + 1
+    with tqdm(total=total, desc="reproduce", unit="step", file=sys.stderr,
+              disable=not progress) as bar:
+        sweeps, reused = {}, {}
+        for req in reqs:
+            with _step(bar, req.name):
+                ds, reused[req.name] = run_sweep(req, out, jobs=jobs, progress=progress)
+                sweeps.update(split_scenarios(ds))
+        with _step(bar, "quality and claims"):
+            qualities, verdicts = analyse(sweeps)
+        results = Results(sweeps, qualities, verdicts, reused, quick, dict(options or {}))
+        figures = draw_figures(results, out, bar)
+        with _step(bar, "report"):
+            md, html = write_report(results, figures, out)
+    return ReproduceOutput(out, figures, md, html, verdicts["envelope"], time.perf_counter() - start)
