@@ -301,7 +301,9 @@ class GraspState:
 
 def _finger_state(p: GraspPlan, tau: Array, tc: Array, psi_t: Array, finger: int) -> tuple[Array, ...]:
     """Angles, contact forces and force vector of one finger at proximal torque ``tau``."""
-    in_contact = tau >= tc
+    # Grasps that never reach actuation (miss, distal first contact, base
+    # contact) exert no force.
+    in_contact = (tau >= tc) & ~np.isin(p.outcome, NOT_SIMULATED)
     psi_p = np.where(in_contact, psi_t, p.phi1 + tau)
     # Distal contact once the distal torque exceeds its contact value; the
     # tolerance keeps round-off at the contact event out of the two-link solve.

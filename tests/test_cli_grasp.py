@@ -1,0 +1,54 @@
+"""``underact grasp`` end to end through the console entry point."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "underact", *args], capture_output=True, text=True)
+
+
+def test_grasp_json_keys():
+    out = run("grasp", "--radius", "0.5", "--xc", "0.2", "--torque-ratio", "1.0", "--json")
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
+    assert {"outcome", "success", "max_force"} <= set(d)
+    assert d["outcome"] == "force_limit" and d["max_force"] == pytest.approx(2.0693, rel=1e-4)
+
+
+def test_grasp_summary_and_plot(tmp_path):
+    png = tmp_path / "grasp.png"
+    out = run("grasp", "--radius", "0.7", "--xc", "0.05", "--torque-ratio", "2", "--scenario", "2", "--plot", str(png))
+    assert out.returncode == 0, out.stderr
+    assert "outcome" in out.stdout
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    ("args", "name"),
+    [
+        (["--radius", "-1"], "object_radius"),
+        (["--radius", "nan"], "object_radius"),
+        (["--torque-ratio", "0"], "torque_ratio"),
+        (["--xc", "5"], "object_offset"),
+        (["--scenario", "7"], "scenario"),
+        (["--rest-angles", "25"], "--rest-angles"),
+        (["--friction", "-1"], "friction"),
+    ],
+)
+def test_grasp_bad_input_is_one_line(args, name):
+    out = run("grasp", *args)
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr
+    lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and name in lines[0]
+
+
+def test_version():
+    out = run("--version")
+    assert out.returncode == 0 and out.stdout.startswith("underact ")

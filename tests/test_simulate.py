@@ -1,0 +1,61 @@
+"""The single-grasp API: result contents, agreement with the batch engine, errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from underact.core import scenarios as sc
+from underact.core.outcomes import Outcome
+from underact.design import GraspObject, HandDesign
+from underact.errors import InvalidParameterError
+from underact.simulate import simulate
+
+
+@pytest.mark.parametrize("scenario", sc.SCENARIOS)
+def test_simulate_matches_batch(scenario):
+    rng = np.random.default_rng(7)
+    travel = 0.05 if scenario == "1a" else 0.0
+    r, x, rho = rng.uniform(0.1, 0.9, 30), rng.uniform(-0.6, 0.6, 30), rng.uniform(0.1, 3, 30)
+    batch = sc.grasp_batch(scenario, r, x, rho, travel=travel)
+    for i in range(30):
+        res = simulate(HandDesign(torque_ratio=rho[i]), GraspObject(r[i], x[i]), scenario, travel)
+        assert res.outcome == batch.outcome[i]
+        if np.isfinite(batch.max_force[i]):
+            assert res.max_force == batch.max_force[i]
+        else:
+            assert res.max_force is None
+
+
+def test_result_contents_and_json():
+    """r/l = 0.5, x_c/l = 0.2, tau_r/k_r = 1, scenario 1: link 3 touches at
+    t3 = psi3cont - phi1 = 59.4575 - 25 deg = 0.601396 rad, links 2 and 4 at
+    td = psi2cont - phi2 = 95.0540 - 45 deg = 0.873607 rad; the force then is
+    the sum of F_N1 = td/a1 = 1.924967 and F_N3 = (td - t3)/a1 = 0.599808 along
+    the two inner normals (plus tiny skin shear): |F| = 2.0693."""
+    res = simulate(HandDesign(torque_ratio=1.0), GraspObject(0.5, 0.2))
+    assert res.outcome == Outcome.FORCE_LIMIT and not res.success
+    names = [e.name for e in res.events]
+    assert names == ["actuation starts", "link 3 contact", "links 2 and 4 contact"]
+    assert res.events[1].progress == pytest.approx(0.601396, rel=1e-5)
+    assert res.events[2].progress == pytest.approx(0.873607, rel=1e-5)
+    assert res.trace.normal[-1, 0] == pytest.approx(1.924967, rel=1e-5)
+    assert res.trace.normal[-1, 2] == pytest.approx(0.599808, rel=1e-5)
+    assert res.max_force == pytest.approx(2.0693, rel=1e-4)
+    assert res.trace.force_magnitude.max() == pytest.approx(res.max_force)
+    d = json.loads(json.dumps(res.to_dict()))
+    assert {"outcome", "success", "max_force", "events", "trace", "underact_version"} <= set(d)
+    assert d["outcome"] == "force_limit"
+
+
+def test_simulate_errors():
+    with pytest.raises(InvalidParameterError, match="scenario"):
+        simulate(HandDesign(), GraspObject(0.5), scenario="3")
+    with pytest.raises(InvalidParameterError, match="travel"):
+        simulate(HandDesign(), GraspObject(0.5), scenario="1", travel=0.1)
+    with pytest.raises(InvalidParameterError, match="travel"):
+        simulate(HandDesign(), GraspObject(0.5), scenario="1a", travel=-0.1)
+    with pytest.raises(InvalidParameterError, match="object_offset"):
+        simulate(HandDesign(), GraspObject(0.5, 5.0))
