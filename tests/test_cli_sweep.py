@@ -67,6 +67,9 @@ def test_quality_and_best(sweep_file, tmp_path):
         (["sweep", "--out", "x.nc", "--xc-step", "0"], "--xc-step"),
         (["sweep", "--out", "x.nc", "--rest-angles", "25"], "--rest-angles"),
         (["sweep", "--out", "x.nc", "--jobs", "0"], "--jobs"),
+        (["sweep", "--out", "x.nc", "--jobs", "two"], "--jobs"),
+        (["sweep", "--out", "x.nc", "--xc-stop", "far"], "--xc-stop"),
+        (["sweep", "--out", "x.nc", "--backend", "gpu"], "--backend"),
         (["sweep", "--out", "x.txt", "--radius", "0.5"], ".nc or .zarr"),
         (["best", "missing.nc"], "no such file"),
         (["quality", "missing.nc", "--out", "q.nc"], "no such file"),
@@ -87,5 +90,6 @@ def test_bad_quality_options(sweep_file, tmp_path):
         assert result.exit_code == 2 and option[0] in result.stderr
     result = runner.invoke(app, ["best", str(sweep_file), "--sigma", "0.3", "--targets", "0,0.2"])
     assert result.exit_code == 0  # sigma is computed on demand from a sweep file
-    result = runner.invoke(app, ["best", str(sweep_file), "--sigma", "-1"])
-    assert result.exit_code == 2 and "--sigma" in result.stderr
+    for sigma in ("-1", "wide"):
+        result = runner.invoke(app, ["best", str(sweep_file), "--sigma", sigma])
+        assert result.exit_code == 2 and "--sigma" in result.stderr

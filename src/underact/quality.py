@@ -240,10 +240,10 @@ def _argmax(q: xr.DataArray) -> dict[str, float]:
     """Coordinates and value of the first maximum of ``q`` (C order)."""
     values = q.values
     if not np.any(np.isfinite(values)):
-        return {**{d: float("nan") for d in q.dims}, "value": float("nan")}
+        return {**{str(d): float("nan") for d in q.dims}, "value": float("nan")}
     flat = int(np.nanargmax(values))
     index = np.unravel_index(flat, values.shape)
-    coords = {d: float(q[d].values[i]) for d, i in zip(q.dims, index, strict=True)}
+    coords = {str(d): float(q[d].values[i]) for d, i in zip(q.dims, index, strict=True)}
     return {**coords, "value": float(values[index])}
 
 
@@ -269,7 +269,7 @@ def best(qds: xr.Dataset, sigma: float) -> Recommendation:
     extra = set(q.dims) - {"r", "torque_ratio", "x_t"}
     if extra:
         raise InvalidParameterError("qds", f"dimensions {q.dims}",
-                                    f"only r, torque_ratio, sigma, x_t; select {sorted(extra)} first")
+                                    f"only r, torque_ratio, sigma, x_t; select {sorted(map(str, extra))} first")
     q = q.transpose("r", "torque_ratio", "x_t")
     per_size = []
     for r in q["r"].values:

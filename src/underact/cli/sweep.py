@@ -11,7 +11,7 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, cast
 
 import numpy as np
 import typer
@@ -20,8 +20,8 @@ import xarray as xr
 from ..errors import InvalidParameterError, UnderactError
 from ..io import read_dataset, write_dataset
 from ..parameters import dollar_howe_2011 as dh
-from ..quality import RANGE_RULES, best, quality
-from ..sweep import BACKENDS, parse_grid, sweep
+from ..quality import RANGE_RULES, RangeRule, best, quality
+from ..sweep import BACKENDS, Backend, parse_grid, sweep
 from ._app import app, fail
 from .grasp import parse_pair
 
@@ -43,12 +43,32 @@ def _grid_or_scalar(text: str, flag: str) -> np.ndarray | float:
     return float(values[0]) if values.size == 1 else values
 
 
-def _offsets(step: float, stop: float) -> np.ndarray:
-    if not (np.isfinite(step) and step > 0):
-        raise InvalidParameterError("--xc-step", step, "> 0 [l]")
-    if not (np.isfinite(stop) and stop >= 0):
-        raise InvalidParameterError("--xc-stop", stop, ">= 0 [l]")
+def _number(text: str, flag: str) -> float:
+    """One number; parsed here so that bad input gets the one-line error."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise InvalidParameterError(flag, text, "a number") from None
+    if not np.isfinite(value):
+        raise InvalidParameterError(flag, text, "a finite number")
+    return value
+
+
+def _offsets(step_text: str, stop_text: str) -> np.ndarray:
+    step, stop = _number(step_text, "--xc-step"), _number(stop_text, "--xc-stop")
+    if step <= 0:
+        raise InvalidParameterError("--xc-step", step, "> 0, in l")
+    if stop < 0:
+        raise InvalidParameterError("--xc-stop", stop, ">= 0, in l")
     return dh.offsets(step, stop)
+
+
+def _jobs(text: str | None) -> int | None:
+    if text is None:
+        return None
+    if not text.isdigit() or int(text) < 1:
+        raise InvalidParameterError("--jobs", text, "an integer >= 1")
+    return int(text)
 
 
 #: Command-line flag of each library parameter, for error messages.
@@ -77,8 +97,8 @@ def sweep_command(
     out: Out,
     scenario: Annotated[str, typer.Option(help="Scenario(s): 1, 1a, 2, 2b, or a comma list.")] = "1",
     radius: Annotated[str, typer.Option(help="Object radii r/l, in l.")] = DEFAULT_RADII,
-    xc_step: Annotated[float, typer.Option(help="Step of the offsets x_c/l from 0, in l.")] = dh.XC_STEP,
-    xc_stop: Annotated[float, typer.Option(help="Largest offset x_c/l, in l.")] = dh.XC_STOP,
+    xc_step: Annotated[str, typer.Option(help="Step of the offsets x_c/l from 0, in l.")] = f"{dh.XC_STEP:g}",
+    xc_stop: Annotated[str, typer.Option(help="Largest offset x_c/l, in l.")] = f"{dh.XC_STOP:g}",
     torque_ratio: Annotated[str, typer.Option(help="Torque ratios tau_r/k_r [-].")] = DEFAULT_TORQUE_RATIOS,
     travel: Annotated[str, typer.Option(help="Forward travel y/l after contact (scenario 1a), in l.")] = "0",
     rest_angles: Annotated[str, typer.Option(help="Rest angles PROXIMAL,DISTAL, in degrees.")] = "25,45",
@@ -86,7 +106,7 @@ def sweep_command(
     friction: Annotated[str, typer.Option(help="Coefficient of friction mu [-].")] = "2",
     skin_stiffness: Annotated[str, typer.Option(help="Skin stiffness k_s, in k1/l^2.")] = "1000",
     force_limit: Annotated[str, typer.Option(help="Limit on F_Ru l/k1, in k1/l.")] = "1",
-    jobs: Annotated[int | None, typer.Option(help="Worker processes (default: all cores).")] = None,
+    jobs: Annotated[str | None, typer.Option(help="Worker processes (default: all cores).")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
     backend: Annotated[str, typer.Option(help=f"One of {', '.join(BACKENDS)}.")] = "process",
     dask_address: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
@@ -105,7 +125,8 @@ def sweep_command(
             friction=_grid_or_scalar(friction, "--friction"),
             skin_stiffness=_grid_or_scalar(skin_stiffness, "--skin-stiffness"),
             force_limit=_grid_or_scalar(force_limit, "--force-limit"),
-            jobs=jobs, progress=False if quiet else None, backend=backend, dask_address=dask_address,
+            jobs=_jobs(jobs), progress=False if quiet else None, backend=cast(Backend, backend),
+            dask_address=dask_address,
         )
         elapsed = time.perf_counter() - start
         write_dataset(ds, out)
@@ -117,7 +138,7 @@ def _quality(path: Path, sigma: str, targets: str, range_rule: str) -> xr.Datase
     if "Q" in ds:
         return ds
     return quality(ds, sigma=parse_grid(sigma, "--sigma"), x_t=parse_grid(targets, "--targets"),
-                   range_rule=range_rule)
+                   range_rule=cast(RangeRule, range_rule))
 
 
 Sigma = Annotated[str, typer.Option(help="Standard deviations sigma/l of the object position, in l.")]
@@ -143,11 +164,12 @@ def quality_command(
 @app.command("best")
 def best_command(
     sweep_file: Annotated[Path, typer.Argument(help="A sweep or quality file (.nc or .zarr).")],
-    sigma: Annotated[float, typer.Option(help="Standard deviation sigma/l, in l.")] = dh.SIGMAS[0],
+    sigma: Annotated[str, typer.Option(help="Standard deviation sigma/l, in l.")] = f"{dh.SIGMAS[0]:g}",
     targets: Targets = DEFAULT_TARGETS,
     range_rule: Rule = "envelope",
 ) -> None:
     """Print the recommended torque ratio and target per object size."""
     with _clean_errors():
-        recommendation = best(_quality(sweep_file, str(sigma), targets, range_rule), sigma)
+        value = _number(sigma, "--sigma")
+        recommendation = best(_quality(sweep_file, sigma, targets, range_rule), value)
     typer.echo(str(recommendation))

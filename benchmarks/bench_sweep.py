@@ -1,0 +1,73 @@
+"""Throughput and memory of :func:`underact.sweep.sweep` on the paper's default grid.
+
+Runs each (scenario, jobs) case in a fresh Python process, so start-up costs
+(process pool, JIT caches) are counted and peak memory is that case's own, and
+prints a table::
+
+    python benchmarks/bench_sweep.py                 # scenarios 1, 1a, 2, 2b; 1 and all cores
+    python benchmarks/bench_sweep.py --scenarios 1 --jobs 1,2
+
+``wall s`` is the time of the ``sweep()`` call (grid evaluation and Dataset
+assembly, not the import). ``peak MiB`` is the peak resident memory of the
+main process plus that of the largest worker times the number of workers: an
+upper bound, as forked workers share the pages of the libraries.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+
+#: Scenario 1a is benchmarked with the forward travel of Fig. 13.
+CASES = {"1": 0.0, "1a": 0.09, "2": 0.0, "2b": 0.0}
+
+
+def run_case(scenario: str, jobs: int) -> dict[str, float]:
+    """Sweep the default grid once and measure it (runs inside the child process)."""
+    from underact.parameters import dollar_howe_2011 as dh
+    from underact.sweep import sweep
+
+    start = time.perf_counter()
+    ds = sweep(dh.RADII, dh.offsets(), dh.TORQUE_RATIOS, scenario=scenario,
+               travel=CASES[scenario], jobs=jobs, progress=False)
+    wall = time.perf_counter() - start
+    main = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    worker = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    return {"grasps": int(ds["outcome"].size), "wall": wall,
+            "peak": main + (jobs * worker if jobs > 1 else 0.0)}
+
+
+def measure(scenario: str, jobs: int) -> dict[str, float]:
+    """Run :func:`run_case` in a fresh interpreter and return its measurements."""
+    out = subprocess.run([sys.executable, __file__, "--case", scenario, str(jobs)],
+                         check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+def main() -> None:
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenarios", default=",".join(CASES))
+    parser.add_argument("--jobs", default=",".join(dict.fromkeys(["1", str(cores)])))
+    parser.add_argument("--case", nargs=2, metavar=("SCENARIO", "JOBS"), help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.case:
+        print(json.dumps(run_case(args.case[0], int(args.case[1]))))
+        return
+    header = f"{'scenario':>8} {'jobs':>4} {'grasps':>8} {'wall s':>7} {'grasps/s':>9} {'per core':>9} {'peak MiB':>8}"
+    print(header)
+    for scenario in args.scenarios.split(","):
+        for jobs in (int(j) for j in args.jobs.split(",")):
+            m = measure(scenario, jobs)
+            rate = m["grasps"] / m["wall"]
+            print(f"{scenario:>8} {jobs:>4} {m['grasps']:>8} {m['wall']:>7.2f} {rate:>9.0f} "
+                  f"{rate / jobs:>9.0f} {m['peak']:>8.0f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
