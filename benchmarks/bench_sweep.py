@@ -7,8 +7,9 @@ prints a table::
     python benchmarks/bench_sweep.py                 # scenarios 1, 1a, 2, 2b; 1 and all cores
     python benchmarks/bench_sweep.py --scenarios 1 --jobs 1,2
 
-``wall s`` is the time of the ``sweep()`` call (grid evaluation and Dataset
-assembly, not the import). ``peak MiB`` is the peak resident memory of the
+``wall s`` is the time of the ``sweep()`` call (process pool start, grid
+evaluation and Dataset assembly), after an untimed two-grasp sweep has done
+the one-time lazy imports and JIT-cache loads. ``peak MiB`` is the peak resident memory of the
 main process plus that of the largest worker times the number of workers: an
 upper bound, as forked workers share the pages of the libraries.
 """
@@ -32,6 +33,7 @@ def run_case(scenario: str, jobs: int) -> dict[str, float]:
     from underact.parameters import dollar_howe_2011 as dh
     from underact.sweep import sweep
 
+    sweep(0.5, [0.0, 0.1], 1.0, scenario=scenario, backend="serial")  # lazy imports, JIT caches
     start = time.perf_counter()
     ds = sweep(dh.RADII, dh.offsets(), dh.TORQUE_RATIOS, scenario=scenario,
                travel=CASES[scenario], jobs=jobs, progress=False)

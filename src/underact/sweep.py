@@ -3,7 +3,7 @@
 Every parameter of :func:`sweep` is either a scalar (fixed, stored as a
 Dataset attribute) or a 1-D sequence (swept, a dimension named after the
 parameter). The grid is the outer product of the swept parameters; it is cut
-into chunks of consecutive flat indices, each evaluated by the pure task
+into strided chunks of flat indices, each evaluated by the pure task
 :func:`run_chunk` serially, in local processes or on Dask.
 """
 
@@ -160,9 +160,9 @@ def _kernel_parameters(values: Mapping[str, ArrayLike]) -> dict[str, ArrayLike]:
 
 
 def run_chunk(scenario: str, axes: Mapping[str, NDArray[np.float64]],
-              fixed: Mapping[str, float], start: int, stop: int
+              fixed: Mapping[str, float], part: slice
               ) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
-    """Evaluate grasps ``start:stop`` (flat C-order indices) of an outer-product grid.
+    """Evaluate the grasps ``part`` (a slice of flat C-order indices) of an outer-product grid.
 
     A pure task: plain arrays and scalars in, arrays out.
 
@@ -174,18 +174,18 @@ def run_chunk(scenario: str, axes: Mapping[str, NDArray[np.float64]],
         Swept numeric parameters, in grid-axis order, in :func:`sweep` units.
     fixed : mapping of str to float
         The other numeric parameters of :func:`sweep`.
-    start, stop : int
-        Range of flat grid indices.
+    part : slice
+        Flat grid indices, e.g. ``slice(start, stop)`` or ``slice(j, None, m)``.
 
     Returns
     -------
     outcome : ndarray of int8
-        :class:`~underact.core.outcomes.Outcome` codes, shape ``(stop - start,)``.
+        :class:`~underact.core.outcomes.Outcome` codes, one per index of ``part``.
     max_force : ndarray of float
         ``F_Ru l/k1`` [k1/l], NaN where no force was simulated.
     """
     shape = tuple(a.size for a in axes.values())
-    index = np.unravel_index(np.arange(start, stop), shape)
+    index = np.unravel_index(np.arange(*part.indices(math.prod(shape))), shape)
     values = {name: a[i] for (name, a), i in zip(axes.items(), index, strict=True)}
     kw = _kernel_parameters({**fixed, **values})
     res = grasp_batch(scenario, kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"), **kw)
@@ -193,15 +193,22 @@ def run_chunk(scenario: str, axes: Mapping[str, NDArray[np.float64]],
     return res.outcome.astype(np.int8), np.where(defined, res.max_force, np.nan)
 
 
-Task = tuple[int, str, dict[str, NDArray[np.float64]], dict[str, float], int, int]
+Task = tuple[int, str, dict[str, NDArray[np.float64]], dict[str, float], slice]
 
 
 def _tasks(scenarios: list[str], axes: dict[str, NDArray[np.float64]],
            fixed: dict[str, float], chunk_size: int) -> Iterator[Task]:
+    """Chunks of at most ``chunk_size`` grasps, strided through the grid.
+
+    Chunk ``j`` of ``m`` takes every ``m``-th grasp from ``j``, so every chunk
+    mixes cheap and costly regions of the grid (costs differ by 30x between
+    contiguous blocks) and workers finish together.
+    """
     n = math.prod(a.size for a in axes.values())
+    m = math.ceil(n / chunk_size)
     for k, scenario in enumerate(scenarios):
-        for start in range(0, n, chunk_size):
-            yield k, scenario, axes, fixed, start, min(start + chunk_size, n)
+        for j in range(m):
+            yield k, scenario, axes, fixed, slice(j, None, m)
 
 
 def _run_serial(tasks: list[Task], jobs: int, address: str | None) -> Iterator[tuple[Task, tuple]]:
@@ -360,9 +367,9 @@ def _evaluate(scenarios: list[str], axes: dict[str, NDArray[np.float64]],
     max_force = np.empty(outcome.shape)
     with tqdm(total=outcome.size, unit="grasp", unit_scale=True, file=sys.stderr,
               disable=not _show_progress(progress), desc="sweep") as bar:
-        for (k, _, _, _, start, stop), (code, force) in _RUNNERS[backend](tasks, jobs, address):
-            outcome[k, start:stop], max_force[k, start:stop] = code, force
-            bar.update(stop - start)
+        for (k, _, _, _, part), (code, force) in _RUNNERS[backend](tasks, jobs, address):
+            outcome[k, part], max_force[k, part] = code, force
+            bar.update(code.size)
     return outcome.reshape(shape), max_force.reshape(shape)
 
 
