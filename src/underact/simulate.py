@@ -79,6 +79,8 @@ class GraspResult:
     object_center: tuple[float, float]
     events: tuple[Event, ...]
     trace: Trace
+    side_contact: str = "fail"
+    distal_force: str = "derived"
     version: str = field(default=__version__)
 
     @property
@@ -109,6 +111,8 @@ class GraspResult:
                 "skin_stiffness": self.hand.skin_stiffness,
                 "friction": self.hand.friction,
                 "travel": self.travel,
+                "side_contact": self.side_contact,
+                "distal_force": self.distal_force,
             },
             "units": "lengths in l, torques in k1, forces in k1/l, angles in rad",
             "object_center": list(self.object_center),
@@ -158,7 +162,7 @@ def _events(p: sc.GraspPlan, outcome: Outcome) -> list[tuple[str, float]]:
     if p.scenario in ("1", "1a"):
         events.append(("links 2 and 4 contact", s_end))
     else:
-        events.append(("link 4 contact", float(p.td)))
+        events.append(("link 4 contact", float(p.t4)))
         if not bool(p.three_contact):
             events.append(("link 2 contact", s_end))
     return [(n, min(s, s_end)) for n, s in events]
@@ -170,6 +174,9 @@ def simulate(
     scenario: str = "1",
     travel: float = 0.0,
     samples: int = 200,
+    *,
+    side_contact: str = "fail",
+    distal_force: str = "derived",
 ) -> GraspResult:
     """Simulate one quasi-static grasp (Section 2.2).
 
@@ -180,6 +187,8 @@ def simulate(
     scenario : "1", "1a", "2" or "2b" (see :mod:`underact.core.scenarios`).
     travel : forward travel ``y`` after first contact [l], scenario 1a only, >= 0.
     samples : number of trace samples over the actuation (>= 2).
+    side_contact, distal_force : model options, see
+        :func:`underact.core.scenarios.plan` and ``docs/model.md``.
 
     Raises
     ------
@@ -194,9 +203,14 @@ def simulate(
         raise InvalidParameterError("travel", travel, "0 unless scenario is 1a")
     if samples < 2:
         raise InvalidParameterError("samples", samples, "an integer >= 2")
+    if side_contact not in sc.SIDE_CONTACT_RULES:
+        raise InvalidParameterError("side_contact", side_contact, f"one of {', '.join(sc.SIDE_CONTACT_RULES)}")
+    if distal_force not in sc.DISTAL_FORCE_RULES:
+        raise InvalidParameterError("distal_force", distal_force, f"one of {', '.join(sc.DISTAL_FORCE_RULES)}")
     obj.check_fits(hand)
     params = hand.core_parameters()
-    p = sc.plan(scenario, obj.radius, obj.offset, hand.torque_ratio, travel=travel, **params)
+    p = sc.plan(scenario, obj.radius, obj.offset, hand.torque_ratio, travel=travel,
+                side_contact=side_contact, distal_force=distal_force, **params)
     batch = sc.evaluate(p)
     outcome = Outcome(int(batch.outcome))
     events = _events(p, outcome) if math.isfinite(float(batch.max_force)) else []
@@ -218,4 +232,6 @@ def simulate(
             for i, (n, s) in enumerate(events)
         ) if ev_state is not None else (),
         trace=trace,
+        side_contact=side_contact,
+        distal_force=distal_force,
     )

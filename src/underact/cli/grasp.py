@@ -61,6 +61,8 @@ def grasp(
     friction: Annotated[float, typer.Option("--friction", help="Coefficient of friction mu.")] = paper.FRICTION,
     skin_stiffness: Annotated[float, typer.Option("--skin-stiffness", help="Skin stiffness k_s [k1/l^2].")] = paper.SKIN_STIFFNESS,
     force_limit: Annotated[float, typer.Option("--force-limit", help="Limit on F_Ru l/k1.")] = paper.FORCE_LIMIT,
+    side_contact: Annotated[str, typer.Option("--side-contact", help="Link 4 side contact before link 3: fail or wrap.")] = "fail",
+    distal_force: Annotated[str, typer.Option("--distal-force", help="Two-link distal force: derived or paper.")] = "derived",
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Write the result (with trace) to a JSON file.")] = None,
     plot: Annotated[Path | None, typer.Option("--plot", help="Draw the grasp and its force history (PNG/SVG).")] = None,
@@ -72,7 +74,8 @@ def grasp(
             stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness, friction=friction,
             force_limit=force_limit,
         )
-        result = simulate(hand, GraspObject(radius, xc), scenario=scenario, travel=travel)
+        result = simulate(hand, GraspObject(radius, xc), scenario=scenario, travel=travel,
+                          side_contact=side_contact, distal_force=distal_force)
     except UnderactError as exc:
         fail(str(exc))
         return

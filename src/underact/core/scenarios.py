@@ -37,6 +37,10 @@ from .outcomes import NOT_SIMULATED, Outcome, is_enveloped
 Array = NDArray[np.float64]
 
 SCENARIOS = ("1", "1a", "2", "2b")
+#: How a side contact of link 4 before link 3 is treated (OPEN-QUESTIONS 4).
+SIDE_CONTACT_RULES = ("fail", "wrap")
+#: Distal normal force with two links in contact (OPEN-QUESTIONS 9).
+DISTAL_FORCE_RULES = ("derived", "paper")
 
 #: Finest torque step of the search for an early link-4 contact, as a
 #: fraction of finger 2's free closing (OPEN-QUESTIONS 4); steps are larger
@@ -54,6 +58,8 @@ class GraspPlan:
     """
 
     scenario: str
+    side_contact: str
+    distal_force: str
     r: Array
     x_c: Array  #: |x_c|; the mirror side is kept in ``side``
     side: Array  #: +1 for x_c >= 0, -1 for x_c < 0
@@ -74,6 +80,7 @@ class GraspPlan:
     tc1: Array  #: finger-1 torque at which link 1 presses (<= 0: preloaded by travel)
     tc3: Array  #: finger-2 torque at which link 3 touches (t3)
     td: Array  #: proximal torque at which a distal link touches
+    t4: Array  #: finger-2 torque from which link 4 bears load (td; later if wrapped)
     s_end: Array  #: progress at which the grasp sequence ends
     outcome: NDArray[np.int8]  #: outcome from geometry alone (forces may change it)
     three_contact: NDArray[np.bool_]  #: scenario 2 ended enveloped by links 1, 3, 4
@@ -163,6 +170,8 @@ def plan(
     friction: ArrayLike = 2.0,
     force_limit: ArrayLike = 1.0,
     travel: ArrayLike = 0.0,
+    side_contact: str = "fail",
+    distal_force: str = "derived",
 ) -> GraspPlan:
     """Contact geometry and event torques of a batch of grasps.
 
@@ -180,9 +189,22 @@ def plan(
     friction : ``mu`` [-], static = kinetic.
     force_limit : limit on ``F_Ru l/k1`` [-].
     travel : forward travel ``y`` after first contact [l], scenario 1a only.
+    side_contact : "fail" (default): link 4 touching the object along its
+        length before link 3 touches ends the grasp (``side_contact``).
+        "wrap": the finger is assumed to roll into its two-contact shape
+        without loading the object, and the sequence goes on from link-3
+        contact (an optimistic bound; tip contact and folding still fail).
+    distal_force : "derived" (default): the distal normal force follows the
+        net joint torque, ``a2 F_N2 = tau2 - k2 (psi2 - phi2)``, from
+        ``tau = J^T F``. "paper": the printed ``F_N2 = tau2/a2`` and joint-1
+        balance without the ``a2 F_N2`` moment (Section 2.1.2).
     """
     if scenario not in SCENARIOS:
         raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+    if side_contact not in SIDE_CONTACT_RULES:
+        raise ValueError(f"side_contact must be one of {SIDE_CONTACT_RULES}, got {side_contact!r}")
+    if distal_force not in DISTAL_FORCE_RULES:
+        raise ValueError(f"distal_force must be one of {DISTAL_FORCE_RULES}, got {distal_force!r}")
     r, x_c, rho, k_r, k_s, mu, phi1, phi2, limit, travel = _broadcast(
         r, x_c, torque_ratio, stiffness_ratio, skin_stiffness, friction, rest1, rest2,
         force_limit, travel,
@@ -228,6 +250,8 @@ def plan(
     t_fold = (np.pi - phi2) / rho
     early = alive & (np.isfinite(t_hit) | (td < tc3))
     folded = alive & ~np.isfinite(t_hit) & (t_fold < tc3)
+    wrapped = early & ~at_tip if side_contact == "wrap" else np.zeros(r.shape, dtype=bool)
+    early &= ~wrapped
     outcome[early & at_tip] = Outcome.TIP_CONTACT
     outcome[early & ~at_tip] = Outcome.SIDE_CONTACT
     outcome[folded] = Outcome.FOLD
@@ -235,27 +259,26 @@ def plan(
     alive &= ~(early | folded)
 
     t3 = np.maximum(tc3, 0.0)  # finger 2's torque at link 3 contact
+    t4 = np.maximum(td, t3)  # link 4 bears load once link 3 has touched
     three = np.zeros(r.shape, dtype=bool)
     if scenario in ("1", "1a"):
-        s_end = td
-        final_links = 4
+        s_end = t4
     else:
-        # Scenario 2 and 2b: link 4 touches at s = td, link 2 at s = t3 + td.
+        # Scenario 2 and 2b: link 4 touches at s = t4, link 2 at s = t3 + td.
         s_end = t3 + td
-        final_links = 4
         if scenario == "2":
             gap3 = geo.max_angular_gap(_contact_directions(psi_t1, psi_t3, psi_dc, links=3))
             three = alive & (gap3 < np.pi)
-            s_end = np.where(three, td, s_end)
-    gap = geo.max_angular_gap(_contact_directions(psi_t1, psi_t3, psi_dc, links=final_links))
+            s_end = np.where(three, t4, s_end)
+    gap = geo.max_angular_gap(_contact_directions(psi_t1, psi_t3, psi_dc, links=4))
     outcome[alive & ~three & (gap >= np.pi)] = Outcome.NO_ENVELOPE
     s_end = np.where(np.isfinite(t_fail), t_fail, s_end)
     s_end = np.where(first == geo.FIRST_PROXIMAL, s_end, 0.0)
 
     return GraspPlan(
-        scenario=scenario, r=r, x_c=xc, side=side, rho=rho, k_r=k_r, k_s=k_s, mu=mu,
+        scenario=scenario, side_contact=side_contact, distal_force=distal_force, r=r, x_c=xc, side=side, rho=rho, k_r=k_r, k_s=k_s, mu=mu,
         phi1=phi1, phi2=phi2, force_limit=limit, travel=travel, first=first, y_c=y_c,
-        psi_t1=psi_t1, psi_t3=psi_t3, a=a, psi_dc=psi_dc, tc1=tc1, tc3=tc3, td=td,
+        psi_t1=psi_t1, psi_t3=psi_t3, a=a, psi_dc=psi_dc, tc1=tc1, tc3=tc3, td=td, t4=t4,
         s_end=s_end, outcome=outcome, three_contact=three,
     )
 
@@ -277,7 +300,7 @@ def proximal_torques(p: GraspPlan, s: Array) -> tuple[Array, Array]:
     tau1 = np.maximum(s - t3, 0.0)
     if p.scenario == "2":
         return tau1, s
-    return tau1, np.minimum(s, p.td)  # 2b: finger 2 held once link 4 touches
+    return tau1, np.minimum(s, p.t4)  # 2b: finger 2 held once link 4 touches
 
 
 @dataclass(frozen=True)
@@ -322,7 +345,13 @@ def _finger_state(p: GraspPlan, tau: Array, tc: Array, psi_t: Array, finger: int
     fn_d = np.zeros_like(fn_p)
     ft_d = np.zeros_like(fn_p)
     converged = np.ones(fn_p.shape, dtype=bool)
-    if np.any(two_link):
+    if np.any(two_link) and p.distal_force == "paper":
+        # Section 2.1.2 as printed: F_N2 = tau2/a2 and
+        # tau1 = a1 F_N1 + F_N2 l cos(psi2) (+ F_T2 l sin(psi2), F_T2 neglected).
+        fn_d = np.where(two_link, p.k_r * p.rho * tau / (1.0 - p.a), 0.0)
+        fn_p = np.where(two_link, (tau - tc - fn_d * np.cos(p.psi_dc)) / p.a, fn_p)
+        ft_p = np.where(two_link, skin_single(np.maximum(fn_p, 0.0), p.a, p.k_s, p.mu)[0], ft_p)
+    elif np.any(two_link):
         forces, _, conv = two_link_contact(
             psi_t[two_link], p.psi_dc[two_link], p.a[two_link], (tau - tc)[two_link],
             (p.k_r * p.rho * (tau - p.td))[two_link], p.k_r[two_link], p.k_s[two_link],
@@ -375,7 +404,7 @@ def event_progress(p: GraspPlan) -> Array:
     maximum lies at an event (OPEN-QUESTIONS 15).
     """
     t3 = np.maximum(p.tc3, 0.0)
-    cand = np.stack([np.zeros_like(p.s_end), t3, p.td, p.s_end], axis=-1)
+    cand = np.stack([np.zeros_like(p.s_end), t3, p.td, p.t4, p.s_end], axis=-1)
     cand = np.where(np.isfinite(cand), cand, 0.0)
     return np.minimum(cand, p.s_end[..., None])
 
