@@ -10,13 +10,15 @@ measures under both range rules (OPEN-QUESTIONS 7), checks every claim of
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from collections.abc import Iterator, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import xarray as xr
@@ -31,6 +33,9 @@ from .parameters import dollar_howe_2011 as dh
 from .quality import RANGE_RULES, quality
 from .simulate import GraspResult, simulate
 from .sweep import sweep
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: Default output folder of ``underact reproduce``.
 DEFAULT_OUT = Path("underact-results")
@@ -47,6 +52,8 @@ FIG12_RADII = (0.1, 0.5, 0.9)
 GALLERY_OUTCOMES = (Outcome.SUCCESS, Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, Outcome.FORCE_LIMIT)
 #: Figure file stems, in the order they are drawn.
 FIGURES = ("fig09", "fig10", "fig11", "fig12", "fig13", "fig14", "gallery")
+#: The same, slowest to draw first, so parallel workers finish together.
+_SLOWEST_FIRST = ("fig11", "fig09", "fig14", "gallery", "fig13", "fig10", "fig12")
 
 
 @dataclass(frozen=True)
@@ -219,17 +226,15 @@ def _step(bar: tqdm, name: str) -> Iterator[None]:
     bar.update()
 
 
-def draw_figures(results: Results, out: Path, bar: tqdm) -> dict[str, list[Path]]:
-    """Draw every figure of :data:`FIGURES` into ``out``; stem -> files written."""
+def figure(stem: str, results: Results) -> Figure:
+    """Draw one figure of :data:`FIGURES` from the results."""
     from .figures import quality as qfig
-    from .figures import save_figure
     from .figures.gallery import gallery
     from .figures.maps import force_map
     from .quality import figure12_curves
 
     q1 = results.quality["envelope"]["1"]
     s1, s2 = results.sweeps["1"], results.sweeps["2"]
-    cases = pick_cases(s1)
     makers = {
         "fig09": lambda: force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)"),
         "fig10": lambda: qfig.figure10(q1, r=FIG10_RADIUS, sigma=FIG10_SIGMA),
@@ -239,14 +244,48 @@ def draw_figures(results: Results, out: Path, bar: tqdm) -> dict[str, list[Path]
             {f"scenario 1a, travel $y/l = {dh.TRAVEL_FIG13:g}$": results.quality["envelope"]["1a"],
              "scenario 1, no travel": q1}, r=FIG10_RADIUS, sigma=FIG10_SIGMA),
         "fig14": lambda: force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)"),
-        "gallery": lambda: gallery([simulate_case(c, s1) for c in cases],
+        "gallery": lambda: gallery([simulate_case(c, s1) for c in pick_cases(s1)],
                                    title="Grasps at their final state (scenario 1)"),
     }
-    paths = {}
-    for stem in FIGURES:
-        with _step(bar, stem):
-            paths[stem] = save_figure(makers[stem](), out, stem)
-    return paths
+    return makers[stem]()
+
+
+def render_figure(stem: str, results: Results, out: Path) -> list[Path]:
+    """Draw one figure and write it as PNG and SVG into ``out``: a pure task."""
+    from .figures import save_figure
+
+    return save_figure(figure(stem, results), out, stem)
+
+
+def draw_figures(results: Results, out: Path, bar: tqdm, jobs: int | None = None) -> dict[str, list[Path]]:
+    """Draw every figure of :data:`FIGURES` into ``out``, in ``jobs`` processes.
+
+    Returns
+    -------
+    dict
+        Figure stem -> files written, in the order of :data:`FIGURES`.
+    """
+    # Import matplotlib once here: forked workers inherit it.
+    from . import figures  # noqa: F401
+
+    workers = min(jobs or default_jobs(), len(FIGURES))
+    paths: dict[str, list[Path]] = {}
+    if workers == 1:
+        for stem in FIGURES:
+            with _step(bar, stem):
+                paths[stem] = render_figure(stem, results, out)
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(render_figure, stem, results, out): stem for stem in _SLOWEST_FIRST}
+            for done in as_completed(futures):
+                with _step(bar, futures[done]):
+                    paths[futures[done]] = done.result()
+    return {stem: paths[stem] for stem in FIGURES}
+
+
+def default_jobs() -> int:
+    """Cores available to this process."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 @dataclass(frozen=True)
@@ -283,18 +322,20 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     reqs = requests(quick, options)
+    # Quick grids take less time than starting sweep worker processes.
+    sweep_jobs = 1 if quick and jobs is None else jobs
     total = len(reqs) + 1 + len(FIGURES) + 1
     with tqdm(total=total, desc="reproduce", unit="step", file=sys.stderr,
               disable=not progress) as bar:
         sweeps, reused = {}, {}
         for req in reqs:
             with _step(bar, req.name):
-                ds, reused[req.name] = run_sweep(req, out, jobs=jobs, progress=progress)
+                ds, reused[req.name] = run_sweep(req, out, jobs=sweep_jobs, progress=progress)
                 sweeps.update(split_scenarios(ds))
         with _step(bar, "quality and claims"):
             qualities, verdicts = analyse(sweeps)
         results = Results(sweeps, qualities, verdicts, reused, quick, dict(options or {}))
-        figures = draw_figures(results, out, bar)
+        figures = draw_figures(results, out, bar, jobs)
         with _step(bar, "report"):
             md, html = write_report(results, figures, out)
     return ReproduceOutput(out, figures, md, html, verdicts["envelope"], time.perf_counter() - start)

@@ -15,6 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 #: Axis labels of the swept quantities, in the paper's normalised units.
@@ -43,6 +44,37 @@ FORCE_CMAP = "YlOrRd"
 QUALITY_CMAP = "viridis"
 
 
+def panel_figure(nrows: int, ncols: int, panel: tuple[float, float], *,
+                 margins: tuple[float, float, float, float] = (0.7, 0.3, 0.6, 0.6),
+                 gaps: tuple[float, float] = (0.6, 0.7)) -> tuple[Figure, np.ndarray]:
+    """A figure with a fixed grid of equal panels, sized in inches.
+
+    Fixed margins instead of a layout engine keep saving fast: a layout
+    engine measures every tick label of every panel each time.
+
+    Parameters
+    ----------
+    nrows, ncols : grid shape.
+    panel : (width, height) of one panel [in].
+    margins : (left, right, bottom, top) around the grid [in].
+    gaps : (horizontal, vertical) space between panels [in].
+
+    Returns
+    -------
+    (Figure, ndarray of Axes)
+        The axes in a ``(nrows, ncols)`` array.
+    """
+    (w, h), (left, right, bottom, top), (wgap, hgap) = panel, margins, gaps
+    width = left + right + ncols * w + (ncols - 1) * wgap
+    height = bottom + top + nrows * h + (nrows - 1) * hgap
+    with plt.rc_context(STYLE):
+        fig = plt.figure(figsize=(width, height))
+        axes = fig.subplots(nrows, ncols, squeeze=False)
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
+                        top=1 - top / height, wspace=wgap / w, hspace=hgap / h)
+    return fig, axes
+
+
 def save_figure(fig: Figure, directory: Path, stem: str,
                 formats: Sequence[str] = ("png", "svg")) -> list[Path]:
     """Write ``fig`` as ``directory/stem.<format>`` for each format, then close it.
@@ -62,11 +94,6 @@ def save_figure(fig: Figure, directory: Path, stem: str,
         The files written, in the order of ``formats``.
     """
     directory.mkdir(parents=True, exist_ok=True)
-    engine = fig.get_layout_engine()
-    if engine is not None:
-        # Lay out once for all formats: the layout dominates the cost of a save.
-        engine.execute(fig)
-        fig.set_layout_engine("none")
     paths = []
     with matplotlib.rc_context(STYLE):
         for fmt in formats:

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 
 from ..simulate import GraspResult
-from . import STYLE
+from . import STYLE, panel_figure
 from .grasp import plot_grasp
 
 
@@ -27,15 +27,18 @@ def gallery(results: Sequence[GraspResult], *, fig: Figure | None = None, title:
     Figure
         One axes per grasp, titled with its outcome and parameters.
     """
+    if fig is None:
+        fig, axes = panel_figure(1, len(results), (3.4, 1.95), margins=(0.6, 0.2, 0.5, 1.0),
+                                 gaps=(0.6, 0.0))
+    else:
+        axes = fig.subplots(1, len(results), squeeze=False)
     with plt.rc_context(STYLE):
-        fig = fig or plt.figure(figsize=(3.4 * len(results), 3.8), layout="constrained")
-        axes = fig.subplots(1, len(results), squeeze=False)[0]
-        for ax, res in zip(axes, results, strict=True):
+        for ax, res in zip(axes[0], results, strict=True):
             plot_grasp(res, ax=ax)
-            force = "no force" if res.max_force is None else f"max $F_{{Ru}}l/k_1$ = {res.max_force:.3g}"
+            force = "no force" if res.max_force is None else f"max F_Ru l/k₁ = {res.max_force:.3g}"
             ax.set_title(f"{res.outcome.name.lower().replace('_', ' ')}\n"
-                         f"$r/l$ = {res.obj.radius:g}, $x_c/l$ = {res.obj.offset:g}, "
-                         f"$\\tau_r/k_r$ = {res.hand.torque_ratio:g}\n{force}", fontsize=8)
+                         f"r/l = {res.obj.radius:g}, x_c/l = {res.obj.offset:g}, "
+                         f"τ_r/k_r = {res.hand.torque_ratio:g}\n{force}", fontsize=8)
         if title:
             fig.suptitle(title)
     return fig

@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Rectangle
 
 from ..core.outcomes import Outcome, is_enveloped
-from . import FORCE_CMAP, LABELS, STYLE
+from . import FORCE_CMAP, LABELS, STYLE, panel_figure
 
 #: Headroom above the largest enveloped position in each panel [fraction].
 _HEADROOM = 0.15
@@ -72,7 +72,7 @@ def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
     ax.set_xlim(tr[0], tr[-1])
     ax.set_xlabel(LABELS["torque_ratio"])
     ax.set_ylabel(LABELS["x_c"])
-    ax.set_title(f"$r/l = {float(ds_r['r']):.1f}$")
+    ax.set_title(f"r/l = {float(ds_r['r']):g}")
     return ax
 
 
@@ -95,22 +95,29 @@ def force_map(ds: xr.Dataset, *, radii: Sequence[float] | None = None,
         One axes per radius followed by the colour-bar axes.
     """
     radii = ds["r"].values if radii is None else np.asarray(radii)
+    if fig is None:
+        fig, axes = panel_figure(1, len(radii), (2.5, 2.5), margins=(0.65, 1.05, 1.0, 0.6),
+                                 gaps=(0.6, 0.0))
+    else:
+        axes = fig.subplots(1, len(radii), squeeze=False)
+    axes = axes[0]
     with plt.rc_context(STYLE):
-        fig = fig or plt.figure(figsize=(2.9 * len(radii) + 1.2, 3.6), layout="constrained")
-        axes = fig.subplots(1, len(radii), squeeze=False)[0]
         norm = Normalize(0.0, float(ds.attrs["force_limit"]))
         for ax, r in zip(axes, radii, strict=True):
             force_panel(ds.sel(r=r), ax, norm=norm, range_var=range_var)
         for ax in axes[1:]:
             ax.set_ylabel("")
-        bar = fig.colorbar(axes[0].collections[0], ax=list(axes), shrink=0.9, pad=0.01)
+        pos = axes[-1].get_position()
+        width = fig.get_figwidth()
+        cax = fig.add_axes((pos.x1 + 0.2 / width, pos.y0, 0.12 / width, pos.height))
+        bar = fig.colorbar(axes[0].collections[0], cax=cax)
         bar.set_label(LABELS["max_force"])
         handles = [
             Patch(facecolor=_LIMIT_COLOUR, label=f"enveloped, force > {norm.vmax:g}"),
             Patch(facecolor="white", edgecolor="0.6", hatch=_HATCH, label="not enveloped"),
             plt.Line2D([], [], color=_RANGE_COLOUR, label=r"successful range $x_{c\,max}$"),
         ]
-        fig.legend(handles=handles, loc="outside lower center", ncols=3, frameon=False)
+        fig.legend(handles=handles, loc="lower center", ncols=3, frameon=False)
         if title:
             fig.suptitle(title)
     return fig

@@ -14,17 +14,20 @@ import numpy as np
 import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import FormatStrFormatter, MaxNLocator
 
 from ..quality import normalised_average
-from . import FORCE_CMAP, LABELS, QUALITY_CMAP, STYLE
+from . import FORCE_CMAP, LABELS, QUALITY_CMAP, STYLE, panel_figure
 
 #: Number of filled contour bands per panel.
 LEVELS = 12
 _STAR = {"marker": "*", "s": 90, "color": "white", "edgecolors": "black", "linewidths": 0.7,
-         "zorder": 3}
+         "zorder": 3, "clip_on": False}
 #: Quality drawn darker where it is higher, as the paper shades Q; forces keep
 #: the colours of Figs. 9 and 14.
 _Q_CMAP = QUALITY_CMAP + "_r"
+#: Plain-text panel labels: mathtext parsing of many distinct strings is slow.
+_Q_LABEL = "Q [l/k₁]"
 
 
 def _levels(values: np.ndarray) -> np.ndarray:
@@ -61,8 +64,10 @@ def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
     z = q.transpose("x_t", "torque_ratio").values
     tr, xt = q["torque_ratio"].values, q["x_t"].values
     cs = ax.contourf(tr, xt, z, levels=_levels(z), cmap=cmap)
-    bar = ax.figure.colorbar(cs, ax=ax, pad=0.02)
+    bar = ax.figure.colorbar(cs, cax=ax.inset_axes((1.03, 0.0, 0.05, 1.0)))
     bar.set_label(label)
+    bar.ax.yaxis.set_major_locator(MaxNLocator(5))
+    bar.ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
     bar.ax.tick_params(labelsize=7)
     if optimum is not None and np.isfinite(z).any():
         pick = np.nanargmax if optimum == "max" else np.nanargmin
@@ -72,6 +77,14 @@ def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
     ax.set_ylabel(LABELS["x_t"])
     ax.set_title(title)
     return ax
+
+
+def _axes(fig: Figure | None, nrows: int, ncols: int) -> np.ndarray:
+    """A ``(nrows, ncols)`` array of axes on ``fig``, or on a new figure sized for colour bars."""
+    if fig is None:
+        return panel_figure(nrows, ncols, (2.7, 2.1), margins=(0.65, 0.9, 0.55, 0.65),
+                            gaps=(1.3, 0.65))[1]
+    return fig.subplots(nrows, ncols, squeeze=False)
 
 
 def _at(qds: xr.Dataset, var: str, **sel: float) -> xr.DataArray:
@@ -94,15 +107,16 @@ def figure10(qds: xr.Dataset, *, r: float, sigma: float, fig: Figure | None = No
         Two axes (a) ``Q_FRu`` with its minimum starred, (b) ``Q_xcmax`` with
         its maximum starred, each followed by its colour bar.
     """
+    ax_f, ax_x = _axes(fig, 1, 2)[0]
+    fig = ax_f.figure
     with plt.rc_context(STYLE):
-        fig = fig or plt.figure(figsize=(9.5, 3.6), layout="constrained")
-        ax_f, ax_x = fig.subplots(1, 2)
         quality_panel(_at(qds, "Q_FRu", r=r, sigma=sigma), ax_f, cmap=FORCE_CMAP,
                       title=r"(a) force quality $Q_{F_{Ru}}$ (lower is better)",
                       label=r"$Q_{F_{Ru}}$ [$k_1/l$]", optimum="min")
         quality_panel(_at(qds, "Q_xcmax", r=r, sigma=sigma), ax_x,
                       title=r"(b) range quality $Q_{x_{c\,max}}$", label=r"$Q_{x_{c\,max}}$ [-]")
-        fig.suptitle(f"Fig. 10 - quality measures, $r/l = {r:g}$, $\\sigma/l = {sigma:g}$")
+        ax_x.set_ylabel("")
+        fig.suptitle(f"Fig. 10 - quality measures, r/l = {r:g}, σ/l = {sigma:g}")
     return fig
 
 
@@ -125,21 +139,21 @@ def figure11(qds: xr.Dataset, *, radii: Sequence[float], sigmas: Sequence[float]
     """
     average = normalised_average(qds)
     nrows, ncols = len(radii) + 1, len(sigmas)
+    axes = _axes(fig, nrows, ncols)
+    fig = axes[0, 0].figure
     with plt.rc_context(STYLE):
-        fig = fig or plt.figure(figsize=(3.5 * ncols, 2.6 * nrows), layout="constrained")
-        axes = fig.subplots(nrows, ncols, squeeze=False)
         sizes = ", ".join(f"{v:g}" for v in qds["r"].values)
         for j, s in enumerate(sigmas):
             for i, r in enumerate(radii):
                 quality_panel(_at(qds, "Q", r=r, sigma=s), axes[i, j],
-                              title=f"$r/l = {r:g}$, $\\sigma/l = {s:g}$", label=r"$Q$ [$l/k_1$]")
+                              title=f"r/l = {r:g}, σ/l = {s:g}", label=_Q_LABEL)
             quality_panel(average.sel(sigma=s).transpose("torque_ratio", "x_t"), axes[-1, j],
-                          title=f"normalised average, $\\sigma/l = {s:g}$", label=r"$\bar{Q}$ [-]")
+                          title=f"normalised average, σ/l = {s:g}", label="normalised Q [-]")
         for ax in axes[:-1].ravel():
             ax.set_xlabel("")
         for ax in axes[:, 1:].ravel():
             ax.set_ylabel("")
-        fig.suptitle(f"Fig. 11 - overall quality $Q$ (last row: average over $r/l$ = {sizes})")
+        fig.suptitle(f"Fig. 11 - overall quality Q (last row: normalised average over r/l = {sizes})")
     return fig
 
 
@@ -159,17 +173,17 @@ def figure12(curves: xr.Dataset, *, radii: Sequence[float], ax: Axes | None = No
     """
     with plt.rc_context(STYLE):
         if ax is None:
-            _, ax = plt.subplots(figsize=(6.0, 3.8), layout="constrained")
+            ax = panel_figure(1, 1, (4.8, 3.0), margins=(0.7, 0.2, 0.55, 0.4))[1][0, 0]
         tr = curves["torque_ratio"].values
         for r in radii:
-            ax.plot(tr, curves["normalised"].sel(r=r).values, "-", label=f"$r/l = {r:g}$")
+            ax.plot(tr, curves["normalised"].sel(r=r).values, "-", label=f"r/l = {r:g}")
         ax.plot(tr, curves["mean"].values, ":", color="black", linewidth=1.6, label="mean over sizes")
         ax.plot(tr, curves["minimum"].values, "--", color="black", label="minimum over sizes")
         ax.set_xlim(tr[0], tr[-1])
         ax.set_ylim(0.0, 1.05)
         ax.set_xlabel(LABELS["torque_ratio"])
-        ax.set_ylabel(r"normalised $\max_{x_t} Q$ [-]")
-        ax.set_title(f"Fig. 12 - normalised quality, $\\sigma/l = {curves.attrs['sigma']:g}$")
+        ax.set_ylabel(r"normalised best-target quality $Q$ [-]")
+        ax.set_title(f"Fig. 12 - normalised quality, σ/l = {curves.attrs['sigma']:g}")
         ax.grid(alpha=0.3)
         ax.legend(frameon=False, fontsize=8)
     return ax
@@ -191,10 +205,12 @@ def figure13(panels: Mapping[str, xr.Dataset], *, r: float, sigma: float,
     Figure
         One axes per panel, each followed by its colour bar.
     """
+    axes = _axes(fig, 1, len(panels))[0]
+    fig = axes[0].figure
     with plt.rc_context(STYLE):
-        fig = fig or plt.figure(figsize=(4.8 * len(panels), 3.6), layout="constrained")
-        axes = fig.subplots(1, len(panels), squeeze=False)[0]
         for ax, (title, qds) in zip(axes, panels.items(), strict=True):
-            quality_panel(_at(qds, "Q", r=r, sigma=sigma), ax, title=title, label=r"$Q$ [$l/k_1$]")
-        fig.suptitle(f"Fig. 13 - forward travel after contact, $r/l = {r:g}$, $\\sigma/l = {sigma:g}$")
+            quality_panel(_at(qds, "Q", r=r, sigma=sigma), ax, title=title, label=_Q_LABEL)
+        for ax in axes[1:]:
+            ax.set_ylabel("")
+        fig.suptitle(f"Fig. 13 - forward travel after contact, r/l = {r:g}, σ/l = {sigma:g}")
     return fig
