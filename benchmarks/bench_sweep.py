@@ -7,9 +7,9 @@ prints a table::
     python benchmarks/bench_sweep.py                 # scenarios 1, 1a, 2, 2b; 1 and all cores
     python benchmarks/bench_sweep.py --scenarios 1 --jobs 1,2
 
-``wall s`` is the time of the ``sweep()`` call (process pool start, grid
-evaluation and Dataset assembly), after an untimed two-grasp sweep has done
-the one-time lazy imports and JIT-cache loads. ``peak MiB`` is the peak resident memory of the
+``wall s`` is the time of the fastest of ``--repeat`` ``sweep()`` calls
+(process pool start, grid evaluation and Dataset assembly), after an untimed
+two-grasp sweep has done the one-time lazy imports and JIT-cache loads. ``peak MiB`` is the peak resident memory of the
 main process plus that of the largest worker times the number of workers: an
 upper bound, as forked workers share the pages of the libraries.
 """
@@ -28,25 +28,27 @@ import time
 CASES = {"1": 0.0, "1a": 0.09, "2": 0.0, "2b": 0.0}
 
 
-def run_case(scenario: str, jobs: int) -> dict[str, float]:
-    """Sweep the default grid once and measure it (runs inside the child process)."""
+def run_case(scenario: str, jobs: int, repeat: int) -> dict[str, float]:
+    """Sweep the default grid ``repeat`` times; the fastest run (runs in the child process)."""
     from underact.parameters import dollar_howe_2011 as dh
     from underact.sweep import sweep
 
     sweep(0.5, [0.0, 0.1], 1.0, scenario=scenario, backend="serial")  # lazy imports, JIT caches
-    start = time.perf_counter()
-    ds = sweep(dh.RADII, dh.offsets(), dh.TORQUE_RATIOS, scenario=scenario,
-               travel=CASES[scenario], jobs=jobs, progress=False)
-    wall = time.perf_counter() - start
+    walls = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        ds = sweep(dh.RADII, dh.offsets(), dh.TORQUE_RATIOS, scenario=scenario,
+                   travel=CASES[scenario], jobs=jobs, progress=False)
+        walls.append(time.perf_counter() - start)
     main = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     worker = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    return {"grasps": int(ds["outcome"].size), "wall": wall,
+    return {"grasps": int(ds["outcome"].size), "wall": min(walls),
             "peak": main + (jobs * worker if jobs > 1 else 0.0)}
 
 
-def measure(scenario: str, jobs: int) -> dict[str, float]:
+def measure(scenario: str, jobs: int, repeat: int) -> dict[str, float]:
     """Run :func:`run_case` in a fresh interpreter and return its measurements."""
-    out = subprocess.run([sys.executable, __file__, "--case", scenario, str(jobs)],
+    out = subprocess.run([sys.executable, __file__, "--case", scenario, str(jobs), str(repeat)],
                          check=True, capture_output=True, text=True)
     return json.loads(out.stdout)
 
@@ -56,16 +58,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenarios", default=",".join(CASES))
     parser.add_argument("--jobs", default=",".join(dict.fromkeys(["1", str(cores)])))
-    parser.add_argument("--case", nargs=2, metavar=("SCENARIO", "JOBS"), help=argparse.SUPPRESS)
+    parser.add_argument("--repeat", type=int, default=3, help="runs per case; the fastest counts")
+    parser.add_argument("--case", nargs=3, metavar=("SCENARIO", "JOBS", "REPEAT"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.case:
-        print(json.dumps(run_case(args.case[0], int(args.case[1]))))
+        print(json.dumps(run_case(args.case[0], int(args.case[1]), int(args.case[2]))))
         return
     header = f"{'scenario':>8} {'jobs':>4} {'grasps':>8} {'wall s':>7} {'grasps/s':>9} {'per core':>9} {'peak MiB':>8}"
     print(header)
     for scenario in args.scenarios.split(","):
         for jobs in (int(j) for j in args.jobs.split(",")):
-            m = measure(scenario, jobs)
+            m = measure(scenario, jobs, args.repeat)
             rate = m["grasps"] / m["wall"]
             print(f"{scenario:>8} {jobs:>4} {m['grasps']:>8} {m['wall']:>7.2f} {rate:>9.0f} "
                   f"{rate / jobs:>9.0f} {m['peak']:>8.0f}", flush=True)
