@@ -159,3 +159,32 @@ def test_tip_contact_at_high_torque_ratio():
 def test_beyond_proximal_reach_named_outcomes():
     b = sc.grasp_batch("1", 0.3, np.array([0.9, 1.2, 2.0]), 1.0)
     assert list(b.outcome) == [Outcome.DISTAL_FIRST_CONTACT, Outcome.DISTAL_FIRST_CONTACT, Outcome.MISS]
+
+
+def test_wrap_option_only_removes_side_contact_failures(paper_grid):
+    """side_contact="wrap" turns side contacts into continued grasps; every other
+    grasp is unchanged, and the enveloped range can only grow."""
+    g = paper_grid
+    a = sc.grasp_batch("1", g["r"], g["x_c"], g["torque_ratio"])
+    b = sc.grasp_batch("1", g["r"], g["x_c"], g["torque_ratio"], side_contact="wrap")
+    side = a.outcome == Outcome.SIDE_CONTACT
+    assert side.any() and not (b.outcome == Outcome.SIDE_CONTACT).any()
+    np.testing.assert_array_equal(a.outcome[~side], b.outcome[~side])
+    np.testing.assert_array_equal(a.max_force[~side], b.max_force[~side])
+    X, P = np.meshgrid(XC, RHO, indexing="ij")
+    fail = x_cmax(sc.grasp_batch("1", 0.1, X, P), XC)
+    wrap = x_cmax(sc.grasp_batch("1", 0.1, X, P, side_contact="wrap"), XC)
+    assert np.all(wrap >= fail) and np.any(wrap > fail)
+
+
+def test_paper_distal_force_jumps_at_contact():
+    """distal_force="paper" (F_N2 = tau2/a2): link 4's force jumps from 0 to
+    k_r (tau_r/k_r) t_d / a2 when it touches; the derived balance starts near 0
+    (only the joint-2 spring's share of the skin's small deflections, k2 Delta2/a2)."""
+    for rule, jump in (("derived", False), ("paper", True)):
+        p = sc.plan("2", 0.7, 0.05, 1.0, distal_force=rule)
+        s = float(p.t4)
+        after = sc.state(p, np.array([s * (1 + 1e-6)])).normal[0, 3]
+        expected = float(p.k_r * p.rho * p.t4 / (1 - p.a))
+        assert (after == pytest.approx(expected, rel=1e-4)) == jump
+        assert (after < 0.01 * expected) == (not jump)

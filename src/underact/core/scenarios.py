@@ -248,14 +248,17 @@ def plan(
             xc[closing], y_c[closing], r[closing], phi1[closing], phi2[closing],
             rho[closing], tc3[closing])
     t_fold = (np.pi - phi2) / rho
-    early = alive & (np.isfinite(t_hit) | (td < tc3))
-    folded = alive & ~np.isfinite(t_hit) & (t_fold < tc3)
-    wrapped = early & ~at_tip if side_contact == "wrap" else np.zeros(r.shape, dtype=bool)
-    early &= ~wrapped
+    # If link 4 passes its tangent before link 3 touches (td < t3) it must have
+    # met the object; this backs up the search at its resolution limit.
+    t_contact = np.where(np.isfinite(t_hit), t_hit, np.where(td < tc3, np.maximum(td, 0.0), np.inf))
+    folded = alive & (t_fold < np.minimum(t_contact, tc3))
+    early = alive & ~folded & np.isfinite(t_contact)
+    if side_contact == "wrap":
+        early &= at_tip
     outcome[early & at_tip] = Outcome.TIP_CONTACT
     outcome[early & ~at_tip] = Outcome.SIDE_CONTACT
     outcome[folded] = Outcome.FOLD
-    t_fail = np.where(early, np.minimum(t_hit, np.maximum(td, 0.0)), np.where(folded, t_fold, np.inf))
+    t_fail = np.where(early, t_contact, np.where(folded, t_fold, np.inf))
     alive &= ~(early | folded)
 
     t3 = np.maximum(tc3, 0.0)  # finger 2's torque at link 3 contact
