@@ -179,15 +179,20 @@ def pick_cases(ds: xr.Dataset, outcomes: Sequence[Outcome] = GALLERY_OUTCOMES) -
     return cases
 
 
-def simulate_case(case: GalleryCase, ds: xr.Dataset) -> GraspResult:
-    """Re-simulate a gallery case with the fixed parameters of the sweep ``ds`` came from."""
+def simulate_case(case: GalleryCase, ds: xr.Dataset,
+                  options: Mapping[str, Any] | None = None) -> GraspResult:
+    """Re-simulate a gallery case with the fixed parameters of the sweep it came from.
+
+    ``options`` are the model options the sweep was run with, passed on to
+    :func:`underact.simulate.simulate`.
+    """
     a = ds.attrs
     hand = HandDesign(rest_angles=(a["rest_proximal"], a["rest_distal"]),
                       torque_ratio=case.torque_ratio, stiffness_ratio=a["stiffness_ratio"],
                       skin_stiffness=a["skin_stiffness"], friction=a["friction"],
                       force_limit=a["force_limit"])
     return simulate(hand, GraspObject(case.r, case.x_c), scenario=str(a["scenario"]),
-                    travel=float(a["travel"]))
+                    travel=float(a["travel"]), **dict(options or {}))
 
 
 @dataclass
@@ -244,7 +249,7 @@ def figure(stem: str, results: Results) -> Figure:
             {f"scenario 1a, travel $y/l = {dh.TRAVEL_FIG13:g}$": results.quality["envelope"]["1a"],
              "scenario 1, no travel": q1}, r=FIG10_RADIUS, sigma=FIG10_SIGMA),
         "fig14": lambda: force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)"),
-        "gallery": lambda: gallery([simulate_case(c, s1) for c in pick_cases(s1)],
+        "gallery": lambda: gallery([simulate_case(c, s1, results.options) for c in pick_cases(s1)],
                                    title="Grasps at their final state (scenario 1)"),
     }
     return makers[stem]()
@@ -297,6 +302,7 @@ class ReproduceOutput:
     report_md: Path
     report_html: Path
     claims: list[ClaimResult]  #: verdicts under the default (envelope) range rule
+    reused: dict[str, bool]  #: sweep cache name -> whether the cache was reused
     seconds: float
 
 
@@ -338,4 +344,5 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
         figures = draw_figures(results, out, bar, jobs)
         with _step(bar, "report"):
             md, html = write_report(results, figures, out)
-    return ReproduceOutput(out, figures, md, html, verdicts["envelope"], time.perf_counter() - start)
+    return ReproduceOutput(out, figures, md, html, verdicts["envelope"], reused,
+                           time.perf_counter() - start)

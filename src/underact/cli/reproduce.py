@@ -23,6 +23,9 @@ def reproduce_command(
         fail(f"--jobs = {jobs} is invalid: must be an integer >= 1")
     result = reproduce(out, quick=quick, jobs=jobs, progress=show_progress(quiet))
     held = sum(c.holds for c in result.claims)
+    reused = [name for name, hit in result.reused.items() if hit]
+    if reused:
+        typer.echo(f"reused cached sweeps: {', '.join(reused)}")
     typer.echo(f"{len(result.figures)} figures and the report written to {result.out} "
                f"in {result.seconds:.1f} s")
     typer.echo(f"claims: {held} of {len(result.claims)} hold (envelope rule); see {result.report_md}")

@@ -1,0 +1,99 @@
+"""``underact reproduce --quick``: every figure, the report, the claims table and the caches."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from underact import __version__
+from underact.claims import CHECKS
+from underact.cli import app
+from underact.io import read_dataset, write_dataset
+from underact.reproduce import FIGURES, SweepRequest, cached, grids, pick_cases, reproduce
+from underact.sweep import sweep
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    return reproduce(tmp_path_factory.mktemp("results"), quick=True)
+
+
+def test_every_figure_is_a_valid_png_and_svg(quick_run):
+    assert list(quick_run.figures) == list(FIGURES)
+    for stem in FIGURES:
+        png, svg = (quick_run.out / f"{stem}.{ext}" for ext in ("png", "svg"))
+        assert png.stat().st_size > 1000 and png.read_bytes().startswith(PNG_SIGNATURE), stem
+        assert svg.stat().st_size > 1000 and b"<svg" in svg.read_bytes()[:2000], stem
+
+
+def test_report_has_a_claims_row_per_claim(quick_run):
+    md = quick_run.report_md.read_text()
+    table = md.split("## Claims of Section 3")[1].split("###")[0]
+    ids = [c.id for c in quick_run.claims]
+    assert len(ids) == len(CHECKS)
+    for claim in quick_run.claims:
+        row = re.search(rf"^\| {re.escape(claim.id)} \| .*\| (holds|does not hold) \|$", table, re.M)
+        assert row, claim.id
+        assert row.group(1) == ("holds" if claim.holds else "does not hold")
+        assert claim.measured in row.group(0)
+
+
+def test_report_states_tolerances_and_both_range_rules(quick_run):
+    md = quick_run.report_md.read_text()
+    assert "### Tolerances" in md and "[0.71, 1.41]" in md
+    assert "| result | envelope rule | strict rule |" in md
+
+
+def test_html_report_embeds_every_figure(quick_run):
+    page = quick_run.report_html.read_text()
+    assert page.count("data:image/png;base64,") == len(FIGURES)
+    assert page.count("<tr>") > len(CHECKS)
+
+
+def test_cache_rejected_for_other_parameters_or_version(tmp_path):
+    g = grids(quick=True)
+    req = SweepRequest("s", ("1",), (0.5,), tuple(g["x_c"][:5]), (1.0,))
+    ds = sweep(list(req.r), list(req.x_c), list(req.torque_ratio), scenario=["1"], jobs=1,
+               progress=False)
+    ds.attrs["reproduce_request"] = req.key()
+    path = write_dataset(ds, tmp_path / "s.nc")
+    assert cached(path, req) is not None
+    other = SweepRequest("s", ("1",), (0.5,), tuple(g["x_c"][:5]), (2.0,))
+    assert cached(path, other) is None
+    old = read_dataset(path).assign_attrs(underact_version=__version__ + ".old")
+    write_dataset(old, path)
+    assert cached(path, req) is None
+    assert cached(tmp_path / "missing.nc", req) is None
+
+
+def test_quick_grids_are_coarser_than_the_paper():
+    quick, full = grids(quick=True), grids(quick=False)
+    assert np.diff(quick["x_c"])[0] == pytest.approx(0.01)
+    assert np.diff(quick["torque_ratio"])[0] == pytest.approx(0.1)
+    assert quick["x_c"].size < full["x_c"].size
+    assert np.array_equal(quick["r"], full["r"])
+
+
+def test_gallery_picks_the_median_point_of_each_outcome(quick_run):
+    s1 = read_dataset(quick_run.out / "sweep-1-2.nc").sel(scenario="1")
+    for case in pick_cases(s1):
+        assert int(s1["outcome"].sel(r=case.r, x_c=case.x_c, torque_ratio=case.torque_ratio)) == case.outcome
+
+
+def test_cli_quiet_run_reuses_the_caches(quick_run):
+    assert quick_run.reused == {"sweep-1-2": False, "sweep-1a": False}
+    result = CliRunner().invoke(app, ["reproduce", "--quick", "--quiet", "--out", str(quick_run.out)])
+    assert result.exit_code == 0, result.output
+    assert "reused cached sweeps: sweep-1-2, sweep-1a" in result.output
+    held = sum(c.holds for c in quick_run.claims)
+    assert f"claims: {held} of {len(quick_run.claims)} hold" in result.output
+
+
+def test_cli_rejects_zero_jobs(tmp_path):
+    result = CliRunner().invoke(app, ["reproduce", "--jobs", "0", "--out", str(tmp_path)])
+    assert result.exit_code == 2
