@@ -31,13 +31,15 @@ def test_sweep_writes_the_grid(sweep_file):
     assert ds.attrs["scenario"] == "1" and ds.attrs["rest_distal"] == 45.0
 
 
-def test_sweep_multiple_scenarios_and_friction(tmp_path):
+def test_sweep_multiple_scenarios_options_and_friction(tmp_path):
     out = tmp_path / "s.zarr"
     result = runner.invoke(app, ["sweep", "--out", str(out), *SMALL, "--scenario", "1,2",
+                                 "--side-contact", "fail,wrap", "--distal-force", "paper",
                                  "--friction", "0.5,2", "--backend", "serial"])
     assert result.exit_code == 0, result.output
     ds = read_dataset(out)
     assert list(ds["scenario"].values) == ["1", "2"] and ds.sizes["friction"] == 2
+    assert list(ds["side_contact"].values) == ["fail", "wrap"] and ds.attrs["distal_force"] == "paper"
 
 
 def test_quality_and_best(sweep_file, tmp_path):
@@ -70,6 +72,7 @@ def test_quality_and_best(sweep_file, tmp_path):
         (["sweep", "--out", "x.nc", "--jobs", "two"], "--jobs"),
         (["sweep", "--out", "x.nc", "--xc-stop", "far"], "--xc-stop"),
         (["sweep", "--out", "x.nc", "--backend", "gpu"], "--backend"),
+        (["sweep", "--out", "x.nc", "--side-contact", "roll"], "--side-contact"),
         (["sweep", "--out", "x.txt", "--radius", "0.5"], ".nc or .zarr"),
         (["best", "missing.nc"], "no such file"),
         (["quality", "missing.nc", "--out", "q.nc"], "no such file"),

@@ -21,9 +21,9 @@ TAU = [0.3, 1.0, 2.5]
 
 @pytest.fixture(scope="module")
 def two_scenarios():
-    """A sweep over scenario, size, offset, torque ratio and friction, in odd-sized chunks."""
-    return sweep(R, XC, TAU, scenario=["1", "2"], friction=[0.5, 2.0], chunk_size=37,
-                 backend="serial")
+    """A sweep over scenario, a model option, size, offset, torque ratio and friction."""
+    return sweep(R, XC, TAU, scenario=["1", "2"], side_contact=["fail", "wrap"], friction=[0.5, 2.0],
+                 chunk_size=37, backend="serial")
 
 
 def test_matches_grasp_batch_on_random_points(two_scenarios):
@@ -34,7 +34,7 @@ def test_matches_grasp_batch_on_random_points(two_scenarios):
         res = grasp_batch(str(point["scenario"]), point["r"], point["x_c"], point["torque_ratio"],
                           rest1=np.radians(25.0), rest2=np.radians(45.0), stiffness_ratio=1.0,
                           skin_stiffness=1000.0, friction=point["friction"], force_limit=1.0,
-                          travel=0.0)
+                          travel=0.0, side_contact=str(point["side_contact"]), distal_force="derived")
         got = ds.sel(point)
         assert int(got["outcome"]) == int(res.outcome)
         np.testing.assert_equal(float(got["max_force"]), float(res.max_force))
@@ -42,25 +42,26 @@ def test_matches_grasp_batch_on_random_points(two_scenarios):
 
 
 def test_process_backend_equals_serial(two_scenarios):
-    ds = sweep(R, XC, TAU, scenario=["1", "2"], friction=[0.5, 2.0], chunk_size=37, jobs=2,
-               backend="process")
+    ds = sweep(R, XC, TAU, scenario=["1", "2"], side_contact=["fail", "wrap"], friction=[0.5, 2.0],
+               chunk_size=37, jobs=2, backend="process")
     assert ds.identical(two_scenarios)
 
 
 def test_schema(two_scenarios):
     ds = two_scenarios
-    assert ds["outcome"].dims == ("scenario", "r", "x_c", "torque_ratio", "friction")
-    assert ds["x_cmax"].dims == ("scenario", "r", "torque_ratio", "friction")
+    assert ds["outcome"].dims == ("scenario", "side_contact", "r", "x_c", "torque_ratio", "friction")
+    assert ds["x_cmax"].dims == ("scenario", "side_contact", "r", "torque_ratio", "friction")
     assert list(ds["scenario"].values) == ["1", "2"]
     assert ds["success"].dtype == bool and ds["outcome"].dtype == np.int8
     assert ds["outcome"].attrs["flag_meanings"].split()[0] == "success"
     for name in ds.variables:
-        if name != "scenario":
-            assert {"units", "long_name"} <= set(ds[name].attrs), name
+        wanted = {"long_name"} if ds[name].dtype.kind == "U" else {"units", "long_name"}
+        assert wanted <= set(ds[name].attrs), name
     assert ds.attrs["underact_version"] == __version__
     assert ds.attrs["citation"] == dh.CITATION
     assert ds.attrs["range_rule"] == "envelope"
     assert ds.attrs["rest_proximal"] == 25.0 and ds.attrs["force_limit"] == 1.0
+    assert ds.attrs["distal_force"] == "derived"
     assert "friction" not in ds.attrs and "scenario" not in ds.attrs
 
 
@@ -119,7 +120,9 @@ def test_x_cmax_falls_as_torque_ratio_rises():
         ({"x_c": [0.2, 0.1]}, "x_c"), ({"x_c": -0.1}, "x_c"),
         ({"torque_ratio": 0.0}, "torque_ratio"), ({"torque_ratio": [1.0, -1.0]}, "torque_ratio"),
         ({"friction": -0.1}, "friction"), ({"scenario": "3"}, "scenario"),
-        ({"scenario": []}, "scenario"), ({"travel": -0.01}, "travel"),
+        ({"scenario": []}, "scenario"), ({"scenario": ["1", "1"]}, "scenario"),
+        ({"side_contact": "roll"}, "side_contact"), ({"distal_force": ["paper", "x"]}, "distal_force"),
+        ({"travel": -0.01}, "travel"),
         ({"rest_proximal": 90.0}, "rest_proximal"), ({"rest_distal": 180.0}, "rest_distal"),
         ({"skin_stiffness": 0.0}, "skin_stiffness"), ({"force_limit": np.inf}, "force_limit"),
         ({"stiffness_ratio": 0.0}, "stiffness_ratio"), ({"jobs": 0}, "jobs"),

@@ -9,6 +9,7 @@ into strided chunks of flat indices, each evaluated by the pure task
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import sys
@@ -25,7 +26,7 @@ from tqdm.auto import tqdm
 from . import __version__
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
 from .core.quality import largest_contiguous_range
-from .core.scenarios import SCENARIOS, grasp_batch
+from .core.scenarios import DISTAL_FORCE_RULES, SCENARIOS, SIDE_CONTACT_RULES, grasp_batch
 from .errors import InvalidParameterError
 from .parameters import dollar_howe_2011 as dh
 
@@ -143,11 +144,23 @@ def _grid(name: str, value: ArrayLike) -> NDArray[np.float64] | float:
     return v
 
 
-def _scenarios(value: str | Sequence[str]) -> str | list[str]:
-    allowed = f"one of {', '.join(SCENARIOS)} or a sequence of them"
+#: String-valued parameters of :func:`sweep`: allowed values and long name.
+#: Each task runs one combination; swept ones are the leading dimensions.
+CHOICES: dict[str, tuple[tuple[str, ...], str]] = {
+    "scenario": (SCENARIOS, "grasp scenario (Section 2.2)"),
+    "side_contact": (SIDE_CONTACT_RULES,
+                     "rule for link 4 touching along its length before link 3 (OPEN-QUESTIONS 4)"),
+    "distal_force": (DISTAL_FORCE_RULES,
+                     "distal normal force with two links in contact (OPEN-QUESTIONS 9)"),
+}
+
+
+def _choice(name: str, value: str | Sequence[str]) -> str | list[str]:
+    """Validated fixed (str) or swept (list) value of a string parameter."""
+    allowed = CHOICES[name][0]
     names = [value] if isinstance(value, str) else list(value)
-    if not names or any(s not in SCENARIOS for s in names) or len(set(names)) != len(names):
-        raise InvalidParameterError("scenario", value, allowed)
+    if not names or any(v not in allowed for v in names) or len(set(names)) != len(names):
+        raise InvalidParameterError(name, value, f"one of {', '.join(allowed)} or a sequence of them")
     return value if isinstance(value, str) else names
 
 
@@ -159,7 +172,7 @@ def _kernel_parameters(values: Mapping[str, ArrayLike]) -> dict[str, ArrayLike]:
     return kw
 
 
-def run_chunk(scenario: str, axes: Mapping[str, NDArray[np.float64]],
+def run_chunk(choices: Mapping[str, str], axes: Mapping[str, NDArray[np.float64]],
               fixed: Mapping[str, float], part: slice
               ) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
     """Evaluate the grasps ``part`` (a slice of flat C-order indices) of an outer-product grid.
@@ -168,8 +181,9 @@ def run_chunk(scenario: str, axes: Mapping[str, NDArray[np.float64]],
 
     Parameters
     ----------
-    scenario : str
-        Grasp scenario, one of :data:`~underact.core.scenarios.SCENARIOS`.
+    choices : mapping of str to str
+        One value of each string parameter of :data:`CHOICES` (``scenario``
+        and the model options).
     axes : mapping of str to ndarray
         Swept numeric parameters, in grid-axis order, in :func:`sweep` units.
     fixed : mapping of str to float
@@ -188,15 +202,17 @@ def run_chunk(scenario: str, axes: Mapping[str, NDArray[np.float64]],
     index = np.unravel_index(np.arange(*part.indices(math.prod(shape))), shape)
     values = {name: a[i] for (name, a), i in zip(axes.items(), index, strict=True)}
     kw = _kernel_parameters({**fixed, **values})
-    res = grasp_batch(scenario, kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"), **kw)
+    options = {k: v for k, v in choices.items() if k != "scenario"}
+    res = grasp_batch(choices["scenario"], kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"),
+                      **options, **kw)
     defined = np.isin(res.outcome, np.array(FORCE_DEFINED, dtype=np.int8))
     return res.outcome.astype(np.int8), np.where(defined, res.max_force, np.nan)
 
 
-Task = tuple[int, str, dict[str, NDArray[np.float64]], dict[str, float], slice]
+Task = tuple[int, dict[str, str], dict[str, NDArray[np.float64]], dict[str, float], slice]
 
 
-def _tasks(scenarios: list[str], axes: dict[str, NDArray[np.float64]],
+def _tasks(combos: list[dict[str, str]], axes: dict[str, NDArray[np.float64]],
            fixed: dict[str, float], chunk_size: int) -> Iterator[Task]:
     """Chunks of at most ``chunk_size`` grasps, strided through the grid.
 
@@ -206,9 +222,9 @@ def _tasks(scenarios: list[str], axes: dict[str, NDArray[np.float64]],
     """
     n = math.prod(a.size for a in axes.values())
     m = math.ceil(n / chunk_size)
-    for k, scenario in enumerate(scenarios):
+    for k, choices in enumerate(combos):
         for j in range(m):
-            yield k, scenario, axes, fixed, slice(j, None, m)
+            yield k, choices, axes, fixed, slice(j, None, m)
 
 
 def _run_serial(tasks: list[Task], jobs: int, address: str | None) -> Iterator[tuple[Task, tuple]]:
@@ -277,6 +293,8 @@ def sweep(
     skin_stiffness: ArrayLike = dh.SKIN_STIFFNESS,
     friction: ArrayLike = dh.FRICTION,
     force_limit: ArrayLike = dh.FORCE_LIMIT,
+    side_contact: str | Sequence[str] = "fail",
+    distal_force: str | Sequence[str] = "derived",
     jobs: int | None = None,
     chunk_size: int = CHUNK_SIZE,
     progress: bool | None = None,
@@ -310,6 +328,11 @@ def sweep(
         ``mu`` [-], static = kinetic.
     force_limit : float or sequence
         Limit on ``F_Ru l/k1`` [k1/l].
+    side_contact : str or sequence of str
+        Model option (OPEN-QUESTIONS 4), ``"fail"`` or ``"wrap"``; see
+        :func:`underact.core.scenarios.plan`.
+    distal_force : str or sequence of str
+        Model option (OPEN-QUESTIONS 9), ``"derived"`` or ``"paper"``.
     jobs : int, optional
         Worker processes; default all available cores.
     chunk_size : int
@@ -332,14 +355,15 @@ def sweep(
         ``x_cmax`` (envelope rule: run of successful or force-limited grasps
         from the centre) and ``x_cmax_strict`` (run of successful grasps)
         [l], NaN where the centre fails. Dimensions: the swept parameters,
-        ``scenario`` first, then in signature order.
+        the string ones first, each group in signature order.
 
     Raises
     ------
     InvalidParameterError
         For a parameter outside its allowed range or an empty grid.
     """
-    scen = _scenarios(scenario)
+    choices = {name: _choice(name, v) for name, v in
+               dict(scenario=scenario, side_contact=side_contact, distal_force=distal_force).items()}
     values = dict(r=r, x_c=x_c, torque_ratio=torque_ratio, travel=travel,
                   rest_proximal=rest_proximal, rest_distal=rest_distal,
                   stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness,
@@ -348,19 +372,24 @@ def sweep(
     jobs = _check_engine(jobs, chunk_size, backend)
     axes = {k: v for k, v in grids.items() if isinstance(v, np.ndarray)}
     fixed = {k: v for k, v in grids.items() if not isinstance(v, np.ndarray)}
-    scenarios = [scen] if isinstance(scen, str) else scen
-    outcome, max_force = _evaluate(scenarios, axes, fixed, jobs, chunk_size, progress,
+    labels = {k: v for k, v in choices.items() if isinstance(v, list)}
+    fixed_choices = {k: v for k, v in choices.items() if isinstance(v, str)}
+    combos = [{**fixed_choices, **dict(zip(labels, c, strict=True))}
+              for c in itertools.product(*labels.values())]
+    outcome, max_force = _evaluate(combos, axes, fixed, jobs, chunk_size, progress,
                                    backend, dask_address)
-    return _dataset(scen, axes, fixed, outcome, max_force)
+    shape = tuple(len(v) for v in labels.values()) + outcome.shape[1:]
+    return _dataset(labels, {**fixed_choices, **fixed}, axes, outcome.reshape(shape),
+                    max_force.reshape(shape))
 
 
-def _evaluate(scenarios: list[str], axes: dict[str, NDArray[np.float64]],
+def _evaluate(combos: list[dict[str, str]], axes: dict[str, NDArray[np.float64]],
               fixed: dict[str, float], jobs: int, chunk_size: int, progress: bool | None,
               backend: str, address: str | None
               ) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
-    """Run all chunks; arrays of shape ``(len(scenarios), *grid shape)``."""
-    shape = (len(scenarios),) + tuple(a.size for a in axes.values())
-    tasks = list(_tasks(scenarios, axes, fixed, chunk_size))
+    """Run all chunks; arrays of shape ``(len(combos), *grid shape)``."""
+    shape = (len(combos),) + tuple(a.size for a in axes.values())
+    tasks = list(_tasks(combos, axes, fixed, chunk_size))
     if backend == "process" and (len(tasks) == 1 or jobs == 1):
         backend = "serial"
     outcome = np.empty((shape[0], math.prod(shape[1:])), dtype=np.int8)
@@ -373,18 +402,14 @@ def _evaluate(scenarios: list[str], axes: dict[str, NDArray[np.float64]],
     return outcome.reshape(shape), max_force.reshape(shape)
 
 
-def _dataset(scenario: str | list[str], axes: dict[str, NDArray[np.float64]],
-             fixed: dict[str, float], outcome: NDArray[np.int8],
+def _dataset(labels: dict[str, list[str]], fixed: dict[str, str | float],
+             axes: dict[str, NDArray[np.float64]], outcome: NDArray[np.int8],
              max_force: NDArray[np.float64]) -> xr.Dataset:
     """Assemble the sweep Dataset with coordinates, units and provenance."""
-    dims = ["scenario", *axes]
-    coords = {k: (k, v, {"long_name": PARAMETERS[k].long_name, "units": PARAMETERS[k].units})
-              for k, v in axes.items()}
-    if isinstance(scenario, str):
-        dims, outcome, max_force = dims[1:], outcome[0], max_force[0]
-    else:
-        coords["scenario"] = ("scenario", np.array(scenario),
-                              {"long_name": "grasp scenario (Section 2.2)"})
+    dims = [*labels, *axes]
+    coords = {k: (k, np.array(v), {"long_name": CHOICES[k][1]}) for k, v in labels.items()}
+    coords.update({k: (k, v, {"long_name": PARAMETERS[k].long_name, "units": PARAMETERS[k].units})
+                   for k, v in axes.items()})
     ds = xr.Dataset(
         {
             "success": (dims, outcome == Outcome.SUCCESS, {
@@ -399,9 +424,8 @@ def _dataset(scenario: str | list[str], axes: dict[str, NDArray[np.float64]],
     )
     if "x_c" in axes:
         ds = _with_ranges(ds)
-    fixed_attrs = {"scenario": scenario, **fixed} if isinstance(scenario, str) else dict(fixed)
     ds.attrs.update(
-        fixed_attrs,
+        fixed,
         underact_version=__version__,
         citation=dh.CITATION,
         units_note=UNITS_NOTE,

@@ -43,6 +43,12 @@ def _grid_or_scalar(text: str, flag: str) -> np.ndarray | float:
     return float(values[0]) if values.size == 1 else values
 
 
+def _choices(text: str) -> str | list[str]:
+    """A comma list of names: one name fixes the option, several sweep it."""
+    names = text.split(",")
+    return names[0] if len(names) == 1 else names
+
+
 def _number(text: str, flag: str) -> float:
     """One number; parsed here so that bad input gets the one-line error."""
     try:
@@ -106,6 +112,8 @@ def sweep_command(
     friction: Annotated[str, typer.Option(help="Coefficient of friction mu [-].")] = "2",
     skin_stiffness: Annotated[str, typer.Option(help="Skin stiffness k_s, in k1/l^2.")] = "1000",
     force_limit: Annotated[str, typer.Option(help="Limit on F_Ru l/k1, in k1/l.")] = "1",
+    side_contact: Annotated[str, typer.Option(help="Link 4 side contact before link 3: fail, wrap or both.")] = "fail",
+    distal_force: Annotated[str, typer.Option(help="Two-link distal force: derived, paper or both.")] = "derived",
     jobs: Annotated[str | None, typer.Option(help="Worker processes (default: all cores).")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
     backend: Annotated[str, typer.Option(help=f"One of {', '.join(BACKENDS)}.")] = "process",
@@ -114,12 +122,12 @@ def sweep_command(
     """Simulate the grasp over a grid of object sizes, offsets and torque ratios."""
     with _clean_errors():
         proximal, distal = parse_pair(rest_angles, "--rest-angles")
-        scenarios = scenario.split(",")
         start = time.perf_counter()
         ds = sweep(
             _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
             _grid_or_scalar(torque_ratio, "--torque-ratio"),
-            scenario=scenarios[0] if len(scenarios) == 1 else scenarios,
+            scenario=_choices(scenario), side_contact=_choices(side_contact),
+            distal_force=_choices(distal_force),
             travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal, rest_distal=distal,
             stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
             friction=_grid_or_scalar(friction, "--friction"),
