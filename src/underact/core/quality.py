@@ -92,6 +92,8 @@ def range_quality(x_cmax: ArrayLike, x_t: ArrayLike, sigma: ArrayLike) -> Array:
 def run_length(mask: ArrayLike, axis: int = -1) -> NDArray[np.intp]:
     """Number of leading ``True`` values along ``axis``: the run from the centre.
 
+    The grid points of the successful range ``[0, x_cmax]`` (Section 2.3).
+
     Parameters
     ----------
     mask : array_like of bool
@@ -142,6 +144,8 @@ def _check_offsets(x_c: Array) -> None:
 
 def trapezoid_weights(x_c: ArrayLike, n_run: ArrayLike) -> Array:
     """Trapezoid-rule weights of each grid offset for integrals over ``[0, x_c[n_run-1]]``.
+
+    The integration rule of the Section 3.1.1 integrals (OPEN-QUESTIONS 12).
 
     Parameters
     ----------
