@@ -10,7 +10,7 @@ from ._app import app, main
 # Importing the command modules registers their commands on ``app``.
 from . import grasp as _grasp  # noqa: F401,E402
 
-for _name in ("sweep", "reproduce"):
+for _name in ("sweep", "reproduce", "crosscheck"):
     try:
         __import__(f"{__name__}.{_name}")
     except ModuleNotFoundError as _exc:  # a command module not written yet
