@@ -5,10 +5,9 @@ Each command lives in its own module and registers itself on :data:`app`.
 
 from __future__ import annotations
 
-from ._app import app, main
-
 # Importing the command modules registers their commands on ``app``.
-from . import grasp as _grasp  # noqa: F401,E402
+from . import grasp as _grasp  # noqa: F401
+from ._app import app, main
 
 for _name in ("sweep", "reproduce", "crosscheck"):
     try:

@@ -47,6 +47,8 @@ DISTAL_FORCE_RULES = ("derived", "paper")
 #: wherever the clearance certifies it.
 CLOSING_SAMPLES = 512
 BISECTION_STEPS = 40
+#: Default rest angles phi1, phi2 [rad] (Dollar & Howe 2011, 25 and 45 deg).
+REST1, REST2 = float(np.radians(25.0)), float(np.radians(45.0))
 
 
 @dataclass(frozen=True)
@@ -163,8 +165,8 @@ def plan(
     x_c: ArrayLike,
     torque_ratio: ArrayLike,
     *,
-    rest1: ArrayLike = np.radians(25.0),
-    rest2: ArrayLike = np.radians(45.0),
+    rest1: ArrayLike = REST1,
+    rest2: ArrayLike = REST2,
     stiffness_ratio: ArrayLike = 1.0,
     skin_stiffness: ArrayLike = 1000.0,
     friction: ArrayLike = 2.0,
