@@ -63,8 +63,9 @@ def test_cache_rejected_for_other_parameters_or_version(tmp_path):
     ds.attrs["reproduce_request"] = req.key()
     path = write_dataset(ds, tmp_path / "s.nc")
     assert cached(path, req) is not None
-    other = SweepRequest("s", ("1",), (0.5,), tuple(g["x_c"][:5]), (2.0,))
-    assert cached(path, other) is None
+    for other in (SweepRequest("s", ("1",), (0.5,), tuple(g["x_c"][:5]), (2.0,)),
+                  SweepRequest("s", ("1",), (0.5,), tuple(g["x_c"][:5]), (1.0,), friction=1.0)):
+        assert cached(path, other) is None
     old = read_dataset(path).assign_attrs(underact_version=__version__ + ".old")
     write_dataset(old, path)
     assert cached(path, req) is None

@@ -602,7 +602,7 @@ def one_actuator_enough(q_one: xr.Dataset, q_two: xr.Dataset) -> ClaimResult:
     -------
     ClaimResult
     """
-    ratios: dict[float, dict[str, float]] = {}
+    ratios: dict[float, dict[float | str, float]] = {}
     for s in (float(v) for v in q_one["sigma"].values):
         one, two = best(q_one, s), best(q_two, s)
         per = {c.r: _quality_ratio(_choice(two, c.r).quality, c.quality) for c in one.per_size}

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import base64
 import html
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -64,7 +64,7 @@ def verdict(holds: bool) -> str:
     return "holds" if holds else "does not hold"
 
 
-def _fmt(values: Sequence[float]) -> str:
+def _fmt(values: Iterable[float]) -> str:
     return ", ".join(f"{v:g}" for v in values)
 
 
@@ -72,7 +72,7 @@ def _argmax(q: xr.DataArray) -> dict[str, float]:
     """Coordinates and value of the maximum of a finite-valued array."""
     flat = int(np.nanargmax(q.values))
     index = np.unravel_index(flat, q.shape)
-    return {**{d: float(q[d].values[i]) for d, i in zip(q.dims, index, strict=True)},
+    return {**{str(d): float(q[d].values[i]) for d, i in zip(q.dims, index, strict=True)},
             "value": float(q.values[index])}
 
 
@@ -100,9 +100,9 @@ def describe_force_map(ds: xr.Dataset, figure: str) -> str:
 def describe_fig10(q: xr.Dataset) -> str:
     """Paragraph for Fig. 10: where force and range quality are best."""
     sel = {"r": FIG10_RADIUS, "sigma": FIG10_SIGMA}
-    f = q["Q_FRu"].sel(**sel).transpose("torque_ratio", "x_t")
+    f = q["Q_FRu"].sel(sel).transpose("torque_ratio", "x_t")
     low = _argmax(-f)
-    high = _argmax(q["Q_xcmax"].sel(**sel).transpose("torque_ratio", "x_t"))
+    high = _argmax(q["Q_xcmax"].sel(sel).transpose("torque_ratio", "x_t"))
     return (f"Fig. 10 shows the two quality measures for r/l = {FIG10_RADIUS:g}, "
             f"sigma/l = {FIG10_SIGMA:g}. The weighted force Q_FRu is lowest, {-low['value']:.3g}, "
             f"at tau_r/k_r = {low['torque_ratio']:g}, x_t/l = {low['x_t']:g}, and ranges up to "

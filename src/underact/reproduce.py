@@ -18,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import xarray as xr
@@ -30,7 +30,7 @@ from .core.outcomes import Outcome
 from .design import GraspObject, HandDesign
 from .io import read_dataset, write_dataset
 from .parameters import dollar_howe_2011 as dh
-from .quality import RANGE_RULES, quality
+from .quality import RANGE_RULES, RangeRule, quality
 from .simulate import GraspResult, simulate
 from .sweep import sweep
 
@@ -60,8 +60,9 @@ _SLOWEST_FIRST = ("fig11", "fig09", "fig14", "gallery", "fig13", "fig10", "fig12
 class SweepRequest:
     """The parameters of one sweep, and the cache file it is kept in.
 
-    ``options`` holds extra keyword arguments of :func:`underact.sweep.sweep`
-    (model options such as a rule for side contact); they enter the cache key.
+    The hand parameters default to the paper's (Section 2.3). ``options``
+    holds extra keyword arguments of :func:`underact.sweep.sweep` (model
+    options such as a rule for side contact). Every field enters the cache key.
     """
 
     name: str
@@ -70,6 +71,11 @@ class SweepRequest:
     x_c: tuple[float, ...]
     torque_ratio: tuple[float, ...]
     travel: float = 0.0
+    rest_angles: tuple[float, float] = dh.REST_ANGLES_DEG
+    stiffness_ratio: float = dh.STIFFNESS_RATIO
+    skin_stiffness: float = dh.SKIN_STIFFNESS
+    friction: float = dh.FRICTION
+    force_limit: float = dh.FORCE_LIMIT
     options: Mapping[str, Any] = field(default_factory=dict)
 
     def key(self) -> str:
@@ -130,7 +136,10 @@ def run_sweep(request: SweepRequest, out: Path, *, jobs: int | None = None,
     if ds is not None:
         return ds, True
     ds = sweep(request.r, request.x_c, request.torque_ratio, scenario=list(request.scenario),
-               travel=request.travel, jobs=jobs, progress=progress, **request.options)
+               travel=request.travel, rest_proximal=request.rest_angles[0],
+               rest_distal=request.rest_angles[1], stiffness_ratio=request.stiffness_ratio,
+               skin_stiffness=request.skin_stiffness, friction=request.friction,
+               force_limit=request.force_limit, jobs=jobs, progress=progress, **request.options)
     ds.attrs["reproduce_request"] = request.key()
     write_dataset(ds, path)
     return ds, False
@@ -210,8 +219,10 @@ class Results:
 def analyse(sweeps: Mapping[str, xr.Dataset]) -> tuple[dict[str, dict[str, xr.Dataset]],
                                                        dict[str, list[ClaimResult]]]:
     """Quality measures and claim verdicts of scenarios 1, 2 and 1a under every range rule."""
-    qualities, verdicts = {}, {}
-    for rule in RANGE_RULES:
+    qualities: dict[str, dict[str, xr.Dataset]] = {}
+    verdicts: dict[str, list[ClaimResult]] = {}
+    for name in RANGE_RULES:
+        rule = cast(RangeRule, name)
         q = {s: quality(ds, range_rule=rule) for s, ds in sweeps.items()}
         data = {"sweep_1": sweeps["1"], "sweep_2": sweeps["2"], "quality_1": q["1"],
                 "quality_2": q["2"], "quality_1a": q["1a"]}
@@ -244,7 +255,8 @@ def figure(stem: str, results: Results) -> Figure:
         "fig09": lambda: force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)"),
         "fig10": lambda: qfig.figure10(q1, r=FIG10_RADIUS, sigma=FIG10_SIGMA),
         "fig11": lambda: qfig.figure11(q1, radii=FIG11_RADII, sigmas=dh.SIGMAS),
-        "fig12": lambda: qfig.figure12(figure12_curves(q1, FIG12_SIGMA), radii=FIG12_RADII).figure,
+        "fig12": lambda: cast("Figure", qfig.figure12(figure12_curves(q1, FIG12_SIGMA),
+                                                radii=FIG12_RADII).figure),
         "fig13": lambda: qfig.figure13(
             {f"scenario 1a, travel $y/l = {dh.TRAVEL_FIG13:g}$": results.quality["envelope"]["1a"],
              "scenario 1, no travel": q1}, r=FIG10_RADIUS, sigma=FIG10_SIGMA),

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -17,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.typing import RcKeyType  # noqa: E402
 
 #: Axis labels of the swept quantities, in the paper's normalised units.
 LABELS = {
@@ -29,15 +31,19 @@ LABELS = {
 }
 
 #: Shared look of every figure (applied with ``matplotlib.rc_context``).
-STYLE = {
+STYLE: dict[RcKeyType, Any] = {
     "font.size": 9,
     "axes.titlesize": 10,
     "axes.labelsize": 9,
     "figure.dpi": 110,
-    "savefig.dpi": 130,
+    "savefig.dpi": 110,
     "svg.fonttype": "none",
     "hatch.linewidth": 0.6,
 }
+
+#: Fixed title placement: matplotlib's automatic placement measures every
+#: axes of the row on each draw, which dominates the cost of a multi-panel save.
+TITLE = {"y": 1.0, "pad": 5.0}
 
 #: Colour maps: forces (low is good) and quality measures (high is good).
 FORCE_CMAP = "YlOrRd"

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 
 from ..simulate import GraspResult
-from . import STYLE, panel_figure
+from . import STYLE, TITLE, panel_figure
 from .grasp import plot_grasp
 
 
@@ -38,7 +38,7 @@ def gallery(results: Sequence[GraspResult], *, fig: Figure | None = None, title:
             force = "no force" if res.max_force is None else f"max F_Ru l/k₁ = {res.max_force:.3g}"
             ax.set_title(f"{res.outcome.name.lower().replace('_', ' ')}\n"
                          f"r/l = {res.obj.radius:g}, x_c/l = {res.obj.offset:g}, "
-                         f"τ_r/k_r = {res.hand.torque_ratio:g}\n{force}", fontsize=8)
+                         f"τ_r/k_r = {res.hand.torque_ratio:g}\n{force}", fontsize=8, **TITLE)
         if title:
             fig.suptitle(title)
     return fig

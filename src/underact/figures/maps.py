@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Rectangle
 
 from ..core.outcomes import Outcome, is_enveloped
-from . import FORCE_CMAP, LABELS, STYLE, panel_figure
+from . import FORCE_CMAP, LABELS, STYLE, TITLE, panel_figure
 
 #: Headroom above the largest enveloped position in each panel [fraction].
 _HEADROOM = 0.15
@@ -72,7 +72,7 @@ def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
     ax.set_xlim(tr[0], tr[-1])
     ax.set_xlabel(LABELS["torque_ratio"])
     ax.set_ylabel(LABELS["x_c"])
-    ax.set_title(f"r/l = {float(ds_r['r']):g}")
+    ax.set_title(f"r/l = {float(ds_r['r']):g}", **TITLE)
     return ax
 
 
@@ -94,7 +94,7 @@ def force_map(ds: xr.Dataset, *, radii: Sequence[float] | None = None,
     Figure
         One axes per radius followed by the colour-bar axes.
     """
-    radii = ds["r"].values if radii is None else np.asarray(radii)
+    radii = [float(r) for r in (ds["r"].values if radii is None else radii)]
     if fig is None:
         fig, axes = panel_figure(1, len(radii), (2.5, 2.5), margins=(0.65, 1.05, 1.0, 0.6),
                                  gaps=(0.6, 0.0))

@@ -8,6 +8,7 @@ scale (as in the paper) and marks its optimum with a star.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -17,11 +18,11 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import FormatStrFormatter, MaxNLocator
 
 from ..quality import normalised_average
-from . import FORCE_CMAP, LABELS, QUALITY_CMAP, STYLE, panel_figure
+from . import FORCE_CMAP, LABELS, QUALITY_CMAP, STYLE, TITLE, panel_figure
 
 #: Number of filled contour bands per panel.
 LEVELS = 12
-_STAR = {"marker": "*", "s": 90, "color": "white", "edgecolors": "black", "linewidths": 0.7,
+_STAR: dict[str, Any] = {"marker": "*", "s": 90, "color": "white", "edgecolors": "black", "linewidths": 0.7,
          "zorder": 3, "clip_on": False}
 #: Quality drawn darker where it is higher, as the paper shades Q; forces keep
 #: the colours of Figs. 9 and 14.
@@ -66,29 +67,32 @@ def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
     cs = ax.contourf(tr, xt, z, levels=_levels(z), cmap=cmap)
     bar = ax.figure.colorbar(cs, cax=ax.inset_axes((1.03, 0.0, 0.05, 1.0)))
     bar.set_label(label)
-    bar.ax.yaxis.set_major_locator(MaxNLocator(5))
+    bar.ax.yaxis.set_major_locator(MaxNLocator(4))
     bar.ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
     bar.ax.tick_params(labelsize=7)
     if optimum is not None and np.isfinite(z).any():
         pick = np.nanargmax if optimum == "max" else np.nanargmin
         i, j = np.unravel_index(int(pick(z)), z.shape)
         ax.scatter([tr[j]], [xt[i]], **_STAR)
+    # Few ticks: creating tick artists is most of the cost of drawing many panels.
+    ax.xaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 5, 10]))
+    ax.yaxis.set_major_locator(MaxNLocator(5))
     ax.set_xlabel(LABELS["torque_ratio"])
     ax.set_ylabel(LABELS["x_t"])
-    ax.set_title(title)
+    ax.set_title(title, **TITLE)
     return ax
 
 
 def _axes(fig: Figure | None, nrows: int, ncols: int) -> np.ndarray:
     """A ``(nrows, ncols)`` array of axes on ``fig``, or on a new figure sized for colour bars."""
     if fig is None:
-        return panel_figure(nrows, ncols, (2.7, 2.1), margins=(0.65, 0.9, 0.55, 0.65),
+        return panel_figure(nrows, ncols, (2.7, 2.1), margins=(0.65, 0.9, 0.55, 0.75),
                             gaps=(1.3, 0.65))[1]
     return fig.subplots(nrows, ncols, squeeze=False)
 
 
 def _at(qds: xr.Dataset, var: str, **sel: float) -> xr.DataArray:
-    return qds[var].sel(**sel).transpose("torque_ratio", "x_t")
+    return qds[var].sel(sel).transpose("torque_ratio", "x_t")
 
 
 def figure10(qds: xr.Dataset, *, r: float, sigma: float, fig: Figure | None = None) -> Figure:
