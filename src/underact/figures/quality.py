@@ -189,7 +189,7 @@ def figure12(curves: xr.Dataset, *, radii: Sequence[float], ax: Axes | None = No
         ax.set_ylabel(r"normalised best-target quality $Q$ [-]")
         ax.set_title(f"Fig. 12 - normalised quality, σ/l = {curves.attrs['sigma']:g}")
         ax.grid(alpha=0.3)
-        ax.legend(frameon=False, fontsize=8)
+        ax.legend(frameon=False, fontsize=8, loc="best")
     return ax
 
 
