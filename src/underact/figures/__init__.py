@@ -43,7 +43,7 @@ STYLE: dict[RcKeyType, Any] = {
 
 #: Fixed title placement: matplotlib's automatic placement measures every
 #: axes of the row on each draw, which dominates the cost of a multi-panel save.
-TITLE = {"y": 1.0, "pad": 5.0}
+TITLE: dict[str, Any] = {"y": 1.0, "pad": 5.0}
 
 #: Colour maps: forces (low is good) and quality measures (high is good).
 FORCE_CMAP = "YlOrRd"
