@@ -156,42 +156,53 @@ def two_link_contact(
         *(np.asarray(v, dtype=float) for v in (psi_p, psi_d, a, proximal_torque, distal_torque,
                                                stiffness_ratio, skin_stiffness, friction))
     )
+    shape = a.shape
+    flat = [v.ravel() for v in (psi_p, psi_d, a, tp, td, kr, ks, mu)]
+    psi_p, psi_d, a, tp, td, kr, ks, mu = flat
     a_d = 1.0 - a
     fn2 = td / a_d
     fn1 = (tp - fn2 * (a_d + np.cos(psi_d))) / a
     d1 = fn1 / (a * ks)
     d2 = (fn2 / ks - d1 * (a_d + np.cos(psi_d))) / a_d
     x = np.stack([d1, d2], axis=-1)
-    args = (psi_p, psi_d, a, tp, td, kr, ks, mu)
     scale = np.maximum(np.abs(tp) + np.abs(td), 1e-12)
-    h = 1e-7
-    converged = np.zeros(a.shape, dtype=bool)
+    active = np.arange(a.size)
     for _ in range(max_iter):
-        res, forces = two_link_residual(x, *args)
+        # Iterate only on the points that have not converged yet.
+        args = tuple(v[active] for v in flat)
+        xa = x[active]
+        res, _ = two_link_residual(xa, *args)
         norm = np.max(np.abs(res), axis=-1)
-        converged = norm <= tol * scale
-        if np.all(converged):
+        done = norm <= tol * scale[active]
+        active, xa, res, norm = active[~done], xa[~done], res[~done], norm[~done]
+        if active.size == 0:
             break
-        step = np.maximum(np.abs(x), 1e-6) * h
-        jac = np.empty(a.shape + (2, 2))
+        args = tuple(v[~done] for v in args)
+        step = np.maximum(np.abs(xa), 1e-6) * 1e-7
+        jac = np.empty(active.shape + (2, 2))
         for k in range(2):
-            xp = x.copy()
-            xp[..., k] += step[..., k]
-            jac[..., :, k] = (two_link_residual(xp, *args)[0] - res) / step[..., k : k + 1]
-        det = jac[..., 0, 0] * jac[..., 1, 1] - jac[..., 0, 1] * jac[..., 1, 0]
+            xp = xa.copy()
+            xp[:, k] += step[:, k]
+            jac[:, :, k] = (two_link_residual(xp, *args)[0] - res) / step[:, k : k + 1]
+        det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
         det = np.where(np.abs(det) < 1e-300, 1e-300, det)
-        dx0 = (jac[..., 1, 1] * res[..., 0] - jac[..., 0, 1] * res[..., 1]) / det
-        dx1 = (-jac[..., 1, 0] * res[..., 0] + jac[..., 0, 0] * res[..., 1]) / det
-        dx = np.stack([dx0, dx1], axis=-1)
-        # Backtracking: halve the step while it does not reduce the residual.
-        lam = np.ones(a.shape)
+        dx = np.stack([(jac[:, 1, 1] * res[:, 0] - jac[:, 0, 1] * res[:, 1]) / det,
+                       (-jac[:, 1, 0] * res[:, 0] + jac[:, 0, 0] * res[:, 1]) / det], axis=-1)
+        # Backtracking: halve the step of the points whose residual did not drop.
+        lam = np.ones(active.shape)
+        pending = np.arange(active.size)
         for _ in range(8):
-            trial = x - lam[..., None] * dx
-            better = np.max(np.abs(two_link_residual(trial, *args)[0]), axis=-1) < norm
-            if np.all(better | converged):
+            trial = xa[pending] - lam[pending, None] * dx[pending]
+            sub = tuple(v[pending] for v in args)
+            worse = np.max(np.abs(two_link_residual(trial, *sub)[0]), axis=-1) >= norm[pending]
+            pending = pending[worse]
+            if pending.size == 0:
                 break
-            lam = np.where(better | converged, lam, lam / 2)
-        x = np.where(converged[..., None], x, x - lam[..., None] * dx)
-    res, forces = two_link_residual(x, *args)
+            lam[pending] /= 2
+        x[active] = xa - lam[:, None] * dx
+    res, forces = two_link_residual(x, *flat)
     converged = np.max(np.abs(res), axis=-1) <= tol * scale
+    x = x.reshape(shape + (2,))
+    forces = forces.reshape(shape + (4,))
+    converged = converged.reshape(shape)
     return forces, x, converged

@@ -250,11 +250,12 @@ def plan(
             xc[closing], y_c[closing], r[closing], phi1[closing], phi2[closing],
             rho[closing], tc3[closing])
     t_fold = (np.pi - phi2) / rho
-    # If link 4 passes its tangent before link 3 touches (td < t3) it must have
-    # met the object; this backs up the search at its resolution limit.
-    t_contact = np.where(np.isfinite(t_hit), t_hit, np.where(td < tc3, np.maximum(td, 0.0), np.inf))
-    folded = alive & (t_fold < np.minimum(t_contact, tc3))
-    early = alive & ~folded & np.isfinite(t_contact)
+    folded = alive & (t_fold < np.minimum(t_hit, tc3))
+    # If link 4 is past its contact angle when link 3 touches (td < t3) and has
+    # not folded, it lies inside the object then, so it met it earlier: this
+    # backs up the search at its resolution limit (contact time taken as td).
+    early = alive & ~folded & (np.isfinite(t_hit) | (td < tc3))
+    t_contact = np.where(np.isfinite(t_hit), t_hit, np.maximum(td, 0.0))
     if side_contact == "wrap":
         early &= at_tip
     outcome[early & at_tip] = Outcome.TIP_CONTACT
