@@ -263,7 +263,8 @@ def plan(
     outcome[folded] = Outcome.FOLD
     # A failed grasp is followed only while it stays on the paper's chain: up
     # to the early contact, or to link 2's contact if that comes first.
-    t_fail = np.where(early, np.minimum(t_contact, np.maximum(td, 0.0)), np.where(folded, t_fold, np.inf))
+    t_fail = np.minimum(np.where(early, t_contact, np.where(folded, t_fold, np.inf)), np.maximum(td, 0.0))
+    t_fail = np.where(early | folded, t_fail, np.inf)
     alive &= ~(early | folded)
 
     t3 = np.maximum(tc3, 0.0)  # finger 2's torque at link 3 contact
