@@ -12,7 +12,18 @@ from underact import __version__
 from underact.claims import CHECKS
 from underact.cli import app
 from underact.io import read_dataset, write_dataset
-from underact.reproduce import FIGURES, SweepRequest, cached, grids, pick_cases, reproduce
+from underact.reproduce import (
+    FIGURES,
+    QUALITY_FIGURES,
+    SWEEP_FIGURES,
+    FigureInputs,
+    SweepRequest,
+    cached,
+    figure,
+    grids,
+    pick_cases,
+    reproduce,
+)
 from underact.sweep import sweep
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -98,3 +109,14 @@ def test_cli_quiet_run_reuses_the_caches(quick_run):
 def test_cli_rejects_zero_jobs(tmp_path):
     result = CliRunner().invoke(app, ["reproduce", "--jobs", "0", "--out", str(tmp_path)])
     assert result.exit_code == 2
+
+
+def test_every_figure_is_scheduled_once():
+    assert sorted(SWEEP_FIGURES + QUALITY_FIGURES) == sorted(FIGURES)
+
+
+def test_quality_figures_need_the_quality(quick_run):
+    sweeps = {"1": read_dataset(quick_run.out / "sweep-1-2.nc").sel(scenario="1")}
+    sweeps["2"] = sweeps["1"]
+    with pytest.raises(ValueError, match="needs the quality"):
+        figure("fig11", FigureInputs(sweeps, None, {}))

@@ -14,7 +14,7 @@ import os
 import sys
 import time
 from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -52,8 +52,10 @@ FIG12_RADII = (0.1, 0.5, 0.9)
 GALLERY_OUTCOMES = (Outcome.SUCCESS, Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, Outcome.FORCE_LIMIT)
 #: Figure file stems, in the order they are drawn.
 FIGURES = ("fig09", "fig10", "fig11", "fig12", "fig13", "fig14", "gallery")
-#: The same, slowest to draw first, so parallel workers finish together.
-_SLOWEST_FIRST = ("fig11", "fig09", "fig14", "gallery", "fig13", "fig10", "fig12")
+#: Figures drawn from the sweeps alone, started while the quality is computed, and
+#: the others; each slowest first, so parallel workers finish together.
+SWEEP_FIGURES = ("fig09", "fig14", "gallery")
+QUALITY_FIGURES = ("fig11", "fig13", "fig10", "fig12")
 
 
 @dataclass(frozen=True)
@@ -242,62 +244,97 @@ def _step(bar: tqdm, name: str) -> Iterator[None]:
     bar.update()
 
 
-def figure(stem: str, results: Results) -> Figure:
-    """Draw one figure of :data:`FIGURES` from the results."""
+@dataclass(frozen=True)
+class FigureInputs:
+    """What a figure is drawn from: the sweeps and, once computed, their quality."""
+
+    sweeps: Mapping[str, xr.Dataset]  #: scenario name -> sweep
+    quality: Mapping[str, xr.Dataset] | None  #: scenario name -> quality (envelope rule)
+    options: Mapping[str, Any]  #: model options of the sweeps
+
+
+def figure(stem: str, inputs: FigureInputs) -> Figure:
+    """Draw one figure of :data:`FIGURES`; those of :data:`SWEEP_FIGURES` need no quality."""
     from .figures import quality as qfig
     from .figures.gallery import gallery
     from .figures.maps import force_map
     from .quality import figure12_curves
 
-    q1 = results.quality["envelope"]["1"]
-    s1, s2 = results.sweeps["1"], results.sweeps["2"]
+    s1, s2 = inputs.sweeps["1"], inputs.sweeps["2"]
+    if stem == "fig09":
+        return force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)")
+    if stem == "fig14":
+        return force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)")
+    if stem == "gallery":
+        return gallery([simulate_case(c, s1, inputs.options) for c in pick_cases(s1)],
+                       title="Grasps at their final state (scenario 1)")
+    if inputs.quality is None:
+        raise ValueError(f"figure {stem!r} needs the quality measures")
+    q1 = inputs.quality["1"]
     makers = {
-        "fig09": lambda: force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)"),
         "fig10": lambda: qfig.figure10(q1, r=FIG10_RADIUS, sigma=FIG10_SIGMA),
         "fig11": lambda: qfig.figure11(q1, radii=FIG11_RADII, sigmas=dh.SIGMAS),
         "fig12": lambda: cast("Figure", qfig.figure12(figure12_curves(q1, FIG12_SIGMA),
                                                 radii=FIG12_RADII).figure),
         "fig13": lambda: qfig.figure13(
-            {f"scenario 1a, travel $y/l = {dh.TRAVEL_FIG13:g}$": results.quality["envelope"]["1a"],
+            {f"scenario 1a, travel $y/l = {dh.TRAVEL_FIG13:g}$": inputs.quality["1a"],
              "scenario 1, no travel": q1}, r=FIG10_RADIUS, sigma=FIG10_SIGMA),
-        "fig14": lambda: force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)"),
-        "gallery": lambda: gallery([simulate_case(c, s1, results.options) for c in pick_cases(s1)],
-                                   title="Grasps at their final state (scenario 1)"),
     }
     return makers[stem]()
 
 
-def render_figure(stem: str, results: Results, out: Path) -> list[Path]:
+def render_figure(stem: str, inputs: FigureInputs, out: Path) -> list[Path]:
     """Draw one figure and write it as PNG and SVG into ``out``: a pure task."""
     from .figures import save_figure
 
-    return save_figure(figure(stem, results), out, stem)
+    return save_figure(figure(stem, inputs), out, stem)
 
 
-def draw_figures(results: Results, out: Path, bar: tqdm, jobs: int | None = None) -> dict[str, list[Path]]:
-    """Draw every figure of :data:`FIGURES` into ``out``, in ``jobs`` processes.
+class FigureQueue:
+    """Renders figures in worker processes as their inputs become ready.
 
-    Returns
-    -------
-    dict
-        Figure stem -> files written, in the order of :data:`FIGURES`.
+    With one worker each figure is drawn when it is submitted. Use as a
+    context manager; :meth:`collect` waits for every submitted figure.
     """
-    # Import matplotlib once here: forked workers inherit it.
-    from . import figures  # noqa: F401
 
-    workers = min(jobs or default_jobs(), len(FIGURES))
-    paths: dict[str, list[Path]] = {}
-    if workers == 1:
-        for stem in FIGURES:
-            with _step(bar, stem):
-                paths[stem] = render_figure(stem, results, out)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(render_figure, stem, results, out): stem for stem in _SLOWEST_FIRST}
-            for done in as_completed(futures):
-                with _step(bar, futures[done]):
-                    paths[futures[done]] = done.result()
-    return {stem: paths[stem] for stem in FIGURES}
+    def __init__(self, out: Path, bar: tqdm, jobs: int | None = None) -> None:
+        # Import matplotlib once here: forked workers inherit it.
+        from . import figures  # noqa: F401
+
+        self.out, self.bar = out, bar
+        workers = min(jobs or default_jobs(), len(FIGURES))
+        self.pool = ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
+        self.pending: dict[Future[list[Path]], str] = {}
+
+    def __enter__(self) -> FigureQueue:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.pool is not None:
+            self.pool.shutdown(cancel_futures=True)
+
+    def submit(self, stems: Sequence[str], inputs: FigureInputs) -> None:
+        """Start drawing ``stems`` (give the slowest first)."""
+        for stem in stems:
+            if self.pool is None:
+                done: Future[list[Path]] = Future()
+                with _step(self.bar, stem):
+                    done.set_result(render_figure(stem, inputs, self.out))
+                self.pending[done] = stem
+            else:
+                self.pending[self.pool.submit(render_figure, stem, inputs, self.out)] = stem
+
+    def collect(self) -> dict[str, list[Path]]:
+        """Files of every figure, in the order of :data:`FIGURES` (those submitted)."""
+        paths = {}
+        for done in as_completed(self.pending):
+            stem = self.pending[done]
+            if self.pool is None:
+                paths[stem] = done.result()
+                continue
+            with _step(self.bar, stem):
+                paths[stem] = done.result()
+        return {stem: paths[stem] for stem in FIGURES if stem in paths}
 
 
 def default_jobs() -> int:
@@ -350,10 +387,14 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
             with _step(bar, req.name):
                 ds, reused[req.name] = run_sweep(req, out, jobs=sweep_jobs, progress=progress)
                 sweeps.update(split_scenarios(ds))
-        with _step(bar, "quality and claims"):
-            qualities, verdicts = analyse(sweeps)
-        results = Results(sweeps, qualities, verdicts, reused, quick, dict(options or {}))
-        figures = draw_figures(results, out, bar, jobs)
+        opts = dict(options or {})
+        with FigureQueue(out, bar, jobs) as queue:
+            queue.submit(SWEEP_FIGURES, FigureInputs(sweeps, None, opts))
+            with _step(bar, "quality and claims"):
+                qualities, verdicts = analyse(sweeps)
+            queue.submit(QUALITY_FIGURES, FigureInputs(sweeps, qualities["envelope"], opts))
+            figures = queue.collect()
+        results = Results(sweeps, qualities, verdicts, reused, quick, opts)
         with _step(bar, "report"):
             md, html = write_report(results, figures, out)
     return ReproduceOutput(out, figures, md, html, verdicts["envelope"], reused,

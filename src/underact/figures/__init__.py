@@ -20,13 +20,14 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.typing import RcKeyType  # noqa: E402
 
-#: Axis labels of the swept quantities, in the paper's normalised units.
+#: Axis labels of the swept quantities, in the paper's normalised units. Unicode
+#: sub-scripts where they exist: mathtext parsing is a large share of drawing time.
 LABELS = {
-    "r": r"object radius $r/l$",
+    "r": "object radius r/l",
     "x_c": r"object position $x_c/l$",
-    "torque_ratio": r"torque ratio $\tau_r/k_r$",
-    "x_t": r"target position $x_t/l$",
-    "sigma": r"position spread $\sigma/l$",
+    "torque_ratio": "torque ratio τᵣ/kᵣ",
+    "x_t": "target position xₜ/l",
+    "sigma": "position spread σ/l",
     "max_force": r"max unbalanced force $F_{Ru}\,l/k_1$",
 }
 
