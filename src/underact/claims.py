@@ -20,6 +20,7 @@ import numpy as np
 import xarray as xr
 
 from .core.outcomes import Outcome, is_enveloped
+from .parameters import dollar_howe_2011 as dh
 from .quality import Recommendation, SizeChoice, best, figure12_curves
 
 RangeRule = Literal["envelope", "strict"]
@@ -42,11 +43,13 @@ SIGNIFICANT_RATIO = 1.1
 #: Claim 10: "does not perform any better" allows two actuators this relative gain.
 NO_BETTER_SLACK = 1.05
 
-#: Object sizes named in the claims (Section 3.1.1, Fig. 12; Section 3.2) [l].
-SMALL_OBJECT = 0.1
-LARGE_OBJECT = 0.9
-SMALL_RADII = (0.1, 0.3)
-LARGE_RADII = (0.5, 0.7, 0.9)
+#: Object sizes named in the claims: the smallest and largest of the figures
+#: (Section 3.1.1, Fig. 12) and the small (0.1, 0.3) and medium-to-large
+#: (0.5, 0.7, 0.9) sizes of Section 3.2 [l].
+SMALL_OBJECT = float(dh.FIGURE_RADII[0])
+LARGE_OBJECT = float(dh.FIGURE_RADII[-1])
+SMALL_RADII = tuple(float(r) for r in dh.FIGURE_RADII[:2])
+LARGE_RADII = tuple(float(r) for r in dh.FIGURE_RADII[2:])
 #: Torque ratios and targets named in the claims (Section 3.1.1) [-], [l].
 POOR_SENSING_OPTIMUM = 1.0
 SMALL_OBJECT_TARGET = 0.4
@@ -55,8 +58,8 @@ LARGE_OBJECT_OPTIMUM_ABOVE = 2.0
 AVERAGE_GOOD_ABOVE = 0.5
 WORST_CASE_OPTIMUM = 1.0
 #: Standard deviations of the poor- and good-sensing claims [l].
-POOR_SENSING = 1.5
-GOOD_SENSING = 0.1
+POOR_SENSING = max(dh.SIGMAS)
+GOOD_SENSING = min(dh.SIGMAS)
 
 
 @dataclass(frozen=True)

@@ -42,12 +42,14 @@ DEFAULT_OUT = Path("underact-results")
 #: Quick mode: object-offset step [l] and every n-th paper torque ratio.
 QUICK_XC_STEP = 0.01
 QUICK_TORQUE_STRIDE = 2
-#: Size and spread of Figs. 10 and 13, and rows of Fig. 11 (Section 3.1.1) [l].
-FIG10_RADIUS = 0.9
-FIG10_SIGMA = 1.5
-FIG11_RADII = (0.1, 0.5, 0.9)
-FIG12_SIGMA = 0.1
-FIG12_RADII = (0.1, 0.5, 0.9)
+#: Figs. 10 and 13: the largest object under the poorest sensing; Fig. 11 rows and
+#: Fig. 12 curves: the smallest, middle and largest object; Fig. 12: the best
+#: sensing (Section 3.1) [l].
+FIG10_RADIUS = float(dh.FIGURE_RADII[-1])
+FIG10_SIGMA = max(dh.SIGMAS)
+FIG11_RADII = tuple(float(r) for r in dh.FIGURE_RADII[::2])
+FIG12_SIGMA = min(dh.SIGMAS)
+FIG12_RADII = FIG11_RADII
 #: Gallery outcomes, in order: a success, early contacts of finger 2, a force-limit case.
 GALLERY_OUTCOMES = (Outcome.SUCCESS, Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, Outcome.FORCE_LIMIT)
 #: Figure file stems, in the order they are drawn.
