@@ -192,6 +192,28 @@ def range_rule_tables(results: Results) -> tuple[Table, Table]:
     return headline, per_claim
 
 
+#: What each model-option variant of :data:`underact.reproduce.VARIANTS` changes.
+VARIANT_NOTES = {
+    "wrap": "side_contact = wrap: link 4 touching along its side before link 3 is assumed to "
+            "roll into contact without loading the object (OPEN-QUESTIONS 4)",
+    "paper-two-link": "distal_force = paper: the two-link balance as printed, F_N2 = tau2/a2 and "
+                      "no a2 F_N2 moment about joint 1 (OPEN-QUESTIONS 9)",
+}
+
+
+def variant_table(results: Results) -> Table:
+    """Claim verdicts under the default model and under each model-option variant."""
+    names = tuple(results.variants)
+    rows = []
+    for k, c in enumerate(results.claims["envelope"]):
+        cells = [c.id, verdict(c.holds)]
+        for name in names:
+            v = results.variants[name][k]
+            cells.append(f"{verdict(v.holds)}: {v.measured}")
+        rows.append(tuple(cells))
+    return Table(("claim", "default") + names, tuple(rows))
+
+
 def blocks(results: Results, figures: Mapping[str, Sequence[Path]]) -> list[Block]:
     """The whole report, in order."""
     s1, s2 = results.sweeps["1"], results.sweeps["2"]
@@ -239,6 +261,18 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]]) -> list[Bloc
         headline,
         per_claim,
     ]
+    if results.variants:
+        out += [
+            Heading("Model options: how much the other readings move the claims"),
+            Paragraph("Each claim checked again (envelope rule) with one model option changed; "
+                      "docs/model.md argues for the defaults. "
+                      + "; ".join(f"{n}: {VARIANT_NOTES.get(n, n)}" for n in results.variants) + ". "
+                      + "Claims that hold: default "
+                      + f"{sum(c.holds for c in claims)} of {len(claims)}, "
+                      + ", ".join(f"{n} {sum(c.holds for c in v)} of {len(v)}"
+                                  for n, v in results.variants.items()) + "."),
+            variant_table(results),
+        ]
     return [b for b in out if not isinstance(b, Image) or b.stem in figures]
 
 

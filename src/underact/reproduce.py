@@ -9,6 +9,7 @@ measures under both range rules (OPEN-QUESTIONS 7), checks every claim of
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import sys
@@ -52,6 +53,12 @@ FIG12_SIGMA = min(dh.SIGMAS)
 FIG12_RADII = FIG11_RADII
 #: Gallery outcomes, in order: a success, early contacts of finger 2, a force-limit case.
 GALLERY_OUTCOMES = (Outcome.SUCCESS, Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, Outcome.FORCE_LIMIT)
+#: Model options whose alternative readings move results (docs/model.md): every
+#: claim is checked again under each, envelope rule, and the report compares them.
+VARIANTS: dict[str, dict[str, str]] = {
+    "wrap": {"side_contact": "wrap"},  # OPEN-QUESTIONS 4
+    "paper-two-link": {"distal_force": "paper"},  # OPEN-QUESTIONS 9
+}
 #: Figure file stems, in the order they are drawn.
 FIGURES = ("fig09", "fig10", "fig11", "fig12", "fig13", "fig14", "gallery")
 #: Figures drawn from the sweeps alone, started while the quality is computed, and
@@ -101,28 +108,44 @@ def grids(quick: bool = False) -> dict[str, np.ndarray]:
     return {"r": dh.FIGURE_RADII, "x_c": dh.offsets(), "torque_ratio": dh.TORQUE_RATIOS}
 
 
-def requests(quick: bool = False, options: Mapping[str, Any] | None = None) -> list[SweepRequest]:
-    """The sweeps behind the figures: scenarios 1 and 2 at every size, 1a for Fig. 13."""
+def requests(quick: bool = False, options: Mapping[str, Any] | None = None,
+             suffix: str = "") -> list[SweepRequest]:
+    """The sweeps behind the figures: scenarios 1 and 2 at every size, 1a for Fig. 13.
+
+    ``suffix`` names the cache files of a model-option variant.
+    """
     g = {k: tuple(float(v) for v in a) for k, a in grids(quick).items()}
     opts = dict(options or {})
     return [
-        SweepRequest("sweep-1-2", ("1", "2"), g["r"], g["x_c"], g["torque_ratio"], options=opts),
-        SweepRequest("sweep-1a", ("1a",), (FIG10_RADIUS,), g["x_c"], g["torque_ratio"],
+        SweepRequest(f"sweep-1-2{suffix}", ("1", "2"), g["r"], g["x_c"], g["torque_ratio"],
+                     options=opts),
+        SweepRequest(f"sweep-1a{suffix}", ("1a",), (FIG10_RADIUS,), g["x_c"], g["torque_ratio"],
                      travel=dh.TRAVEL_FIG13, options=opts),
     ]
+
+
+def model_fingerprint() -> str:
+    """SHA-256 of the model kernels' source, so a changed model never reuses a cache."""
+    from . import core
+
+    digest = hashlib.sha256()
+    for path in sorted(Path(core.__file__).parent.glob("*.py")):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def cached(path: Path, request: SweepRequest) -> xr.Dataset | None:
     """The Dataset at ``path`` if it was made for ``request`` by this underact version.
 
-    Compares the ``reproduce_request`` and ``underact_version`` attributes;
-    a missing or unreadable file gives None.
+    Compares the ``reproduce_request``, ``underact_version`` and
+    ``model_fingerprint`` attributes; a missing or unreadable file gives None.
     """
     try:
         ds = read_dataset(path)
     except (OSError, ValueError):
         return None
-    same = ds.attrs.get("reproduce_request") == request.key()
+    same = (ds.attrs.get("reproduce_request") == request.key()
+            and ds.attrs.get("model_fingerprint") == model_fingerprint())
     return ds if same and ds.attrs.get("underact_version") == __version__ else None
 
 
@@ -145,6 +168,7 @@ def run_sweep(request: SweepRequest, out: Path, *, jobs: int | None = None,
                skin_stiffness=request.skin_stiffness, friction=request.friction,
                force_limit=request.force_limit, jobs=jobs, progress=progress, **request.options)
     ds.attrs["reproduce_request"] = request.key()
+    ds.attrs["model_fingerprint"] = model_fingerprint()
     write_dataset(ds, path)
     return ds, False
 
@@ -218,14 +242,16 @@ class Results:
     reused: dict[str, bool]  #: cache name -> reused
     quick: bool
     options: dict[str, Any]
+    #: variant name -> claim verdicts (envelope rule) with that model option
+    variants: dict[str, list[ClaimResult]] = field(default_factory=dict)
 
 
-def analyse(sweeps: Mapping[str, xr.Dataset]) -> tuple[dict[str, dict[str, xr.Dataset]],
-                                                       dict[str, list[ClaimResult]]]:
-    """Quality measures and claim verdicts of scenarios 1, 2 and 1a under every range rule."""
+def analyse(sweeps: Mapping[str, xr.Dataset], rules: Sequence[str] = RANGE_RULES,
+            ) -> tuple[dict[str, dict[str, xr.Dataset]], dict[str, list[ClaimResult]]]:
+    """Quality measures and claim verdicts of scenarios 1, 2 and 1a under each range rule."""
     qualities: dict[str, dict[str, xr.Dataset]] = {}
     verdicts: dict[str, list[ClaimResult]] = {}
-    for name in RANGE_RULES:
+    for name in rules:
         rule = cast(RangeRule, name)
         q = {s: quality(ds, range_rule=rule) for s, ds in sweeps.items()}
         data = {"sweep_1": sweeps["1"], "sweep_2": sweeps["2"], "quality_1": q["1"],
@@ -381,14 +407,20 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     reqs = requests(quick, options)
     # Quick grids take less time than starting sweep worker processes.
     sweep_jobs = 1 if quick and jobs is None else jobs
-    total = len(reqs) + 1 + len(FIGURES) + 1
+    total = len(reqs) * (1 + len(VARIANTS)) + 1 + len(VARIANTS) + len(FIGURES) + 1
     with tqdm(total=total, desc="reproduce", unit="step", file=sys.stderr,
               disable=not progress) as bar:
-        sweeps, reused = {}, {}
-        for req in reqs:
-            with _step(bar, req.name):
-                ds, reused[req.name] = run_sweep(req, out, jobs=sweep_jobs, progress=progress)
-                sweeps.update(split_scenarios(ds))
+        reused: dict[str, bool] = {}
+
+        def load(batch: Sequence[SweepRequest]) -> dict[str, xr.Dataset]:
+            found: dict[str, xr.Dataset] = {}
+            for req in batch:
+                with _step(bar, req.name):
+                    ds, reused[req.name] = run_sweep(req, out, jobs=sweep_jobs, progress=progress)
+                    found.update(split_scenarios(ds))
+            return found
+
+        sweeps = load(reqs)
         opts = dict(options or {})
         with FigureQueue(out, bar, jobs) as queue:
             queue.submit(SWEEP_FIGURES, FigureInputs(sweeps, None, opts))
@@ -396,7 +428,12 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
                 qualities, verdicts = analyse(sweeps)
             queue.submit(QUALITY_FIGURES, FigureInputs(sweeps, qualities["envelope"], opts))
             figures = queue.collect()
-        results = Results(sweeps, qualities, verdicts, reused, quick, opts)
+        variants = {}
+        for name, variant in VARIANTS.items():
+            varied = load(requests(quick, {**opts, **variant}, suffix=f"-{name}"))
+            with _step(bar, f"claims, {name}"):
+                variants[name] = analyse(varied, rules=("envelope",))[1]["envelope"]
+        results = Results(sweeps, qualities, verdicts, reused, quick, opts, variants)
         with _step(bar, "report"):
             md, html = write_report(results, figures, out)
     return ReproduceOutput(out, figures, md, html, verdicts["envelope"], reused,

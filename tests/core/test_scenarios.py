@@ -67,12 +67,14 @@ def test_range_falls_with_torque_ratio():
 
 
 def test_force_independent_of_stiffness_ratio_in_scenario_1(paper_grid):
-    """Scenario 1 never has two links of a finger loaded, so only tau_r/k_r matters
-    (OPEN-QUESTIONS 8); scenario 2 does depend on k_r."""
+    """A scenario-1 grasp that envelops never has two links of a finger loaded, so
+    only tau_r/k_r matters (OPEN-QUESTIONS 8); scenario 2 does depend on k_r."""
     g = paper_grid
     a = sc.grasp_batch("1", g["r"], g["x_c"], g["torque_ratio"], stiffness_ratio=1.0)
     b = sc.grasp_batch("1", g["r"], g["x_c"], g["torque_ratio"], stiffness_ratio=3.0)
-    np.testing.assert_array_equal(a.max_force, b.max_force)
+    np.testing.assert_array_equal(a.outcome, b.outcome)
+    env = is_enveloped(a.outcome)
+    np.testing.assert_array_equal(a.max_force[env], b.max_force[env])
     c = sc.grasp_batch("2", g["r"], g["x_c"], g["torque_ratio"], stiffness_ratio=1.0)
     d = sc.grasp_batch("2", g["r"], g["x_c"], g["torque_ratio"], stiffness_ratio=3.0)
     assert np.nanmax(np.abs(c.max_force - d.max_force)) > 0.1

@@ -261,10 +261,9 @@ def plan(
     outcome[early & at_tip] = Outcome.TIP_CONTACT
     outcome[early & ~at_tip] = Outcome.SIDE_CONTACT
     outcome[folded] = Outcome.FOLD
-    # A failed grasp is followed only while it stays on the paper's chain: up
-    # to the early contact, or to link 2's contact if that comes first.
-    t_fail = np.minimum(np.where(early, t_contact, np.where(folded, t_fold, np.inf)), np.maximum(td, 0.0))
-    t_fail = np.where(early | folded, t_fail, np.inf)
+    # A failed grasp is followed to its failing event (finger 1 may meanwhile
+    # have both links on the object, if link 2 touched first).
+    t_fail = np.where(early, t_contact, np.where(folded, t_fold, np.inf))
     alive &= ~(early | folded)
 
     t3 = np.maximum(tc3, 0.0)  # finger 2's torque at link 3 contact
