@@ -16,6 +16,7 @@ from underact.reproduce import (
     FIGURES,
     QUALITY_FIGURES,
     SWEEP_FIGURES,
+    VARIANTS,
     FigureInputs,
     SweepRequest,
     cached,
@@ -23,6 +24,8 @@ from underact.reproduce import (
     grids,
     pick_cases,
     reproduce,
+    requests,
+    stamp,
 )
 from underact.sweep import sweep
 
@@ -71,13 +74,15 @@ def test_cache_rejected_for_other_parameters_or_version(tmp_path):
     req = SweepRequest("s", ("1",), (0.5,), tuple(g["x_c"][:5]), (1.0,))
     ds = sweep(list(req.r), list(req.x_c), list(req.torque_ratio), scenario=["1"], jobs=1,
                progress=False)
-    ds.attrs["reproduce_request"] = req.key()
-    path = write_dataset(ds, tmp_path / "s.nc")
+    path = write_dataset(stamp(ds, req), tmp_path / "s.nc")
     assert cached(path, req) is not None
     for other in (SweepRequest("s", ("1",), (0.5,), tuple(g["x_c"][:5]), (2.0,)),
                   SweepRequest("s", ("1",), (0.5,), tuple(g["x_c"][:5]), (1.0,), friction=1.0)):
         assert cached(path, other) is None
-    old = read_dataset(path).assign_attrs(underact_version=__version__ + ".old")
+    other_model = read_dataset(path).assign_attrs(model_fingerprint="0" * 16)
+    write_dataset(other_model, path)
+    assert cached(path, req) is None
+    old = stamp(read_dataset(path), req).assign_attrs(underact_version=__version__ + ".old")
     write_dataset(old, path)
     assert cached(path, req) is None
     assert cached(tmp_path / "missing.nc", req) is None
@@ -98,10 +103,12 @@ def test_gallery_picks_the_median_point_of_each_outcome(quick_run):
 
 
 def test_cli_quiet_run_reuses_the_caches(quick_run):
-    assert quick_run.reused == {"sweep-1-2": False, "sweep-1a": False}
+    names = [r.name for r in requests()] + [
+        r.name for v in VARIANTS for r in requests(suffix=f"-{v}")]
+    assert quick_run.reused == dict.fromkeys(names, False)
     result = CliRunner().invoke(app, ["reproduce", "--quick", "--quiet", "--out", str(quick_run.out)])
     assert result.exit_code == 0, result.output
-    assert "reused cached sweeps: sweep-1-2, sweep-1a" in result.output
+    assert f"reused cached sweeps: {', '.join(names)}" in result.output
     held = sum(c.holds for c in quick_run.claims)
     assert f"claims: {held} of {len(quick_run.claims)} hold" in result.output
 
@@ -120,3 +127,12 @@ def test_quality_figures_need_the_quality(quick_run):
     sweeps["2"] = sweeps["1"]
     with pytest.raises(ValueError, match="needs the quality"):
         figure("fig11", FigureInputs(sweeps, None, {}))
+
+
+def test_report_compares_the_model_options(quick_run):
+    """Every claim appears once more in the model-options table, one column per variant."""
+    text = quick_run.report_md.read_text()
+    section = text.split("## Model options")[1]
+    rows = [ln for ln in section.splitlines() if ln.startswith("| ") and not ln.startswith("| claim")]
+    assert len(rows) == len(quick_run.claims)
+    assert all(ln.count("|") == 2 + len(VARIANTS) + 1 for ln in rows)

@@ -167,10 +167,15 @@ def run_sweep(request: SweepRequest, out: Path, *, jobs: int | None = None,
                rest_distal=request.rest_angles[1], stiffness_ratio=request.stiffness_ratio,
                skin_stiffness=request.skin_stiffness, friction=request.friction,
                force_limit=request.force_limit, jobs=jobs, progress=progress, **request.options)
+    write_dataset(stamp(ds, request), path)
+    return ds, False
+
+
+def stamp(ds: xr.Dataset, request: SweepRequest) -> xr.Dataset:
+    """Record the cache key of ``request`` and the model fingerprint in ``ds``'s attributes."""
     ds.attrs["reproduce_request"] = request.key()
     ds.attrs["model_fingerprint"] = model_fingerprint()
-    write_dataset(ds, path)
-    return ds, False
+    return ds
 
 
 def split_scenarios(ds: xr.Dataset) -> dict[str, xr.Dataset]:
