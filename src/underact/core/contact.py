@@ -14,10 +14,9 @@ object towards the joint.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
-from .geometry import inner_normal, unit
 
 Array = NDArray[np.float64]
 
@@ -47,47 +46,69 @@ def skin_single(
     return ft, dpsi, saturated
 
 
-def _deflected_contacts(
-    psi_p: Array, psi_d: Array, a: Array, a_d: Array, d1: Array, d2: Array
-) -> tuple[Array, Array, Array, Array]:
-    """Contact-point positions on the deflected links and their Jacobian columns."""
-    th1 = psi_p + d1
-    th2 = th1 + psi_d + d2
-    e1, e2 = unit(th1), unit(th2)
-    n1, n2 = inner_normal(th1), inner_normal(th2)
-    p1 = a[..., None] * e1
-    p2 = e1 + a_d[..., None] * e2
-    # dP1/dd1, dP2/dd1, dP2/dd2 (dP1/dd2 = 0)
-    j11 = a[..., None] * n1
-    j21 = n1 + a_d[..., None] * n2
-    j22 = a_d[..., None] * n2
-    return p1, p2, np.stack([j11, j21], axis=-2), j22
+@numba.njit(cache=True)
+def _two_link_point(d1: float, d2: float, psi_p: float, psi_d: float, a: float, tp: float,
+                    td: float, kr: float, ks: float, mu: float) -> tuple[float, ...]:
+    """Torque residuals and forces of one finger at joint deflections ``(d1, d2)``.
 
-
-def _skin_force(disp: Array, normal: Array, toward_joint: Array, ks: Array, mu: Array) -> tuple[Array, Array]:
-    """Skin force from the displacement of the link's skin attachment.
-
-    The normal and tangential springs have equal stiffness ``k_s`` (Section
-    2.1.1). ``F_N`` is clipped at zero (skin cannot pull); ``F_T`` at the
-    friction cone ``|F_T| <= mu F_N`` (local slip, Section 2.1.2).
+    See :func:`two_link_residual`; returns ``(r1, r2, F_N1, F_T1, F_N2, F_T2)``.
     """
-    fn = ks * np.sum(disp * normal, axis=-1)
-    ft = ks * np.sum(disp * toward_joint, axis=-1)
-    fn_pos = np.maximum(fn, 0.0)
-    ft = np.clip(ft, -mu * fn_pos, mu * fn_pos)
-    return fn, ft
+    a_d = 1.0 - a
+    c1, s1 = np.cos(psi_p), np.sin(psi_p)  # undeflected link 1
+    c2, s2 = np.cos(psi_p + psi_d), np.sin(psi_p + psi_d)  # undeflected link 2
+    t1 = psi_p + d1
+    t2 = t1 + psi_d + d2
+    dc1, ds1 = np.cos(t1), np.sin(t1)
+    dc2, ds2 = np.cos(t2), np.sin(t2)
+    # displacement of each skin attachment from its undeflected contact point
+    u1x, u1y = a * (dc1 - c1), a * (ds1 - s1)
+    u2x, u2y = dc1 - c1 + a_d * (dc2 - c2), ds1 - s1 + a_d * (ds2 - s2)
+    fn1 = ks * (-u1x * s1 + u1y * c1)
+    ft1 = -ks * (u1x * c1 + u1y * s1)
+    fn2 = ks * (-u2x * s2 + u2y * c2)
+    ft2 = -ks * (u2x * c2 + u2y * s2)
+    cap1, cap2 = mu * max(fn1, 0.0), mu * max(fn2, 0.0)
+    ft1 = min(max(ft1, -cap1), cap1)
+    ft2 = min(max(ft2, -cap2), cap2)
+    # force vectors of the links on the object
+    f1x, f1y = -fn1 * s1 - ft1 * c1, fn1 * c1 - ft1 * s1
+    f2x, f2y = -fn2 * s2 - ft2 * c2, fn2 * c2 - ft2 * s2
+    # generalised forces: dP/dd1 = a n(t1) for P1, n(t1) + a_d n(t2) for P2; dP2/dd2 = a_d n(t2)
+    q_prox = (a * (-ds1 * f1x + dc1 * f1y) + (-ds1 - a_d * ds2) * f2x
+              + (dc1 + a_d * dc2) * f2y + d1)
+    q_dist = a_d * (-ds2 * f2x + dc2 * f2y) + kr * d2
+    return q_prox - tp, q_dist - td, fn1, ft1, fn2, ft2
+
+
+@numba.njit(cache=True)
+def _residuals(x: Array, psi_p: Array, psi_d: Array, a: Array, tp: Array, td: Array,
+               kr: Array, ks: Array, mu: Array) -> tuple[Array, Array]:
+    n = a.shape[0]
+    res = np.empty((n, 2))
+    forces = np.empty((n, 4))
+    for i in range(n):
+        out = _two_link_point(x[i, 0], x[i, 1], psi_p[i], psi_d[i], a[i], tp[i], td[i], kr[i],
+                              ks[i], mu[i])
+        res[i, 0], res[i, 1] = out[0], out[1]
+        forces[i, 0], forces[i, 1], forces[i, 2], forces[i, 3] = out[2], out[3], out[4], out[5]
+    return res, forces
+
+
+def _flat(*values: ArrayLike) -> tuple[tuple[int, ...], list[Array]]:
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in values))
+    return arrays[0].shape, [np.ascontiguousarray(v).ravel() for v in arrays]
 
 
 def two_link_residual(
-    deflection: Array,
-    psi_p: Array,
-    psi_d: Array,
-    a: Array,
-    proximal_torque: Array,
-    distal_torque: Array,
-    stiffness_ratio: Array,
-    skin_stiffness: Array,
-    friction: Array,
+    deflection: ArrayLike,
+    psi_p: ArrayLike,
+    psi_d: ArrayLike,
+    a: ArrayLike,
+    proximal_torque: ArrayLike,
+    distal_torque: ArrayLike,
+    stiffness_ratio: ArrayLike,
+    skin_stiffness: ArrayLike,
+    friction: ArrayLike,
 ) -> tuple[Array, Array]:
     """Residual of the joint torque balances of a finger with both links in contact.
 
@@ -102,25 +123,65 @@ def two_link_residual(
 
     where ``proximal_torque = tau1 - k1 (psi1 - phi1)`` and ``distal_torque =
     tau2 - k2 (psi2 - phi2)`` are the net joint torques [k1] at the contact
-    configuration. Without slip this is the gradient of the skin and joint
-    spring energies, so the paper's work balance ``int T_c ds = E`` holds
-    along the loading path. Returns ``(residual (..., 2), forces (..., 4))``
-    with forces ``(F_N1, F_T1, F_N2, F_T2)``.
+    configuration and ``J`` is evaluated at the deflected configuration.
+    Without slip this is the gradient of the skin and joint spring energies,
+    so the paper's work balance ``int T_c ds = E`` holds along the loading
+    path. Returns ``(residual (..., 2), forces (..., 4))`` with forces
+    ``(F_N1, F_T1, F_N2, F_T2)``.
     """
-    d1, d2 = deflection[..., 0], deflection[..., 1]
-    zero = np.zeros_like(d1)
-    a_d = 1.0 - a
-    p1, p2, j1, j22 = _deflected_contacts(psi_p, psi_d, a, a_d, d1, d2)
-    q1, q2, _, _ = _deflected_contacts(psi_p, psi_d, a, a_d, zero, zero)
-    th1, th2 = psi_p, psi_p + psi_d
-    fn1, ft1 = _skin_force(p1 - q1, inner_normal(th1), -unit(th1), skin_stiffness, friction)
-    fn2, ft2 = _skin_force(p2 - q2, inner_normal(th2), -unit(th2), skin_stiffness, friction)
-    f1 = fn1[..., None] * inner_normal(th1) - ft1[..., None] * unit(th1)
-    f2 = fn2[..., None] * inner_normal(th2) - ft2[..., None] * unit(th2)
-    q_prox = np.sum(j1[..., 0, :] * f1, axis=-1) + np.sum(j1[..., 1, :] * f2, axis=-1) + d1
-    q_dist = np.sum(j22 * f2, axis=-1) + stiffness_ratio * d2
-    res = np.stack([q_prox - proximal_torque, q_dist - distal_torque], axis=-1)
-    return res, np.stack([fn1, ft1, fn2, ft2], axis=-1)
+    x = np.asarray(deflection, dtype=float)
+    shape, flat = _flat(x[..., 0], psi_p, psi_d, a, proximal_torque, distal_torque,
+                        stiffness_ratio, skin_stiffness, friction)
+    x = np.stack([np.broadcast_to(x[..., 0], shape).ravel(), np.broadcast_to(x[..., 1], shape).ravel()], axis=-1)
+    res, forces = _residuals(x, *flat[1:])
+    return res.reshape(shape + (2,)), forces.reshape(shape + (4,))
+
+
+@numba.njit(cache=True)
+def _solve(psi_p: Array, psi_d: Array, a: Array, tp: Array, td: Array, kr: Array, ks: Array,
+           mu: Array, tol: float, max_iter: int) -> tuple[Array, Array, NDArray[np.bool_]]:
+    n = a.shape[0]
+    x = np.empty((n, 2))
+    forces = np.empty((n, 4))
+    converged = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        args = (psi_p[i], psi_d[i], a[i], tp[i], td[i], kr[i], ks[i], mu[i])
+        a_d = 1.0 - a[i]
+        # rigid statics start: a2 F_N2 = distal torque, then joint 1
+        fn2 = td[i] / a_d
+        fn1 = (tp[i] - fn2 * (a_d + np.cos(psi_d[i]))) / a[i]
+        d1 = fn1 / (a[i] * ks[i])
+        d2 = (fn2 / ks[i] - d1 * (a_d + np.cos(psi_d[i]))) / a_d
+        scale = max(abs(tp[i]) + abs(td[i]), 1e-12)
+        out = _two_link_point(d1, d2, *args)
+        for _ in range(max_iter):
+            norm = max(abs(out[0]), abs(out[1]))
+            if norm <= tol * scale:
+                converged[i] = True
+                break
+            h1, h2 = max(abs(d1), 1e-6) * 1e-7, max(abs(d2), 1e-6) * 1e-7
+            o1 = _two_link_point(d1 + h1, d2, *args)
+            o2 = _two_link_point(d1, d2 + h2, *args)
+            j11, j21 = (o1[0] - out[0]) / h1, (o1[1] - out[1]) / h1
+            j12, j22 = (o2[0] - out[0]) / h2, (o2[1] - out[1]) / h2
+            det = j11 * j22 - j12 * j21
+            if abs(det) < 1e-300:
+                break
+            s1 = (j22 * out[0] - j12 * out[1]) / det
+            s2 = (-j21 * out[0] + j11 * out[1]) / det
+            lam = 1.0
+            for _ in range(8):  # backtracking while the residual does not drop
+                trial = _two_link_point(d1 - lam * s1, d2 - lam * s2, *args)
+                if max(abs(trial[0]), abs(trial[1])) < norm:
+                    break
+                lam /= 2.0
+            d1, d2 = d1 - lam * s1, d2 - lam * s2
+            out = _two_link_point(d1, d2, *args)
+        if not converged[i]:
+            converged[i] = max(abs(out[0]), abs(out[1])) <= tol * scale
+        x[i, 0], x[i, 1] = d1, d2
+        forces[i, 0], forces[i, 1], forces[i, 2], forces[i, 3] = out[2], out[3], out[4], out[5]
+    return forces, x, converged
 
 
 def two_link_contact(
@@ -138,12 +199,12 @@ def two_link_contact(
 ) -> tuple[Array, Array, NDArray[np.bool_]]:
     """Contact forces of a finger with both links on the object, Section 2.1.2.
 
-    Solves :func:`two_link_residual` for the joint deflections by a vectorised
-    damped Newton method with a finite-difference Jacobian, started from the
-    rigid statics solution (``a2 F_N2 = distal_torque``, then joint 1). The
-    distal contact is at ``a2 = l - a``. ``psi_p`` is the proximal link's
-    absolute angle and ``psi_d`` the relative distal angle at contact [rad];
-    torques in [k1].
+    Solves :func:`two_link_residual` for the joint deflections, point by point
+    (compiled), by a damped Newton method with a finite-difference Jacobian,
+    started from the rigid statics solution (``a2 F_N2 = distal_torque``,
+    then joint 1). The distal contact is at ``a2 = l - a``. ``psi_p`` is the
+    proximal link's absolute angle and ``psi_d`` the relative distal angle at
+    contact [rad]; torques in [k1].
 
     Returns ``(forces, deflection, converged)``: forces ``(F_N1, F_T1, F_N2,
     F_T2)`` [k1/l] of the links on the object (tangential positive towards
@@ -152,57 +213,7 @@ def two_link_contact(
     scale. Non-converged points keep their last iterate and are flagged,
     never dropped.
     """
-    psi_p, psi_d, a, tp, td, kr, ks, mu = np.broadcast_arrays(
-        *(np.asarray(v, dtype=float) for v in (psi_p, psi_d, a, proximal_torque, distal_torque,
-                                               stiffness_ratio, skin_stiffness, friction))
-    )
-    shape = a.shape
-    flat = [v.ravel() for v in (psi_p, psi_d, a, tp, td, kr, ks, mu)]
-    psi_p, psi_d, a, tp, td, kr, ks, mu = flat
-    a_d = 1.0 - a
-    fn2 = td / a_d
-    fn1 = (tp - fn2 * (a_d + np.cos(psi_d))) / a
-    d1 = fn1 / (a * ks)
-    d2 = (fn2 / ks - d1 * (a_d + np.cos(psi_d))) / a_d
-    x = np.stack([d1, d2], axis=-1)
-    scale = np.maximum(np.abs(tp) + np.abs(td), 1e-12)
-    active = np.arange(a.size)
-    for _ in range(max_iter):
-        # Iterate only on the points that have not converged yet.
-        args = tuple(v[active] for v in flat)
-        xa = x[active]
-        res, _ = two_link_residual(xa, *args)
-        norm = np.max(np.abs(res), axis=-1)
-        done = norm <= tol * scale[active]
-        active, xa, res, norm = active[~done], xa[~done], res[~done], norm[~done]
-        if active.size == 0:
-            break
-        args = tuple(v[~done] for v in args)
-        step = np.maximum(np.abs(xa), 1e-6) * 1e-7
-        jac = np.empty(active.shape + (2, 2))
-        for k in range(2):
-            xp = xa.copy()
-            xp[:, k] += step[:, k]
-            jac[:, :, k] = (two_link_residual(xp, *args)[0] - res) / step[:, k : k + 1]
-        det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
-        det = np.where(np.abs(det) < 1e-300, 1e-300, det)
-        dx = np.stack([(jac[:, 1, 1] * res[:, 0] - jac[:, 0, 1] * res[:, 1]) / det,
-                       (-jac[:, 1, 0] * res[:, 0] + jac[:, 0, 0] * res[:, 1]) / det], axis=-1)
-        # Backtracking: halve the step of the points whose residual did not drop.
-        lam = np.ones(active.shape)
-        pending = np.arange(active.size)
-        for _ in range(8):
-            trial = xa[pending] - lam[pending, None] * dx[pending]
-            sub = tuple(v[pending] for v in args)
-            worse = np.max(np.abs(two_link_residual(trial, *sub)[0]), axis=-1) >= norm[pending]
-            pending = pending[worse]
-            if pending.size == 0:
-                break
-            lam[pending] /= 2
-        x[active] = xa - lam[:, None] * dx
-    res, forces = two_link_residual(x, *flat)
-    converged = np.max(np.abs(res), axis=-1) <= tol * scale
-    x = x.reshape(shape + (2,))
-    forces = forces.reshape(shape + (4,))
-    converged = converged.reshape(shape)
-    return forces, x, converged
+    shape, flat = _flat(psi_p, psi_d, a, proximal_torque, distal_torque, stiffness_ratio,
+                        skin_stiffness, friction)
+    forces, x, converged = _solve(*flat, tol, max_iter)
+    return forces.reshape(shape + (4,)), x.reshape(shape + (2,)), converged.reshape(shape)

@@ -413,8 +413,12 @@ def event_progress(p: GraspPlan) -> Array:
     """
     t3 = np.maximum(p.tc3, 0.0)
     cand = np.stack([np.zeros_like(p.s_end), t3, p.td, p.t4, p.s_end], axis=-1)
-    cand = np.where(np.isfinite(cand), cand, 0.0)
-    return np.minimum(cand, p.s_end[..., None])
+    cand = np.minimum(np.where(np.isfinite(cand), cand, 0.0), p.s_end[..., None])
+    # An event repeated in a row (e.g. clipped to s_end) is evaluated once: its
+    # copies are moved to s = 0, which is an event of every grasp anyway.
+    earlier = np.tri(cand.shape[-1], k=-1, dtype=bool)
+    repeated = np.any((cand[..., :, None] == cand[..., None, :]) & earlier, axis=-1)
+    return np.where(repeated, 0.0, cand)
 
 
 @dataclass(frozen=True)
