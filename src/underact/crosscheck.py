@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -173,7 +174,7 @@ class Comparison:
         return out
 
 
-def compare(hand: HandDesign, obj: GraspObject, **kwargs: float) -> Comparison:
+def compare(hand: HandDesign, obj: GraspObject, **kwargs: Any) -> Comparison:
     """Compare the scenario-1 event torques and forces of the model and of MuJoCo.
 
     The object must be enveloped by the model's scenario 1 (proximal first

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from .core import geometry
 from .errors import InvalidParameterError
@@ -94,7 +95,7 @@ class HandDesign:
         joint, tip = geometry.finger_points(*self.rest_radians)
         return float(max(joint[0], tip[0], 0.0))
 
-    def core_parameters(self) -> dict[str, float]:
+    def core_parameters(self) -> dict[str, Any]:
         """Keyword arguments of :func:`underact.core.scenarios.plan`, in core units."""
         phi1, phi2 = self.rest_radians
         return {

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, cast
 
 import typer
 
@@ -27,7 +27,7 @@ def crosscheck(
         rows = survey(side_contact_survey)
         typer.echo(f"{'r/l':>5}{'x_c/l':>8}{'tau_r/k_r':>10}  final contacts  enveloped")
         for row in rows:
-            links = ",".join(str(k) for k in row["final_links"])  # type: ignore[union-attr]
+            links = ",".join(str(k) for k in cast(tuple[int, ...], row["final_links"]))
             typer.echo(f"{row['r']:>5.1f}{row['x_c']:>8.3f}{row['torque_ratio']:>10.2f}  links {links:<8}  {row['enveloped']}")
         typer.echo(f"enveloped: {sum(bool(r['enveloped']) for r in rows)} of {len(rows)}")
         return

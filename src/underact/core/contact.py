@@ -215,5 +215,5 @@ def two_link_contact(
     """
     shape, flat = _flat(psi_p, psi_d, a, proximal_torque, distal_torque, stiffness_ratio,
                         skin_stiffness, friction)
-    forces, x, converged = _solve(*flat, tol, max_iter)
+    forces, x, converged = _solve(*flat, tol, max_iter)  # type: ignore[call-arg, arg-type]
     return forces.reshape(shape + (4,)), x.reshape(shape + (2,)), converged.reshape(shape)

@@ -25,6 +25,7 @@ Every function broadcasts over any batch shape. Outcome codes are
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numba
 import numpy as np
@@ -89,7 +90,7 @@ class GraspPlan:
 
     def take(self, index: NDArray[np.bool_]) -> GraspPlan:
         """The sub-plan of the points selected by a boolean mask."""
-        values = {}
+        values: dict[str, Any] = {}
         for f in fields(self):
             v = getattr(self, f.name)
             values[f.name] = v if isinstance(v, str) else v[index]
@@ -97,7 +98,7 @@ class GraspPlan:
 
     def broadcast_to(self, shape: tuple[int, ...], trailing: int = 0) -> GraspPlan:
         """The plan with each field given ``trailing`` new last axes, broadcast to ``shape``."""
-        values = {}
+        values: dict[str, Any] = {}
         for f in fields(self):
             v = getattr(self, f.name)
             if not isinstance(v, str):
@@ -330,7 +331,7 @@ class GraspState:
     liftoff: NDArray[np.bool_]
 
 
-def _finger_state(p: GraspPlan, tau: Array, tc: Array, psi_t: Array, finger: int) -> tuple[Array, ...]:
+def _finger_state(p: GraspPlan, tau: Array, tc: Array, psi_t: Array, finger: int) -> tuple[Any, ...]:
     """Angles, contact forces and force vector of one finger at proximal torque ``tau``."""
     # Grasps that never reach actuation (miss, distal first contact, base
     # contact) exert no force.
@@ -377,18 +378,18 @@ def _finger_state(p: GraspPlan, tau: Array, tc: Array, psi_t: Array, finger: int
     return psi_p, psi_d, fn_p, ft_p, fn_d, ft_d, vec, converged, liftoff
 
 
-def state(p: GraspPlan, s: ArrayLike) -> GraspState:
+def state(p: GraspPlan, progress: ArrayLike) -> GraspState:
     """State of every grasp of the plan at progress ``s`` [k1] (clipped to ``[0, s_end]``).
 
-    ``s`` broadcasts against the batch shape. After a grasp envelops the
+    ``progress`` broadcasts against the batch shape. After a grasp envelops the
     object (``s >= s_end`` of an enveloping grasp) the object is held and the
     unbalanced force is zero; that final state is reported *before* closure.
     """
-    s = np.asarray(s, dtype=float)
-    trailing = max(s.ndim - p.s_end.ndim, 0)
-    shape = np.broadcast_shapes(s.shape, p.s_end.shape + (1,) * trailing)
+    s0 = np.asarray(progress, dtype=float)
+    trailing = max(s0.ndim - p.s_end.ndim, 0)
+    shape = np.broadcast_shapes(s0.shape, p.s_end.shape + (1,) * trailing)
     p = p.broadcast_to(shape, trailing)
-    s = np.clip(np.broadcast_to(s, shape), 0.0, p.s_end)
+    s = np.clip(np.broadcast_to(s0, shape), 0.0, p.s_end)
     tau1, tau3 = proximal_torques(p, s)
     tau1, tau3 = np.broadcast_arrays(tau1, tau3)
     f1 = _finger_state(p, tau1, p.tc1, p.psi_t1, 1)
@@ -460,6 +461,6 @@ def evaluate(p: GraspPlan) -> BatchResult:
 
 
 def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike,
-                **params: ArrayLike) -> BatchResult:
+                **params: Any) -> BatchResult:
     """Plan and evaluate a batch of grasps; see :func:`plan` for the parameters."""
     return evaluate(plan(scenario, r, x_c, torque_ratio, **params))

@@ -80,7 +80,7 @@ def plot_grasp(result: GraspResult, ax: Axes | None = None, force_scale: float |
     ax.add_patch(Circle(tuple(centre), result.obj.radius, fc="#f2d7a6", ec="#8a6d3b", lw=1.5, alpha=0.9))
     contacts = _contact_points(result, angles)
     total = np.array(result.trace.force[-1])
-    biggest = max([np.linalg.norm(f) for _, f in contacts] + [np.linalg.norm(total), 1e-12])
+    biggest = max([float(np.linalg.norm(f)) for _, f in contacts] + [float(np.linalg.norm(total)), 1e-12])
     scale = force_scale if force_scale is not None else 0.4 / biggest
     for point, force in contacts:
         ax.annotate("", xy=tuple(point + scale * force), xytext=tuple(point),
@@ -88,10 +88,10 @@ def plot_grasp(result: GraspResult, ax: Axes | None = None, force_scale: float |
     if np.linalg.norm(total) > 0:
         ax.annotate("", xy=tuple(centre + scale * total), xytext=tuple(centre),
                     arrowprops={"arrowstyle": "-|>", "color": "black", "lw": 2})
-    force = "n/a" if result.max_force is None else f"{result.max_force:.3g}"
+    peak = "n/a" if result.max_force is None else f"{result.max_force:.3g}"
     ax.set_title(
         f"r/l={result.obj.radius:g}, x_c/l={result.obj.offset:g}, τr/kr={result.hand.torque_ratio:g}, "
-        f"scenario {result.scenario}\n{result.outcome.name.lower()}, max F_Ru l/k1 = {force}",
+        f"scenario {result.scenario}\n{result.outcome.name.lower()}, max F_Ru l/k1 = {peak}",
         fontsize=9,
     )
     ax.set_aspect("equal")
