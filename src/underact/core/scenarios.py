@@ -282,11 +282,12 @@ def plan(
     gap = geo.max_angular_gap(_contact_directions(psi_t1, psi_t3, psi_dc, links=4))
     outcome[alive & ~three & (gap >= np.pi)] = Outcome.NO_ENVELOPE
     s_end = np.where(np.isfinite(t_fail), t_fail, s_end)
-    s_end = np.where(first == geo.FIRST_PROXIMAL, s_end, 0.0)
+    s_end = np.where(np.isin(outcome, NOT_SIMULATED), 0.0, s_end)
 
     return GraspPlan(
-        scenario=scenario, side_contact=side_contact, distal_force=distal_force, r=r, x_c=xc, side=side, rho=rho, k_r=k_r, k_s=k_s, mu=mu,
-        phi1=phi1, phi2=phi2, force_limit=limit, travel=travel, first=first, y_c=y_c,
+        scenario=scenario, side_contact=side_contact, distal_force=distal_force,
+        r=r, x_c=xc, side=side, rho=rho, k_r=k_r, k_s=k_s, mu=mu, phi1=phi1, phi2=phi2,
+        force_limit=limit, travel=travel, first=first, y_c=y_c,
         psi_t1=psi_t1, psi_t3=psi_t3, a=a, psi_dc=psi_dc, tc1=tc1, tc3=tc3, td=td, t4=t4,
         s_end=s_end, outcome=outcome, three_contact=three,
     )
