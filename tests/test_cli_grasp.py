@@ -52,3 +52,12 @@ def test_grasp_bad_input_is_one_line(args, name):
 def test_version():
     out = run("--version")
     assert out.returncode == 0 and out.stdout.startswith("underact ")
+
+
+def test_grasp_in_hardware_units():
+    """With l = 75 mm and k1 = 0.1 N m/rad one force unit is k1/l = 1.3333 N."""
+    out = run("grasp", "--radius", "0.7", "--xc", "0.1", "--torque-ratio", "2", "--json",
+              "--link-length", "0.075", "--proximal-stiffness", "0.1")
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
+    assert d["hardware"]["max_force_N"] == pytest.approx(d["max_force"] * 0.1 / 0.075, rel=1e-12)

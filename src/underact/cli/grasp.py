@@ -13,6 +13,7 @@ from ..design import GraspObject, HandDesign
 from ..errors import InvalidParameterError, UnderactError
 from ..parameters import dollar_howe_2011 as paper
 from ..simulate import GraspResult, simulate
+from ..units import HandHardware
 from ._app import app, fail
 
 
@@ -28,8 +29,8 @@ def parse_pair(text: str, name: str) -> tuple[float, float]:
     return values  # type: ignore[return-value]
 
 
-def summary(result: GraspResult) -> str:
-    """A readable multi-line summary of a grasp result."""
+def summary(result: GraspResult, hardware: HandHardware | None = None) -> str:
+    """A readable multi-line summary of a grasp result (forces also in newtons with ``hardware``)."""
     h, o = result.hand, result.obj
     force = "not simulated" if result.max_force is None else f"{result.max_force:.4g}"
     lines = [
@@ -43,6 +44,12 @@ def summary(result: GraspResult) -> str:
         f"  outcome      {result.outcome.name.lower()} ({'success' if result.success else 'failure'})",
         f"  max F_Ru l/k1 {force} (limit {h.force_limit:g})",
     ]
+    if hardware is not None and result.max_force is not None:
+        lines.append(
+            f"  in hardware  l = {hardware.link_length * 1e3:g} mm, k1 = {hardware.proximal_stiffness:g} N m/rad: "
+            f"r = {hardware.to_metres(o.radius) * 1e3:.4g} mm, x_c = {hardware.to_metres(o.offset) * 1e3:.4g} mm, "
+            f"max F_Ru = {hardware.to_newtons(result.max_force):.4g} N "
+            f"(limit {hardware.to_newtons(h.force_limit):.4g} N)")
     if result.events:
         lines.append("  events (tau1/k1, tau3/k1):")
         lines += [f"    {e.torques[0]:8.4f} {e.torques[1]:8.4f}  {e.name}" for e in result.events]
@@ -66,6 +73,8 @@ def grasp(
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Write the result (with trace) to a JSON file.")] = None,
     plot: Annotated[Path | None, typer.Option("--plot", help="Draw the grasp and its force history (PNG/SVG).")] = None,
+    link_length: Annotated[float | None, typer.Option("--link-length", help="Link length l [m], to report in SI units.")] = None,
+    proximal_stiffness: Annotated[float | None, typer.Option("--proximal-stiffness", help="k1 [N m/rad], with --link-length.")] = None,
 ) -> None:
     """Simulate one quasi-static grasp of a circular object (Dollar & Howe 2011, Section 2)."""
     try:
@@ -76,13 +85,22 @@ def grasp(
         )
         result = simulate(hand, GraspObject(radius, xc), scenario=scenario, travel=travel,
                           side_contact=side_contact, distal_force=distal_force)
+        hardware = None
+        if link_length is not None or proximal_stiffness is not None:
+            hardware = HandHardware(link_length=link_length or 0.075,
+                                    proximal_stiffness=proximal_stiffness or 0.1)
     except UnderactError as exc:
         fail(str(exc))
         return
     if as_json:
-        typer.echo(json.dumps(result.to_dict(trace=False), indent=2))
+        data = result.to_dict(trace=False)
+        if hardware is not None and result.max_force is not None:
+            data["hardware"] = {"link_length_m": hardware.link_length,
+                                "proximal_stiffness_Nm_per_rad": hardware.proximal_stiffness,
+                                "max_force_N": hardware.to_newtons(result.max_force)}
+        typer.echo(json.dumps(data, indent=2))
     else:
-        typer.echo(summary(result))
+        typer.echo(summary(result, hardware))
     if out is not None:
         out.write_text(json.dumps(result.to_dict(), indent=1))
     if plot is not None:
