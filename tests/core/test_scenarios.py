@@ -190,3 +190,11 @@ def test_paper_distal_force_jumps_at_contact():
         expected = float(p.k_r * p.rho * p.t4 / (1 - p.a))
         assert (after == pytest.approx(expected, rel=1e-4)) == jump
         assert (after < 0.01 * expected) == (not jump)
+
+
+def test_state_of_a_single_grasp_at_a_scalar_progress():
+    """A 0-d plan evaluated at a 0-d progress, including a two-link state."""
+    p = sc.plan("1", 0.7, 0.2, 2.0)  # side contact after link 2 touched: finger 1 two-link
+    st = sc.state(p, p.s_end)
+    assert st.angles.shape == (4,) and st.force.shape == (2,)
+    assert st.normal[1] > 0

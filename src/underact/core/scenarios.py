@@ -351,7 +351,7 @@ def _finger_state(p: GraspPlan, tau: Array, tc: Array, psi_t: Array, finger: int
     ft_skin, _, _ = skin_single(np.maximum(fn_p - fn_0, 0.0), p.a, p.k_s, p.mu)
     # Sliding during travel leaves the tangential force on the friction cone,
     # opposing the object's slide towards the joint (OPEN-QUESTIONS 10).
-    ft_p = np.clip(ft_skin - p.mu * fn_0, -p.mu * fn_p, p.mu * fn_p)
+    ft_p = np.array(np.clip(ft_skin - p.mu * fn_0, -p.mu * fn_p, p.mu * fn_p))
     fn_d = np.zeros_like(fn_p)
     ft_d = np.zeros_like(fn_p)
     converged = np.ones(fn_p.shape, dtype=bool)
