@@ -27,7 +27,7 @@ def test_side_contacts_rarely_envelop_in_the_engine():
     """OPEN-QUESTIONS 4 evidence: with the object fixed and the torque ramped to
     three times the distal-contact torque, most grasps that the model ends in
     side contact end in MuJoCo with links (1, 2, 4) or (2, 4) loaded and link 3
-    never touching; few envelop the object (2 of 24 with seed 0)."""
+    never touching; few envelop the object (1 of 24 with seed 0)."""
     from underact.crosscheck import side_contact_survey
 
     rows = side_contact_survey(12, seed=0)
