@@ -26,7 +26,9 @@ def test_grasp_summary_and_plot(tmp_path):
     out = run("grasp", "--radius", "0.7", "--xc", "0.05", "--torque-ratio", "2", "--scenario", "2", "--plot", str(png))
     assert out.returncode == 0, out.stderr
     assert "outcome" in out.stdout
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    assert b"underact " in data and b"object_radius" in data  # version and parameters recorded
 
 
 @pytest.mark.parametrize(

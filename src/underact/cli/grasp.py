@@ -104,7 +104,10 @@ def grasp(
     if out is not None:
         out.write_text(json.dumps(result.to_dict(), indent=1))
     if plot is not None:
+        from ..figures import metadata
+
         fig = result.plot()
-        fig.savefig(plot)
+        title = f"grasp, scenario {scenario}: {result.to_dict(trace=False)['parameters']}"
+        fig.savefig(plot, metadata=metadata(plot.suffix.lstrip(".").lower(), title))
         if not as_json:
             typer.echo(f"  plot written to {plot}")

@@ -82,6 +82,18 @@ def panel_figure(nrows: int, ncols: int, panel: tuple[float, float], *,
     return fig, axes
 
 
+def metadata(fmt: str, title: str) -> dict[str, str]:
+    """File metadata naming the figure, the underact version and the paper, for ``fmt``."""
+    from .. import __version__
+    from ..parameters.dollar_howe_2011 import CITATION
+
+    if fmt == "svg":
+        return {"Title": title, "Creator": f"underact {__version__}", "Source": CITATION}
+    if fmt == "png":
+        return {"Title": title, "Software": f"underact {__version__}", "Source": CITATION}
+    return {}
+
+
 def save_figure(fig: Figure, directory: Path, stem: str,
                 formats: Sequence[str] = ("png", "svg")) -> list[Path]:
     """Write ``fig`` as ``directory/stem.<format>`` for each format, then close it.
@@ -105,7 +117,7 @@ def save_figure(fig: Figure, directory: Path, stem: str,
     with matplotlib.rc_context(STYLE):
         for fmt in formats:
             path = directory / f"{stem}.{fmt}"
-            fig.savefig(path, format=fmt)
+            fig.savefig(path, format=fmt, metadata=metadata(fmt, stem))
             paths.append(path)
     plt.close(fig)
     return paths
