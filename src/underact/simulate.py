@@ -193,20 +193,15 @@ def simulate(
     Raises
     ------
     InvalidParameterError
-        For an unknown scenario, a negative travel, travel outside scenario
-        1a, or an object that cannot be grasped by this hand at all.
+        For a negative travel, travel outside scenario 1a, an object that
+        cannot be grasped by this hand at all, or (from the core) an unknown
+        scenario or model option.
     """
-    if scenario not in sc.SCENARIOS:
-        raise InvalidParameterError("scenario", scenario, f"one of {', '.join(sc.SCENARIOS)}")
     travel = check_number("travel", travel, low=0.0)
     if travel > 0 and scenario != "1a":
         raise InvalidParameterError("travel", travel, "0 unless scenario is 1a")
     if samples < 2:
         raise InvalidParameterError("samples", samples, "an integer >= 2")
-    if side_contact not in sc.SIDE_CONTACT_RULES:
-        raise InvalidParameterError("side_contact", side_contact, f"one of {', '.join(sc.SIDE_CONTACT_RULES)}")
-    if distal_force not in sc.DISTAL_FORCE_RULES:
-        raise InvalidParameterError("distal_force", distal_force, f"one of {', '.join(sc.DISTAL_FORCE_RULES)}")
     obj.check_fits(hand)
     params = hand.core_parameters()
     p = sc.plan(scenario, obj.radius, obj.offset, hand.torque_ratio, travel=travel,

@@ -17,7 +17,7 @@ def test_first_contact_features():
     feature, y = geo.first_contact(np.array([0.0, 0.2, 0.5, 3.0]), np.array([0.3, 0.3, 0.9, 0.3]), PHI1, PHI2)
     assert list(feature) == [geo.FIRST_PROXIMAL, geo.FIRST_PROXIMAL, geo.FIRST_TIP, geo.FIRST_NONE]
     # centred object resting in the V: y_c = r / cos(phi1)
-    assert y[0] == np.float64(0.3 / np.cos(PHI1)) or abs(y[0] - 0.3 / np.cos(PHI1)) < 1e-12
+    assert abs(y[0] - 0.3 / np.cos(PHI1)) < 1e-12
     _, tip = geo.finger_points(PHI1, PHI2)
     assert abs(y[2] - (tip[1] + np.sqrt(0.81 - (tip[0] - 0.5) ** 2))) < 1e-12
 

@@ -31,6 +31,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..errors import InvalidParameterError
 from . import geometry as geo
 from .contact import skin_single, two_link_contact
 from .outcomes import NOT_SIMULATED, Outcome, is_enveloped
@@ -202,12 +203,11 @@ def plan(
         ``tau = J^T F``. "paper": the printed ``F_N2 = tau2/a2`` and joint-1
         balance without the ``a2 F_N2`` moment (Section 2.1.2).
     """
-    if scenario not in SCENARIOS:
-        raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
-    if side_contact not in SIDE_CONTACT_RULES:
-        raise ValueError(f"side_contact must be one of {SIDE_CONTACT_RULES}, got {side_contact!r}")
-    if distal_force not in DISTAL_FORCE_RULES:
-        raise ValueError(f"distal_force must be one of {DISTAL_FORCE_RULES}, got {distal_force!r}")
+    for name, value, allowed in (("scenario", scenario, SCENARIOS),
+                                 ("side_contact", side_contact, SIDE_CONTACT_RULES),
+                                 ("distal_force", distal_force, DISTAL_FORCE_RULES)):
+        if value not in allowed:
+            raise InvalidParameterError(name, value, f"one of {', '.join(allowed)}")
     r, x_c, rho, k_r, k_s, mu, phi1, phi2, limit, travel = _broadcast(
         r, x_c, torque_ratio, stiffness_ratio, skin_stiffness, friction, rest1, rest2,
         force_limit, travel,
