@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from underact.core import scenarios as sc
+from underact.core.analytic import chain as sc
 from underact.core.outcomes import Outcome
 from underact.design import GraspObject, HandDesign
 from underact.errors import InvalidParameterError

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from underact import __version__
+from underact.core.analytic.chain import grasp_batch
 from underact.core.outcomes import FORCE_DEFINED, Outcome, is_enveloped
-from underact.core.scenarios import grasp_batch
 from underact.errors import InvalidParameterError
 from underact.parameters import dollar_howe_2011 as dh
 from underact.sweep import parse_grid, sweep

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from .core import geometry
-from .core import scenarios as sc
+from .core.analytic import chain as sc
 from .core.outcomes import Outcome
 from .design import GraspObject, HandDesign
 from .errors import UnderactError

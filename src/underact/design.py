@@ -96,7 +96,7 @@ class HandDesign:
         return float(max(joint[0], tip[0], 0.0))
 
     def core_parameters(self) -> dict[str, Any]:
-        """Keyword arguments of :func:`underact.core.scenarios.plan`, in core units."""
+        """Keyword arguments of :func:`underact.core.analytic.chain.plan`, in core units."""
         phi1, phi2 = self.rest_radians
         return {
             "rest1": phi1, "rest2": phi2, "stiffness_ratio": self.stiffness_ratio,

@@ -2,7 +2,7 @@
 
 The result carries the outcome, the maximum unbalanced force, the contact
 events and a quasi-static trace over the actuation, all computed by the same
-batch kernels (:mod:`underact.core.scenarios`) that sweeps use.
+batch kernels (:mod:`underact.core.analytic.chain`) that sweeps use.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 
 from . import __version__
 from .core import geometry
-from .core import scenarios as sc
+from .core.analytic import chain as sc
 from .core.outcomes import Outcome
 from .design import GraspObject, HandDesign, check_number
 from .errors import InvalidParameterError
@@ -184,11 +184,11 @@ def simulate(
     ----------
     hand : the hand design.
     obj : the object; it must fit the hand (:meth:`GraspObject.check_fits`).
-    scenario : "1", "1a", "2" or "2b" (see :mod:`underact.core.scenarios`).
+    scenario : "1", "1a", "2" or "2b" (see :mod:`underact.core.analytic.chain`).
     travel : forward travel ``y`` after first contact [l], scenario 1a only, >= 0.
     samples : number of trace samples over the actuation (>= 2).
     side_contact, distal_force : model options, see
-        :func:`underact.core.scenarios.plan` and ``docs/model.md``.
+        :func:`underact.core.analytic.chain.plan` and ``docs/model.md``.
 
     Raises
     ------

@@ -24,9 +24,9 @@ from numpy.typing import ArrayLike, NDArray
 from tqdm.auto import tqdm
 
 from . import __version__
+from .core.analytic.chain import DISTAL_FORCE_RULES, SCENARIOS, SIDE_CONTACT_RULES, grasp_batch
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
 from .core.quality import largest_contiguous_range
-from .core.scenarios import DISTAL_FORCE_RULES, SCENARIOS, SIDE_CONTACT_RULES, grasp_batch
 from .errors import InvalidParameterError
 from .parameters import dollar_howe_2011 as dh
 
@@ -330,7 +330,7 @@ def sweep(
         Limit on ``F_Ru l/k1`` [k1/l].
     side_contact : str or sequence of str
         Model option (OPEN-QUESTIONS 4), ``"fail"`` or ``"wrap"``; see
-        :func:`underact.core.scenarios.plan`.
+        :func:`underact.core.analytic.chain.plan`.
     distal_force : str or sequence of str
         Model option (OPEN-QUESTIONS 9), ``"derived"`` or ``"paper"``.
     jobs : int, optional

@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from underact.core import scenarios as sc
+from underact.core.analytic import chain as sc
 from underact.core.outcomes import FORCE_DEFINED, Outcome
 
 grasps = st.fixed_dictionaries({

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from ..reproduce import DEFAULT_OUT, reproduce, show_progress
+from ..paper.pipeline import DEFAULT_OUT, reproduce, show_progress
 from ._app import app, fail
 
 

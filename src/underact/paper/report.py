@@ -17,12 +17,12 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import __version__
+from .. import __version__
+from ..core.outcomes import Outcome, is_enveloped
+from ..parameters import dollar_howe_2011 as dh
+from ..quality import best, figure12_curves
 from .claims import AVERAGE_GOOD_ABOVE, ClaimResult
-from .core.outcomes import Outcome, is_enveloped
-from .parameters import dollar_howe_2011 as dh
-from .quality import best, figure12_curves
-from .reproduce import (
+from .pipeline import (
     FIG10_RADIUS,
     FIG10_SIGMA,
     FIG11_RADII,
@@ -192,7 +192,7 @@ def range_rule_tables(results: Results) -> tuple[Table, Table]:
     return headline, per_claim
 
 
-#: What each model-option variant of :data:`underact.reproduce.VARIANTS` changes.
+#: What each model-option variant of :data:`underact.paper.pipeline.VARIANTS` changes.
 VARIANT_NOTES = {
     "wrap": "side_contact = wrap: link 4 touching along its side before link 3 is assumed to "
             "roll into contact without loading the object (OPEN-QUESTIONS 4)",

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from underact import claims
 from underact.core.outcomes import Outcome
 from underact.core.quality import largest_contiguous_range
+from underact.paper import claims
 
 RADII = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
 X_C = np.round(np.arange(0, 21) * 0.05, 10)  # 0 .. 1

@@ -3,7 +3,7 @@
 :func:`reproduce` runs the sweeps the figures need (reusing NetCDF caches
 made with the same parameters and underact version), computes the quality
 measures under both range rules (OPEN-QUESTIONS 7), checks every claim of
-:mod:`underact.claims`, draws the figures and writes ``report.md`` and
+:mod:`underact.paper.claims`, draws the figures and writes ``report.md`` and
 ``report.html``. Each step is a function returning objects or paths.
 """
 
@@ -25,15 +25,15 @@ import numpy as np
 import xarray as xr
 from tqdm.auto import tqdm
 
-from . import __version__
+from .. import __version__
+from ..core.outcomes import Outcome
+from ..design import GraspObject, HandDesign
+from ..io import read_dataset, write_dataset
+from ..parameters import dollar_howe_2011 as dh
+from ..quality import RANGE_RULES, RangeRule, quality
+from ..simulate import GraspResult, simulate
+from ..sweep import sweep
 from .claims import ClaimResult, check_all
-from .core.outcomes import Outcome
-from .design import GraspObject, HandDesign
-from .io import read_dataset, write_dataset
-from .parameters import dollar_howe_2011 as dh
-from .quality import RANGE_RULES, RangeRule, quality
-from .simulate import GraspResult, simulate
-from .sweep import sweep
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -126,10 +126,10 @@ def requests(quick: bool = False, options: Mapping[str, Any] | None = None,
 
 def model_fingerprint() -> str:
     """SHA-256 of the model kernels' source, so a changed model never reuses a cache."""
-    from . import core
+    from .. import core
 
     digest = hashlib.sha256()
-    for path in sorted(Path(core.__file__).parent.glob("*.py")):
+    for path in sorted(Path(core.__file__).parent.rglob("*.py")):
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
@@ -288,10 +288,10 @@ class FigureInputs:
 
 def figure(stem: str, inputs: FigureInputs) -> Figure:
     """Draw one figure of :data:`FIGURES`; those of :data:`SWEEP_FIGURES` need no quality."""
-    from .figures import quality as qfig
-    from .figures.gallery import gallery
-    from .figures.maps import force_map
-    from .quality import figure12_curves
+    from ..figures import quality as qfig
+    from ..figures.gallery import gallery
+    from ..figures.maps import force_map
+    from ..quality import figure12_curves
 
     s1, s2 = inputs.sweeps["1"], inputs.sweeps["2"]
     if stem == "fig09":
@@ -318,7 +318,7 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
 
 def render_figure(stem: str, inputs: FigureInputs, out: Path) -> list[Path]:
     """Draw one figure and write it as PNG and SVG into ``out``: a pure task."""
-    from .figures import save_figure
+    from ..figures import save_figure
 
     return save_figure(figure(stem, inputs), out, stem)
 
@@ -332,7 +332,7 @@ class FigureQueue:
 
     def __init__(self, out: Path, bar: tqdm, jobs: int | None = None) -> None:
         # Import matplotlib once here: forked workers inherit it.
-        from . import figures  # noqa: F401
+        from .. import figures  # noqa: F401
 
         self.out, self.bar = out, bar
         workers = min(jobs or default_jobs(), len(FIGURES))

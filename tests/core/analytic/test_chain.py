@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from underact.core import scenarios as sc
+from underact.core.analytic import chain as sc
 from underact.core.outcomes import FORCE_DEFINED, Outcome, is_enveloped
 
 XC = np.round(np.arange(0.0, 1.0001, 0.005), 10)

@@ -9,10 +9,10 @@ import pytest
 from typer.testing import CliRunner
 
 from underact import __version__
-from underact.claims import CHECKS
 from underact.cli import app
 from underact.io import read_dataset, write_dataset
-from underact.reproduce import (
+from underact.paper.claims import CHECKS
+from underact.paper.pipeline import (
     FIGURES,
     QUALITY_FIGURES,
     SWEEP_FIGURES,

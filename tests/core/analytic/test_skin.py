@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from underact.core.contact import skin_single, two_link_contact, two_link_residual
+from underact.core.analytic.skin import skin_single, two_link_contact, two_link_residual
 
 
 def test_skin_single_reference():

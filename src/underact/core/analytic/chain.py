@@ -31,10 +31,10 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidParameterError
-from . import geometry as geo
-from .contact import skin_single, two_link_contact
-from .outcomes import NOT_SIMULATED, Outcome, is_enveloped
+from ...errors import InvalidParameterError
+from .. import geometry as geo
+from ..outcomes import NOT_SIMULATED, Outcome, is_enveloped
+from .skin import skin_single, two_link_contact
 
 Array = NDArray[np.float64]
 

@@ -19,9 +19,9 @@ from typing import Literal
 import numpy as np
 import xarray as xr
 
-from .core.outcomes import Outcome, is_enveloped
-from .parameters import dollar_howe_2011 as dh
-from .quality import Recommendation, SizeChoice, best, figure12_curves
+from ..core.outcomes import Outcome, is_enveloped
+from ..parameters import dollar_howe_2011 as dh
+from ..quality import Recommendation, SizeChoice, best, figure12_curves
 
 RangeRule = Literal["envelope", "strict"]
 
