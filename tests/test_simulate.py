@@ -8,13 +8,14 @@ import numpy as np
 import pytest
 
 from underact.core.analytic import chain as sc
+from underact.core.options import SCENARIOS
 from underact.core.outcomes import Outcome
 from underact.design import GraspObject, HandDesign
 from underact.errors import InvalidParameterError
 from underact.simulate import simulate
 
 
-@pytest.mark.parametrize("scenario", sc.SCENARIOS)
+@pytest.mark.parametrize("scenario", SCENARIOS)
 def test_simulate_matches_batch(scenario):
     rng = np.random.default_rng(7)
     travel = 0.05 if scenario == "1a" else 0.0

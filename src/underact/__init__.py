@@ -13,7 +13,7 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
-from .core.analytic.chain import SCENARIOS
+from .core.options import SCENARIOS
 from .core.outcomes import Outcome
 
 __all__ = ["__version__", "Outcome", "SCENARIOS"]

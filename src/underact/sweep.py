@@ -24,7 +24,8 @@ from numpy.typing import ArrayLike, NDArray
 from tqdm.auto import tqdm
 
 from . import __version__
-from .core.analytic.chain import DISTAL_FORCE_RULES, SCENARIOS, SIDE_CONTACT_RULES, grasp_batch
+from .core.batch import grasp_batch
+from .core.options import DISTAL_FORCE_RULES, SCENARIOS, SIDE_CONTACT_RULES
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
 from .core.quality import largest_contiguous_range
 from .errors import InvalidParameterError

@@ -7,13 +7,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from underact.core.analytic import chain as sc
+from underact.core.options import SCENARIOS
 from underact.core.outcomes import FORCE_DEFINED, Outcome
 
 grasps = st.fixed_dictionaries({
     "r": st.floats(0.02, 1.2),
     "x_c": st.floats(-2.0, 2.0),
     "torque_ratio": st.floats(0.01, 10.0),
-    "scenario": st.sampled_from(sc.SCENARIOS),
+    "scenario": st.sampled_from(SCENARIOS),
     "travel": st.floats(0.0, 0.3),
     "rest1": st.floats(np.radians(5), np.radians(60)),
     "rest2": st.floats(np.radians(5), np.radians(80)),

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ..core.analytic.chain import SCENARIOS
+from ..core.options import SCENARIOS
 from ..design import GraspObject, HandDesign
 from ..errors import InvalidParameterError, UnderactError
 from ..parameters import dollar_howe_2011 as paper

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from underact.core.analytic import chain as sc
+from underact.core.options import SCENARIOS
 from underact.core.outcomes import FORCE_DEFINED, Outcome, is_enveloped
 
 XC = np.round(np.arange(0.0, 1.0001, 0.005), 10)
@@ -18,7 +19,7 @@ def x_cmax(batch: sc.BatchResult, x_c: np.ndarray) -> np.ndarray:
     return np.where(run.any(axis=0), np.max(np.where(run, x_c[:, None], -1.0), axis=0), np.nan)
 
 
-@pytest.mark.parametrize("scenario", sc.SCENARIOS)
+@pytest.mark.parametrize("scenario", SCENARIOS)
 def test_mirror_symmetry(scenario, paper_grid):
     """x_c -> -x_c swaps the fingers: same outcome and force, mirrored force vector."""
     kw = {"travel": 0.05} if scenario == "1a" else {}
@@ -35,7 +36,7 @@ def test_mirror_symmetry(scenario, paper_grid):
     np.testing.assert_allclose(fp[:, 1], fq[:, 1])
 
 
-@pytest.mark.parametrize("scenario", sc.SCENARIOS)
+@pytest.mark.parametrize("scenario", SCENARIOS)
 def test_forces_defined_exactly_where_simulated(scenario, paper_grid):
     """No NaN force for a simulated grasp, and every outcome is a known code."""
     g = paper_grid
@@ -135,7 +136,7 @@ def test_scenario_2b_forces_equal_scenario_1(paper_grid):
     np.testing.assert_allclose(a.max_force[ok], b.max_force[ok], rtol=1e-12)
 
 
-@pytest.mark.parametrize("scenario", sc.SCENARIOS)
+@pytest.mark.parametrize("scenario", SCENARIOS)
 def test_event_maximum_bounds_the_trace(scenario):
     """OPEN-QUESTIONS 15: the max taken at the contact events equals the max of
     a densely sampled torque ramp."""

@@ -31,18 +31,13 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ...errors import InvalidParameterError
 from .. import geometry as geo
+from ..options import check_option
 from ..outcomes import NOT_SIMULATED, Outcome, is_enveloped
 from .skin import skin_single, two_link_contact
 
 Array = NDArray[np.float64]
 
-SCENARIOS = ("1", "1a", "2", "2b")
-#: How a side contact of link 4 before link 3 is treated (OPEN-QUESTIONS 4).
-SIDE_CONTACT_RULES = ("fail", "wrap")
-#: Distal normal force with two links in contact (OPEN-QUESTIONS 9).
-DISTAL_FORCE_RULES = ("derived", "paper")
 
 #: Finest torque step of the search for an early link-4 contact, as a
 #: fraction of finger 2's free closing (OPEN-QUESTIONS 4); steps are larger
@@ -203,11 +198,9 @@ def plan(
         ``tau = J^T F``. "paper": the printed ``F_N2 = tau2/a2`` and joint-1
         balance without the ``a2 F_N2`` moment (Section 2.1.2).
     """
-    for name, value, allowed in (("scenario", scenario, SCENARIOS),
-                                 ("side_contact", side_contact, SIDE_CONTACT_RULES),
-                                 ("distal_force", distal_force, DISTAL_FORCE_RULES)):
-        if value not in allowed:
-            raise InvalidParameterError(name, value, f"one of {', '.join(allowed)}")
+    for name, value in (("scenario", scenario), ("side_contact", side_contact),
+                        ("distal_force", distal_force)):
+        check_option(name, value)
     r, x_c, rho, k_r, k_s, mu, phi1, phi2, limit, travel = _broadcast(
         r, x_c, torque_ratio, stiffness_ratio, skin_stiffness, friction, rest1, rest2,
         force_limit, travel,

@@ -1,0 +1,36 @@
+"""Model options: the one home of every choice a grasp computation takes.
+
+Each option is a tuple of allowed values whose first entry is the default.
+``docs/model.md`` gives the reason for each default.
+"""
+
+from __future__ import annotations
+
+from ..errors import InvalidParameterError
+
+#: Grasp scenarios (Section 2.2): one actuator, one actuator with forward
+#: travel, one actuator per finger, and the alternative two-actuator sequence.
+SCENARIOS = ("1", "1a", "2", "2b")
+#: Mechanics: the paper's closed-form event chain, or the quasi-static contact
+#: engine that follows a grasp through any sequence of contacts.
+MECHANICS = ("paper", "contacts")
+#: Paper chain: how a side contact of link 4 before link 3 is treated (OPEN-QUESTIONS 4).
+SIDE_CONTACT_RULES = ("fail", "wrap")
+#: Paper chain: the distal normal force with two links in contact (OPEN-QUESTIONS 9).
+DISTAL_FORCE_RULES = ("derived", "paper")
+
+#: Allowed values of each option, by keyword.
+OPTIONS: dict[str, tuple[str, ...]] = {
+    "scenario": SCENARIOS,
+    "mechanics": MECHANICS,
+    "side_contact": SIDE_CONTACT_RULES,
+    "distal_force": DISTAL_FORCE_RULES,
+}
+
+
+def check_option(name: str, value: object) -> str:
+    """Return ``value`` if it is an allowed value of option ``name``, else raise."""
+    allowed = OPTIONS[name]
+    if value not in allowed:
+        raise InvalidParameterError(name, value, f"one of {', '.join(allowed)}")
+    return str(value)
