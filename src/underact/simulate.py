@@ -14,8 +14,10 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from .core import geometry
+from .core import engine, geometry
 from .core.analytic import chain as sc
+from .core.batch import CHAIN_ONLY
+from .core.options import DEFAULT_MECHANICS, check_option
 from .core.outcomes import Outcome
 from .design import GraspObject, HandDesign, check_number
 from .errors import InvalidParameterError
@@ -81,6 +83,9 @@ class GraspResult:
     trace: Trace
     side_contact: str = "fail"
     distal_force: str = "derived"
+    mechanics: str = DEFAULT_MECHANICS
+    #: Links (1-4) in contact at the end: the enveloping contacts, or those at the failure.
+    final_contacts: tuple[int, ...] = ()
     version: str = field(default=__version__)
 
     @property
@@ -102,6 +107,8 @@ class GraspResult:
             "force_limit": self.hand.force_limit,
             "first_contact": self.first_contact,
             "scenario": self.scenario,
+            "mechanics": self.mechanics,
+            "final_contacts": list(self.final_contacts),
             "parameters": {
                 "object_radius": self.obj.radius,
                 "object_offset": self.obj.offset,
@@ -177,6 +184,7 @@ def simulate(
     *,
     side_contact: str = "fail",
     distal_force: str = "derived",
+    mechanics: str = DEFAULT_MECHANICS,
 ) -> GraspResult:
     """Simulate one quasi-static grasp (Section 2.2).
 
@@ -187,8 +195,10 @@ def simulate(
     scenario : "1", "1a", "2" or "2b" (see :mod:`underact.core.analytic.chain`).
     travel : forward travel ``y`` after first contact [l], scenario 1a only, >= 0.
     samples : number of trace samples over the actuation (>= 2).
-    side_contact, distal_force : model options, see
+    side_contact, distal_force : options of the paper's chain, see
         :func:`underact.core.analytic.chain.plan` and ``docs/model.md``.
+    mechanics : "paper" (the closed-form event chain of Section 2.2) or
+        "contacts" (the contact engine, :mod:`underact.core.engine`).
 
     Raises
     ------
@@ -203,7 +213,13 @@ def simulate(
     if samples < 2:
         raise InvalidParameterError("samples", samples, "an integer >= 2")
     obj.check_fits(hand)
+    check_option("mechanics", mechanics)
     params = hand.core_parameters()
+    if mechanics == "contacts":
+        for name, value in (("side_contact", side_contact), ("distal_force", distal_force)):
+            if value != CHAIN_ONLY[name]:
+                raise InvalidParameterError(name, value, f"{CHAIN_ONLY[name]} with mechanics=contacts")
+        return _simulate_contacts(hand, obj, scenario, travel, params)
     p = sc.plan(scenario, obj.radius, obj.offset, hand.torque_ratio, travel=travel,
                 side_contact=side_contact, distal_force=distal_force, **params)
     batch = sc.evaluate(p)
@@ -229,4 +245,73 @@ def simulate(
         trace=trace,
         side_contact=side_contact,
         distal_force=distal_force,
+    )
+
+
+def _event_name(code: int, finger: int, link: int, links: tuple[int, ...]) -> str:
+    """Words for an engine event (links numbered 1-4 as in the paper)."""
+    what = engine.EVENT_NAMES[code]
+    number = 2 * finger + link + 1
+    if code == engine.EV_MAKE:
+        return f"link {number} contact"
+    if code == engine.EV_RELEASE:
+        return f"link {number} lifts off"
+    if code in (engine.EV_SLIP, ):
+        return f"link {number} slips"
+    if code == engine.EV_ENVELOPED:
+        return f"enveloped by links {', '.join(map(str, links))}"
+    if code in (engine.EV_TIP, engine.EV_FOLD, engine.EV_BASE, engine.EV_END, engine.EV_NOT_CONVERGED):
+        return f"{what} (failure)"
+    return what
+
+
+def _simulate_contacts(hand: HandDesign, obj: GraspObject, scenario: str, travel: float,
+                       params: dict[str, Any]) -> GraspResult:
+    """:func:`simulate` under the contact engine: its accepted states are the trace."""
+    kw = {k: params[k] for k in ("stiffness_ratio", "skin_stiffness", "friction", "force_limit")}
+    run = engine.trace_grasp(scenario, obj.radius, obj.offset, hand.torque_ratio,
+                             rest1=params["rest1"], rest2=params["rest2"], travel=travel, **kw)
+    side = 1.0 if obj.offset >= 0 else -1.0
+    outcome = Outcome(run.outcome)
+    first = geometry.FIRST_CONTACT_NAMES[run.first_contact]
+    if outcome == Outcome.MISS:
+        empty = np.empty((0,))
+        return GraspResult(scenario=scenario, hand=hand, obj=obj, travel=travel, outcome=outcome,
+                           max_force=None, first_contact=first, object_center=(side * run.x_c, math.nan),
+                           events=(), trace=Trace(empty, np.empty((0, 2)), np.empty((0, 4)),
+                                                  np.empty((0, 4)), np.empty((0, 4)), np.empty((0, 2))),
+                           mechanics="contacts")
+    rows = run.rows[run.rows[:, 0] == 1] if np.any(run.rows[:, 0] == 1) else run.rows[-1:]
+    col = {name: k for k, name in enumerate(engine.TRACE_COLUMNS)}
+    mirror = np.array([side, 1.0])
+    link_forces = rows[:, col["f1x"]:col["f4y"] + 1].reshape(-1, 4, 2) * mirror
+    angles = rows[:, col["q1"]:col["q4"] + 1]
+    # normal and tangential parts in the link frames (tangential positive
+    # towards the joint), the convention of the paper's chain
+    theta = np.stack([angles[:, 0], angles[:, 0] + angles[:, 1],
+                      angles[:, 2], angles[:, 2] + angles[:, 3]], axis=-1)
+    sign = np.array([side, side, -side, -side])
+    e = np.stack([sign * np.cos(theta), np.sin(theta)], axis=-1)
+    n = np.stack([-np.sin(theta) * sign, np.cos(theta)], axis=-1)
+    normal = np.einsum("tkc,tkc->tk", link_forces, n)
+    tangential = -np.einsum("tkc,tkc->tk", link_forces, e)
+    trace = Trace(progress=rows[:, col["progress"]], torques=rows[:, col["tau1"]:col["tau3"] + 1],
+                  angles=angles, normal=normal, tangential=tangential,
+                  force=rows[:, col["fx"]:col["fy"] + 1] * mirror)
+    events = []
+    for code, finger, link, phase, p in run.events:
+        if int(code) in (engine.EV_START, engine.EV_ROLL, engine.EV_STICK):
+            continue
+        name = _event_name(int(code), int(finger), int(link), run.final_contacts)
+        if phase == 0 and scenario == "1a":
+            name = f"{name} (during travel)"
+            p = 0.0
+        k = int(np.searchsorted(trace.progress, p)) if trace.progress.size else 0
+        k = min(k, len(trace.progress) - 1)
+        events.append(Event(name, float(p), (float(trace.torques[k, 0]), float(trace.torques[k, 1]))))
+    return GraspResult(
+        scenario=scenario, hand=hand, obj=obj, travel=travel, outcome=outcome,
+        max_force=run.max_force, first_contact=first,
+        object_center=(side * run.x_c, float(rows[-1, col["yc"]])), events=tuple(events),
+        trace=trace, mechanics="contacts", final_contacts=run.final_contacts,
     )

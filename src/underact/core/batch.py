@@ -12,13 +12,19 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
+from ..errors import InvalidParameterError
+from . import engine
 from .analytic import chain
 from .analytic.chain import BatchResult
-from .options import check_option
+from .options import DEFAULT_MECHANICS, DISTAL_FORCE_RULES, SIDE_CONTACT_RULES, check_option
+
+#: Options of the paper's chain alone: the engine follows side contacts and
+#: two-link contacts itself, so it takes only their defaults.
+CHAIN_ONLY = {"side_contact": SIDE_CONTACT_RULES[0], "distal_force": DISTAL_FORCE_RULES[0]}
 
 
 def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
-                mechanics: str = "paper", **params: Any) -> BatchResult:
+                mechanics: str = DEFAULT_MECHANICS, **params: Any) -> BatchResult:
     """Outcome and maximum unbalanced force of a batch of grasps.
 
     Parameters are those of :func:`underact.core.analytic.chain.plan`
@@ -28,4 +34,8 @@ def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: Array
     check_option("mechanics", mechanics)
     if mechanics == "paper":
         return chain.grasp_batch(scenario, r, x_c, torque_ratio, **params)
-    raise NotImplementedError("the contact engine is not built yet")
+    for name, default in CHAIN_ONLY.items():
+        value = params.pop(name, default)
+        if value != default:
+            raise InvalidParameterError(name, value, f"{default} with mechanics=contacts (an option of the paper's chain)")
+    return engine.grasp_batch(scenario, r, x_c, torque_ratio, **params)

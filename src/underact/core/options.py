@@ -14,6 +14,8 @@ SCENARIOS = ("1", "1a", "2", "2b")
 #: Mechanics: the paper's closed-form event chain, or the quasi-static contact
 #: engine that follows a grasp through any sequence of contacts.
 MECHANICS = ("paper", "contacts")
+#: The mechanics a simulation uses when none is named.
+DEFAULT_MECHANICS = MECHANICS[0]
 #: Paper chain: how a side contact of link 4 before link 3 is treated (OPEN-QUESTIONS 4).
 SIDE_CONTACT_RULES = ("fail", "wrap")
 #: Paper chain: the distal normal force with two links in contact (OPEN-QUESTIONS 9).

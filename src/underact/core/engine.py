@@ -1,0 +1,999 @@
+"""The quasi-static contact engine: ``mechanics="contacts"``.
+
+Where the paper's chain (:mod:`underact.core.analytic.chain`) assumes one
+sequence of contacts, the engine follows a grasp through whatever contacts
+happen, as the paper's Matlab code "found the joint angles and object contact
+forces as joint torques were increased" (Section 2.3), without fixing the
+order in advance.
+
+Model (docs/model.md, "The contact engine"):
+
+* **Fingers** are planar serial chains (:mod:`underact.core.kinematics`) with
+  spring joints: generalised force balance ``tau - K (q - phi) = sum_c J_c^T F_c``
+  (``F_c`` the force of a link on the object at contact ``c``).
+* **Contacts are data**: an active set, at most one per link (a line link
+  touches a convex object in one place), each holding the link, the material
+  point ``u`` on the link, the anchor point on the object with the object's
+  outward normal ``m`` there, and its stick/slip state. Each is the paper's
+  fingerpad skin, a spring ``k_s`` between the material point ``P`` and the
+  anchor ``A`` (Section 2.1.1): ``F = k_s (P - A)`` resolved along ``m``
+  (normal, ``F_N = -k_s (P - A).m``) and the tangent ``t`` (``F_T``), with the
+  friction cone ``|F_T| <= mu F_N`` (static = kinetic). A sliding contact
+  keeps ``F_T = +-mu F_N`` and its anchor follows (return mapping); it sticks
+  again when the slide would reverse. A contact that rolls along its link by
+  more than :data:`ROLL_TOLERANCE` moves its material point to the new
+  closest point, keeping its force.
+* **Events** are located by root finding on the progress variable: a link
+  reaching the object (make), a normal force falling to zero (release: lift-off
+  is an event, not a failure), a tangential force reaching the cone (slip), a
+  joint reaching its limit (fold), the object reaching the palm or base joint.
+* **Ends**: the first moment the active contacts envelop the object (largest
+  angular gap between contact normals below 180 deg, Section 2.2.1); the
+  maximum unbalanced force is taken over every step before it. Failures: a
+  fingertip in contact before envelopment (Fig. 5), a joint at its limit,
+  the base or palm reached (scenario 1a), no envelopment by the end of
+  actuation (:func:`actuation_end`), or no convergence.
+
+Scenario schedules (the same as the chain's): ``1`` one actuator, ``1a``
+the same after a forward travel with the hand unactuated, ``2`` finger 1
+(touched first) unactuated until finger 2 makes its first contact, then both
+proximal torques at an equal rate, ``2b`` as 2 with finger 2 held once both its
+links touch. Units: lengths [l], torques [k1], forces [k1/l].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import geometry as geo
+from . import shapes
+from .analytic.chain import REST1, REST2, BatchResult
+from .kinematics import joints_scalar, point_jacobian_scalar
+from .options import check_option
+from .outcomes import Outcome
+
+Array = NDArray[np.float64]
+
+#: Links per finger of the paper's hand.
+LINKS = 2
+#: Actuation ends when every actuated proximal torque reaches this multiple
+#: of the torque that folds a free distal joint completely, ``(pi - phi2)/rho``.
+END_FACTOR = 1.25
+#: A contact whose closest point moved this far along its link [l] rolls:
+#: its material point moves there (keeping its force).
+ROLL_TOLERANCE = 0.02
+#: Largest step, and the finest certified step, as fractions of a phase.
+MAX_STEP_FRACTION = 1.0 / 16.0
+MIN_STEP_FRACTION = 1.0 / 4096.0
+MAX_STEPS = 20000
+NEWTON_TOL = 1e-11
+NEWTON_ITER = 30
+#: Distance along the link [l] within which a contact counts as at the fingertip.
+TIP_TOLERANCE = 1e-9
+#: Penetration [l] that makes a contact and pulling force [k1/l] that releases
+#: one: a hair beyond zero, so that a contact just made or released is not
+#: undone by round-off at the same instant.
+GAP_EPS = 1e-12
+FORCE_EPS = 1e-10
+#: Phase 0 (travel): bound on how fast a point of a finger pushed by the object
+#: moves, per unit travel and unit reach [1/l] (lever arms above 0.05 l).
+TRAVEL_SPEED = 20.0
+
+SCENARIO_CODES = {"1": 0, "1a": 1, "2": 2, "2b": 3}
+
+# Contact-state columns (per finger and link).
+_ACT, _U, _AX, _AY, _MX, _MY, _SLIP = range(7)
+# Hand columns (per finger and link).
+_LEN, _REST, _STIFF, _RATIO = range(4)
+
+#: Event codes of a recorded trace.
+EV_START, EV_MAKE, EV_RELEASE, EV_SLIP, EV_STICK, EV_ROLL, EV_ENVELOPED, EV_TIP, EV_FOLD, \
+    EV_BASE, EV_END, EV_ACTUATE, EV_HOLD, EV_NOT_CONVERGED = range(14)
+EVENT_NAMES = ("start", "make", "release", "slip", "stick", "roll", "enveloped", "tip contact",
+               "joint limit", "base contact", "end of actuation", "finger 1 actuated",
+               "finger 2 held", "not converged")
+#: Columns of a trace row.
+#: ``q*`` joint angles [rad] (finger frames), ``f*x, f*y`` the force of each link on
+#: the object and ``fx, fy`` their sum [k1/l], ``yc`` the object height [l], hand frame.
+TRACE_COLUMNS = ("phase", "progress", "tau1", "tau3", "q1", "q2", "q3", "q4", "f1x", "f1y", "f2x",
+                 "f2y", "f3x", "f3y", "f4x", "f4y", "fx", "fy", "yc")
+MAX_TRACE = 8192
+MAX_EVENTS = 512
+
+
+@dataclass(frozen=True)
+class EngineBatch(BatchResult):
+    """:class:`~underact.core.analytic.chain.BatchResult` of the engine, plus its final contacts.
+
+    ``link3_torque`` and ``distal_torque`` are the progress [k1] at which link 3
+    and a distal link first touched (NaN if never); ``lever_arm`` the first
+    contact's distance from its joint [l].
+    """
+
+    final_contacts: NDArray[np.int8]  #: bit ``2 f + j`` set when link ``j`` of finger ``f`` touches at the end
+
+
+def contact_links(mask: int) -> tuple[int, ...]:
+    """Link numbers 1-4 (finger 1: 1, 2; finger 2: 3, 4) of a final-contact mask."""
+    return tuple(k + 1 for k in range(2 * LINKS) if int(mask) >> k & 1)
+
+
+class Work(NamedTuple):
+    """Scratch arrays of one grasp, allocated once (``n`` links per finger)."""
+
+    res: Array  #: (n,) torque residual
+    jm: Array  #: (n, n) its Jacobian
+    step: Array  #: (n,) Newton step
+    r0: Array  #: (n,)
+    qs: Array  #: (n,) Newton start
+    joints: Array  #: (n + 1, 2) joint positions
+    jac: Array  #: (2, n) point Jacobian
+
+
+@numba.njit(cache=True)
+def _work(n: int) -> Work:
+    return Work(np.empty(n), np.empty((n, n)), np.empty(n), np.empty(n), np.empty(n),
+                np.empty((n + 1, 2)), np.empty((2, n)))
+
+
+def actuation_end(rest_distal: ArrayLike, torque_ratio: ArrayLike) -> Array:
+    """Proximal torque [k1] at which actuation ends without envelopment.
+
+    :data:`END_FACTOR` times ``(pi - phi2)/rho``, the torque at which a
+    distal joint free of contact would fold onto its proximal link: by then a
+    finger that has not wrapped the object has no free motion left to do so.
+    """
+    return END_FACTOR * (np.pi - np.asarray(rest_distal, dtype=float)) / np.asarray(torque_ratio, dtype=float)
+
+
+# --------------------------------------------------------------------------- finger statics
+
+
+@numba.njit(cache=True)
+def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
+                     k_s: float, mu: float, joints: Array, jac: Array, res: Array,
+                     forces: Array, jm: Array) -> None:
+    """Joint torque residual ``tau - K (q - phi) - sum J^T F`` of one finger [k1].
+
+    ``forces[j]`` gets ``(F_N, F_T, F_x, F_y)`` of link ``j`` on the object
+    (finger frame) for each active contact, zeros otherwise. ``jm`` gets the
+    residual's Jacobian without the small geometric term ``(dJ^T/dq) F``
+    (relative size ``|F| / (k_s l)``): ``-K - k_s sum J^T D J`` with ``D`` the
+    identity for a sticking contact and ``m m^T - s mu t m^T`` for one sliding
+    in direction ``s``. Newton with it converges linearly at that small rate.
+    """
+    n = q.shape[0]
+    joints_scalar(q, hand[:, _LEN], joints)
+    for i in range(n):
+        res[i] = tau * hand[i, _RATIO] - hand[i, _STIFF] * (q[i] - hand[i, _REST])
+        for k in range(n):
+            jm[i, k] = 0.0
+        jm[i, i] = -hand[i, _STIFF]
+    theta = 0.0
+    for j in range(n):
+        theta += q[j]
+        if cs[j, _ACT] == 0.0:
+            forces[j, 0] = forces[j, 1] = forces[j, 2] = forces[j, 3] = 0.0
+            continue
+        u = cs[j, _U]
+        px = joints[j, 0] + u * np.cos(theta)
+        py = joints[j, 1] + u * np.sin(theta)
+        mx, my = cs[j, _MX], cs[j, _MY]
+        dx, dy = px - (cfx + cs[j, _AX]), py - (cfy + cs[j, _AY])
+        fn = -k_s * (dx * mx + dy * my)
+        slip = cs[j, _SLIP]
+        if slip == 0.0:
+            ft = k_s * (-dx * my + dy * mx)
+            d00, d01, d10, d11 = 1.0, 0.0, 0.0, 1.0
+        else:
+            ft = slip * mu * fn
+            # F = k_s (m m^T - s mu t m^T) (P - A), t = (-my, mx)
+            d00 = mx * mx + slip * mu * my * mx
+            d01 = mx * my + slip * mu * my * my
+            d10 = my * mx - slip * mu * mx * mx
+            d11 = my * my - slip * mu * mx * my
+        fx = -fn * mx - ft * my
+        fy = -fn * my + ft * mx
+        forces[j, 0], forces[j, 1], forces[j, 2], forces[j, 3] = fn, ft, fx, fy
+        point_jacobian_scalar(joints, px, py, j, jac)
+        for i in range(j + 1):
+            res[i] -= jac[0, i] * fx + jac[1, i] * fy
+            for k in range(j + 1):
+                dfx = d00 * jac[0, k] + d01 * jac[1, k]
+                dfy = d10 * jac[0, k] + d11 * jac[1, k]
+                jm[i, k] -= k_s * (jac[0, i] * dfx + jac[1, i] * dfy)
+
+
+@numba.njit(cache=True)
+def _solve_small(a: Array, b: Array, x: Array) -> bool:
+    """Solve ``a x = b`` for a small dense system by Gaussian elimination with pivoting."""
+    n = b.shape[0]
+    m = a.copy()
+    v = b.copy()
+    for c in range(n):
+        p = c
+        for r_ in range(c + 1, n):
+            if abs(m[r_, c]) > abs(m[p, c]):
+                p = r_
+        if abs(m[p, c]) < 1e-300:
+            return False
+        if p != c:
+            for k in range(n):
+                m[c, k], m[p, k] = m[p, k], m[c, k]
+            v[c], v[p] = v[p], v[c]
+        for r_ in range(c + 1, n):
+            f = m[r_, c] / m[c, c]
+            for k in range(c, n):
+                m[r_, k] -= f * m[c, k]
+            v[r_] -= f * v[c]
+    for c in range(n - 1, -1, -1):
+        s = v[c]
+        for k in range(c + 1, n):
+            s -= m[c, k] * x[k]
+        x[c] = s / m[c, c]
+    return True
+
+
+@numba.njit(cache=True)
+def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
+                  k_s: float, mu: float, forces: Array, work: Work) -> bool:
+    """Equilibrium joint angles of one finger, in place from the guess ``q``.
+
+    Without contacts the joints move freely, ``q = phi + tau ratio / k``
+    (Section 2.1.1, with the sign of OPEN-QUESTIONS 1). Otherwise Newton with
+    the Jacobian of :func:`_finger_residual` and backtracking; converged when
+    every torque residual is below ``NEWTON_TOL`` times the torque scale.
+    Fills ``forces`` (see :func:`_finger_residual`).
+    """
+    n = q.shape[0]
+    res, jm, step = work.res, work.jm, work.step
+    free = True
+    for j in range(n):
+        if cs[j, _ACT] != 0.0:
+            free = False
+    if free:
+        for i in range(n):
+            q[i] = hand[i, _REST] + tau * hand[i, _RATIO] / hand[i, _STIFF]
+            forces[i, 0] = forces[i, 1] = forces[i, 2] = forces[i, 3] = 0.0
+        return True
+    scale = 1.0 + abs(tau) * max(1.0, abs(hand[n - 1, _RATIO]))
+    _finger_residual(q, tau, hand, cs, cfx, cfy, k_s, mu, work.joints, work.jac, res, forces, jm)
+    norm = 0.0
+    for i in range(n):
+        norm = max(norm, abs(res[i]))
+    for _ in range(NEWTON_ITER):
+        if norm <= NEWTON_TOL * scale:
+            return True
+        for i in range(n):
+            work.r0[i] = -res[i]
+        if not _solve_small(jm, work.r0, step):
+            return False
+        work.qs[:n] = q
+        lam = 1.0
+        for _ in range(12):
+            for i in range(n):
+                q[i] = work.qs[i] + lam * step[i]
+            _finger_residual(q, tau, hand, cs, cfx, cfy, k_s, mu, work.joints, work.jac, res,
+                             forces, jm)
+            new = 0.0
+            for i in range(n):
+                new = max(new, abs(res[i]))
+            if new < norm:
+                break
+            lam *= 0.5
+        norm = new
+    return norm <= NEWTON_TOL * scale
+
+
+# --------------------------------------------------------------------------- the grasp path
+
+
+@numba.njit(cache=True)
+def _schedule(scenario: int, phase: int, p: float, travel: float, yc0: float, s_start1: float,
+              s_hold: float, tau: Array) -> float:
+    """Proximal actuator torques ``tau`` (fingers 1, 2) [k1] at progress ``p``; returns the object height.
+
+    Phase 0 is scenario 1a's forward travel (``p`` the travel [l], no torque);
+    phase 1 is actuation (``p`` the progress ``s`` [k1], finger 2's torque).
+    """
+    if phase == 0:
+        tau[0] = 0.0
+        tau[1] = 0.0
+        return yc0 - p
+    if scenario <= 1:
+        tau[0] = p
+        tau[1] = p
+    else:
+        tau[0] = max(p - s_start1, 0.0)
+        tau[1] = min(p, s_hold) if scenario == 3 else p
+    return yc0 - travel
+
+
+@numba.njit(cache=True)
+def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
+                 s_start1: float, s_hold: float, xc: float, hand: Array, base: Array, cs: Array,
+                 q: Array, k_s: float, mu: float, tau: Array, forces: Array,
+                 w: Work) -> tuple[bool, float]:
+    """Solve both fingers at progress ``p`` in place from the guess ``q``; returns (converged, y_c)."""
+    yc = _schedule(scenario, phase, p, travel, yc0, s_start1, s_hold, tau)
+    ok = True
+    for f in range(2):
+        cfx = base[f, 1] * (xc - base[f, 0])
+        if not _solve_finger(q[f], tau[f], hand[f], cs[f], cfx, yc, k_s, mu, forces[f], w):
+            ok = False
+    return ok, yc
+
+
+@numba.njit(cache=True)
+def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, cfy: float,
+              joints: Array) -> tuple[float, float]:
+    """Clearance [l] of link ``j`` of a finger from the object and the closest point's distance from its joint [l]."""
+    joints_scalar(q, hand[:, _LEN], joints)
+    g, u = shapes.segment_gap(kind, sp, cfx, cfy, joints[j, 0], joints[j, 1], joints[j + 1, 0],
+                              joints[j + 1, 1])
+    return g, u * hand[j, _LEN]
+
+
+@numba.njit(cache=True)
+def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
+                 forces: Array, base: Array, xc: float, yc: float, mu: float,
+                 joints: Array) -> float:
+    """Value of an event function: positive before the event, <= 0 once it happened."""
+    cfx = base[f, 1] * (xc - base[f, 0])
+    if ev == EV_MAKE:
+        return _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)[0] + GAP_EPS
+    if ev == EV_RELEASE:
+        return forces[f, j, 0] + FORCE_EPS
+    if ev == EV_SLIP:
+        return mu * forces[f, j, 0] - abs(forces[f, j, 1])
+    if ev == EV_FOLD:
+        if j == 0:  # the proximal link folds past the palm on the far side
+            return np.pi - q[f, 0]
+        return np.pi - q[f, j]
+    if ev == EV_BASE:
+        if j == 0:  # a proximal link pushed back to the palm line
+            return q[f, 0]
+        return min(np.hypot(cfx, yc) - sp[0], yc - sp[0])  # object on the base joint or palm
+    return 1.0
+
+
+@numba.njit(cache=True)
+def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, forces: Array,
+            base: Array, xc: float, yc: float, mu: float, joints: Array,
+            found: Array) -> int:
+    """List the events that have happened in the state ``q``; returns their count.
+
+    ``found`` rows: (event code, finger, link). A link not in contact can make
+    one; a sticking contact can release or slip; a sliding one can release.
+    """
+    n = q.shape[1]
+    k = 0
+    for f in range(2):
+        for j in range(n):
+            if cs[f, j, _ACT] == 0.0:
+                first, second = EV_MAKE, EV_MAKE
+            elif cs[f, j, _SLIP] == 0.0:
+                first, second = EV_RELEASE, EV_SLIP
+            else:
+                first, second = EV_RELEASE, EV_RELEASE
+            if _event_value(first, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
+                            joints) <= 0.0:
+                found[k, 0], found[k, 1], found[k, 2] = first, f, j
+                k += 1
+            elif second != first and _event_value(second, f, j, kind, sp, q, hand, cs, forces,
+                                                  base, xc, yc, mu, joints) <= 0.0:
+                found[k, 0], found[k, 1], found[k, 2] = second, f, j
+                k += 1
+            if _event_value(EV_FOLD, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
+                            joints) <= 0.0:
+                found[k, 0], found[k, 1], found[k, 2] = EV_FOLD, f, j
+                k += 1
+        for j in range(2 if phase == 0 else 1):
+            if _event_value(EV_BASE, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
+                            joints) <= 0.0:
+                found[k, 0], found[k, 1], found[k, 2] = EV_BASE, f, j
+                k += 1
+    return k
+
+
+@numba.njit(cache=True)
+def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
+                  base: Array, xc: float, yc: float, joints: Array) -> None:
+    """Activate a sticking contact on link ``j`` of finger ``f`` at its closest point."""
+    cfx = base[f, 1] * (xc - base[f, 0])
+    _, u = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
+    theta = 0.0
+    for i in range(j + 1):
+        theta += q[f, i]
+    px = joints[j, 0] + u * np.cos(theta)
+    py = joints[j, 1] + u * np.sin(theta)
+    ax, ay = shapes.project(kind, sp, cfx, yc, px, py)
+    mx, my = shapes.outward_normal(kind, sp, cfx, yc, px, py)
+    cs[f, j, _ACT] = 1.0
+    cs[f, j, _U] = u
+    cs[f, j, _AX], cs[f, j, _AY] = ax - cfx, ay - yc
+    cs[f, j, _MX], cs[f, j, _MY] = mx, my
+    cs[f, j, _SLIP] = 0.0
+
+
+@numba.njit(cache=True)
+def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forces: Array,
+                    base: Array, xc: float, yc: float, k_s: float, mu: float,
+                    joints: Array) -> int:
+    """After an accepted step: slide sliding anchors onto the cone, re-stick, roll.
+
+    Returns a code of what changed (0 nothing, else the last EV_* applied).
+    """
+    changed = 0
+    n = q.shape[1]
+    for f in range(2):
+        cfx = base[f, 1] * (xc - base[f, 0])
+        joints_scalar(q[f], hand[f, :, _LEN], joints)
+        theta = 0.0
+        for j in range(n):
+            theta += q[f, j]
+            if cs[f, j, _ACT] == 0.0:
+                continue
+            mx, my = cs[f, j, _MX], cs[f, j, _MY]
+            u = cs[f, j, _U]
+            px = joints[j, 0] + u * np.cos(theta)
+            py = joints[j, 1] + u * np.sin(theta)
+            slip = cs[f, j, _SLIP]
+            if slip != 0.0:
+                dx, dy = px - (cfx + cs[f, j, _AX]), py - (yc + cs[f, j, _AY])
+                dt = -dx * my + dy * mx
+                target = slip * mu * forces[f, j, 0] / k_s
+                shift = dt - target
+                if shift * slip < -1e-12:  # the slide would reverse: stick again
+                    cs[f, j, _SLIP] = 0.0
+                    changed = EV_STICK
+                else:  # the anchor follows along the surface (return mapping)
+                    ax = cs[f, j, _AX] + shift * (-my)
+                    ay = cs[f, j, _AY] + shift * mx
+                    bx, by = shapes.project(kind, sp, 0.0, 0.0, ax, ay)
+                    nx, ny = shapes.outward_normal(kind, sp, 0.0, 0.0, ax, ay)
+                    # keep the normal spring length: move along the new normal
+                    dn = (ax - bx) * nx + (ay - by) * ny
+                    cs[f, j, _AX], cs[f, j, _AY] = bx + dn * nx, by + dn * ny
+                    cs[f, j, _MX], cs[f, j, _MY] = nx, ny
+            g, uc = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
+            if abs(uc - u) > ROLL_TOLERANCE:
+                # the contact rolled along the link: new material point, same force
+                fx, fy = forces[f, j, 2], forces[f, j, 3]
+                cx_ = joints[j, 0] + uc * np.cos(theta)
+                cy_ = joints[j, 1] + uc * np.sin(theta)
+                nx, ny = shapes.outward_normal(kind, sp, cfx, yc, cx_, cy_)
+                cs[f, j, _U] = uc
+                cs[f, j, _AX] = cx_ - fx / k_s - cfx
+                cs[f, j, _AY] = cy_ - fy / k_s - yc
+                cs[f, j, _MX], cs[f, j, _MY] = nx, ny
+                changed = EV_ROLL
+    return changed
+
+
+@numba.njit(cache=True)
+def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Array, xc: float,
+              yc: float, joints: Array) -> bool:
+    """Whether the active contacts envelop the object (Section 2.2.1; OPEN-QUESTIONS 5).
+
+    Each contact's direction is from the object centre to the closest point of
+    its link now; the object is enveloped when no angular gap between
+    consecutive directions reaches 180 deg (then the contact normals
+    positively span the plane and the object cannot translate).
+    """
+    ang = np.empty(cs.shape[0] * cs.shape[1])
+    k = 0
+    for f in range(cs.shape[0]):
+        cfx = base[f, 1] * (xc - base[f, 0])
+        for j in range(cs.shape[1]):
+            if cs[f, j, _ACT] == 0.0:
+                continue
+            _, u = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
+            theta = 0.0
+            for i in range(j + 1):
+                theta += q[f, i]
+            px = joints[j, 0] + u * np.cos(theta)
+            py = joints[j, 1] + u * np.sin(theta)
+            nx, ny = shapes.outward_normal(kind, sp, cfx, yc, px, py)
+            ang[k] = np.arctan2(ny, base[f, 1] * nx)
+            k += 1
+    if k < 3:
+        return False
+    a = np.sort(ang[:k])
+    gap = 2.0 * np.pi - (a[k - 1] - a[0])
+    for i in range(k - 1):
+        gap = max(gap, a[i + 1] - a[i])
+    return gap < np.pi - 1e-12
+
+
+@numba.njit(cache=True)
+def _tip_loaded(cs: Array, hand: Array) -> bool:
+    """Whether a fingertip (the end of a finger's last link) is in contact."""
+    n = cs.shape[1]
+    for f in range(cs.shape[0]):
+        if cs[f, n - 1, _ACT] != 0.0 and cs[f, n - 1, _U] >= hand[f, n - 1, _LEN] - TIP_TOLERANCE:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _net_force(forces: Array, base: Array) -> tuple[float, float]:
+    """Unbalanced force on the object, hand frame [k1/l]."""
+    fx = 0.0
+    fy = 0.0
+    for f in range(forces.shape[0]):
+        for j in range(forces.shape[1]):
+            fx += base[f, 1] * forces[f, j, 2]
+            fy += forces[f, j, 3]
+    return fx, fy
+
+
+@numba.njit(cache=True)
+def _record(trace: Array, nt: int, phase: int, p: float, tau: Array, q: Array, forces: Array,
+            base: Array, fx: float, fy: float, yc: float) -> int:
+    """Append a row of :data:`TRACE_COLUMNS` (two fingers of ``n`` links)."""
+    if nt >= trace.shape[0]:
+        return nt
+    row = trace[nt]
+    row[0], row[1], row[2], row[3] = phase, p, tau[0], tau[1]
+    n = q.shape[1]
+    for f in range(2):
+        for j in range(n):
+            row[4 + f * n + j] = q[f, j]
+            row[4 + 2 * n + 2 * (f * n + j)] = base[f, 1] * forces[f, j, 2]
+            row[5 + 2 * n + 2 * (f * n + j)] = forces[f, j, 3]
+    row[4 + 6 * n], row[5 + 6 * n], row[6 + 6 * n] = fx, fy, yc
+    return nt + 1
+
+
+@numba.njit(cache=True)
+def _log(events: Array, ne: int, code: int, f: int, j: int, phase: int, p: float) -> int:
+    if ne >= events.shape[0]:
+        return ne
+    events[ne, 0], events[ne, 1], events[ne, 2], events[ne, 3], events[ne, 4] = code, f, j, phase, p
+    return ne + 1
+
+
+@numba.njit(cache=True)
+def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: float,
+            va: float, vb: float, travel: float, yc0: float, s_start1: float, s_hold: float,
+            xc: float, kind: int, sp: Array, hand: Array, base: Array, cs: Array, q_lo: Array,
+            q_hi: Array, q_mid: Array, k_s: float, mu: float, tau: Array, forces: Array,
+            w: Work) -> float:
+    """Progress of an event between an accepted state (``lo``, value ``va > 0``) and a
+    trial (``hi``, ``vb <= 0``), by the Illinois method; ``q_hi`` ends as the state there."""
+    side = 0
+    for _ in range(60):
+        if hi - lo <= 1e-12 * (1.0 + abs(hi)):
+            break
+        mid = hi - vb * (hi - lo) / (vb - va) if vb != va else 0.5 * (lo + hi)
+        if not lo < mid < hi:
+            mid = 0.5 * (lo + hi)
+        t = (mid - lo) / (hi - lo)
+        for g in range(2):
+            for i in range(q_mid.shape[1]):
+                q_mid[g, i] = q_lo[g, i] + t * (q_hi[g, i] - q_lo[g, i])
+        _, ycm = _solve_state(scenario, phase, mid, travel, yc0, s_start1, s_hold, xc, hand, base,
+                              cs, q_mid, k_s, mu, tau, forces, w)
+        vm = _event_value(ev, f, j, kind, sp, q_mid, hand, cs, forces, base, xc, ycm, mu,
+                          w.joints)
+        if vm <= 0.0:
+            hi, vb = mid, vm
+            q_hi[:] = q_mid
+            if side == -1:
+                va *= 0.5
+            side = -1
+        else:
+            lo, va = mid, vm
+            if side == 1:
+                vb *= 0.5
+            side = 1
+    return hi
+
+
+@numba.njit(cache=True)
+def _certified_step(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
+                    base: Array, xc: float, yc: float, reach_step: float, joints: Array) -> float:
+    """Progress step over which no link that is not touching can cross the object unseen.
+
+    No point of link ``j`` moves faster (per unit progress) than the sum over
+    its joints of the free joint rate times the reach from that joint; a
+    clearance ``g`` cannot close in a step ``g / speed``. Near the object the
+    step still lets a link move ``reach_step`` [l]: a penetration that deep is
+    seen at the step's end and located by root finding.
+    """
+    n = q.shape[1]
+    step = np.inf
+    for f in range(2):
+        cfx = base[f, 1] * (xc - base[f, 0])
+        for j in range(n):
+            if cs[f, j, _ACT] != 0.0:
+                continue
+            speed = 1.0 if phase == 0 else 0.0
+            for i in range(j + 1):
+                reach = 0.0
+                for m in range(i, j + 1):
+                    reach += hand[f, m, _LEN]
+                if phase == 0:
+                    speed += TRAVEL_SPEED * reach
+                else:
+                    speed += abs(hand[f, i, _RATIO] / hand[f, i, _STIFF]) * reach
+            if speed > 0.0:
+                g, _ = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
+                step = min(step, max(g, reach_step) / speed)
+    return step
+
+
+@numba.njit(cache=True)
+def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, travel: float,
+                 hand: Array, base: Array, k_s: float, mu: float, force_limit: float,
+                 t_end: float, record: bool, trace: Array,
+                 events: Array) -> tuple[int, float, float, int, int, int, float, float, float]:
+    """Follow one grasp from first contact to envelopment or failure.
+
+    Parameters
+    ----------
+    scenario : code of :data:`SCENARIO_CODES`.
+    kind, sp : object shape (:mod:`underact.core.shapes`) and its parameters [l].
+    xc, yc0 : object position [l], hand frame, where the approaching hand
+        first touched it.
+    travel : forward travel after first contact (scenario 1a) [l].
+    hand : (2, n, 4) per finger and link: length [l], rest angle [rad]
+        (relative), joint stiffness [k1], torque per unit actuator torque [-].
+    base : (2, 2) per finger: base x [l] and the finger-frame mirror sign.
+    k_s, mu, force_limit : skin stiffness [k1/l^2], friction [-], limit [k1/l].
+    t_end : proximal torque at which actuation ends [k1] (:func:`actuation_end`).
+    record, trace, events : when ``record``, fill ``trace`` (rows of
+        :data:`TRACE_COLUMNS`) and ``events`` (code, finger, link, phase, progress).
+
+    Returns
+    -------
+    (outcome, max_force, end_progress, trace rows, event rows, final contact
+    mask (bit ``n f + j``), progress of link 3's first contact, of the first
+    distal contact, and the first contact's distance from its joint).
+    """
+    n = hand.shape[1]
+    w = _work(n)
+    q = np.empty((2, n))
+    q_prev = np.empty((2, n))
+    q_try = np.empty((2, n))
+    q_hi = np.empty((2, n))
+    q_mid = np.empty((2, n))
+    q_best = np.empty((2, n))
+    cs = np.zeros((2, n, 7))
+    forces = np.zeros((2, n, 4))
+    forces_acc = np.zeros((2, n, 4))
+    tau = np.zeros(2)
+    found = np.empty((4 * n + 8, 3), dtype=np.int64)
+    reach_step = 0.25 * min(sp[0], 0.2)
+    for f in range(2):
+        for i in range(n):
+            q[f, i] = hand[f, i, _REST]
+    nt = 0
+    ne = 0
+    s_start1 = np.inf if scenario >= 2 else 0.0
+    s_hold = np.inf
+    s_link3 = np.nan
+    s_distal = np.nan
+    lever = np.nan
+    max_force = 0.0
+    outcome = -1
+    p_end = 0.0
+    # First contact: every link the object touches where the approach stopped
+    # (a knuckle contact counts once, on the proximal link).
+    for f in range(2):
+        cfx = base[f, 1] * (xc - base[f, 0])
+        for j in range(n):
+            g, u = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc0, w.joints)
+            if g <= 1e-9 and not (j > 0 and u <= TIP_TOLERANCE and cs[f, j - 1, _ACT] != 0.0):
+                _make_contact(f, j, kind, sp, q, hand, cs, base, xc, yc0, w.joints)
+                if record:
+                    ne = _log(events, ne, EV_MAKE, f, j, 0, 0.0)
+                if np.isnan(lever):
+                    lever = cs[f, j, _U]
+                if f == 1 and j == 0:
+                    s_link3 = 0.0
+                if j > 0 and np.isnan(s_distal):
+                    s_distal = 0.0
+                if f == 1 and scenario >= 2:
+                    s_start1 = 0.0
+    if record:
+        ne = _log(events, ne, EV_START, -1, -1, 0, 0.0)
+    if _tip_loaded(cs, hand) and not _envelops(kind, sp, q, hand, cs, base, xc, yc0, w.joints):
+        outcome = Outcome.TIP_CONTACT
+    for phase in range(0 if travel > 0.0 else 1, 2):
+        if outcome >= 0:
+            break
+        span = travel if phase == 0 else t_end
+        ds_max = span * MAX_STEP_FRACTION
+        ds_min = span * MIN_STEP_FRACTION
+        ds = ds_max
+        p = 0.0
+        ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand, base,
+                              cs, q, k_s, mu, tau, forces, w)
+        forces_acc[:] = forces
+        fx, fy = _net_force(forces, base)
+        max_force = max(max_force, np.hypot(fx, fy))
+        if record:
+            nt = _record(trace, nt, phase, p, tau, q, forces, base, fx, fy, yc)
+        q_prev[:] = q
+        p_prev = p
+        steps = 0
+        while True:
+            p_stop = span
+            if phase == 1 and scenario >= 2 and np.isfinite(s_start1):
+                p_stop += s_start1
+            if p >= p_stop * (1.0 - 1e-14):
+                break
+            steps += 1
+            if steps > MAX_STEPS:
+                outcome = Outcome.NOT_CONVERGED
+                break
+            step = min(ds, max(_certified_step(phase, kind, sp, q, hand, cs, base, xc, yc,
+                                               reach_step, w.joints), ds_min))
+            p_try = min(p + step, p_stop)
+            # predictor: extrapolate the joint angles linearly in p
+            slope = (p_try - p) / (p - p_prev) if p > p_prev else 0.0
+            for f in range(2):
+                for i in range(n):
+                    q_try[f, i] = q[f, i] + slope * (q[f, i] - q_prev[f, i])
+            ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold, xc,
+                                      hand, base, cs, q_try, k_s, mu, tau, forces, w)
+            if not ok:
+                q_try[:] = q
+                ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
+                                          xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
+            if not ok:
+                if p_try - p <= ds_min * 1e-3:
+                    outcome = Outcome.NOT_CONVERGED
+                    if record:
+                        ne = _log(events, ne, EV_NOT_CONVERGED, -1, -1, phase, p_try)
+                    break
+                ds = 0.25 * (p_try - p)
+                continue
+            nfound = _detect(phase, kind, sp, q_try, hand, cs, forces, base, xc, yc_try, mu,
+                             w.joints, found)
+            event = -1
+            ev_f = -1
+            ev_j = -1
+            if nfound > 0:
+                # the earliest of the events found, each located by root finding
+                best = p_try
+                q_best[:] = q_try
+                for e in range(nfound):
+                    ev, f, j = found[e, 0], found[e, 1], found[e, 2]
+                    va = _event_value(ev, f, j, kind, sp, q, hand, cs, forces_acc, base, xc, yc,
+                                      mu, w.joints)
+                    if va <= 0.0:
+                        hi = p
+                        q_hi[:] = q
+                    else:
+                        q_hi[:] = q_try
+                        _, yc_hi = _solve_state(scenario, phase, p_try, travel, yc0, s_start1,
+                                                s_hold, xc, hand, base, cs, q_hi, k_s, mu, tau,
+                                                forces, w)
+                        vb = _event_value(ev, f, j, kind, sp, q_hi, hand, cs, forces, base, xc,
+                                          yc_hi, mu, w.joints)
+                        hi = _locate(ev, f, j, scenario, phase, p, p_try, va, vb, travel, yc0,
+                                     s_start1, s_hold, xc, kind, sp, hand, base, cs, q, q_hi,
+                                     q_mid, k_s, mu, tau, forces, w)
+                    if event < 0 or hi < best:
+                        best = hi
+                        q_best[:] = q_hi
+                        event, ev_f, ev_j = ev, f, j
+                p_try = best
+                q_try[:] = q_best
+                ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
+                                          xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
+            # accept the state at p_try
+            q_prev[:] = q
+            p_prev = p
+            q[:] = q_try
+            p = p_try
+            yc = yc_try
+            fx, fy = _net_force(forces, base)
+            max_force = max(max_force, np.hypot(fx, fy))
+            if record:
+                nt = _record(trace, nt, phase, p, tau, q, forces, base, fx, fy, yc)
+            if event == EV_MAKE:
+                _make_contact(ev_f, ev_j, kind, sp, q, hand, cs, base, xc, yc, w.joints)
+                if ev_f == 1 and ev_j == 0 and np.isnan(s_link3):
+                    s_link3 = p
+                if ev_j > 0 and np.isnan(s_distal):
+                    s_distal = p
+                if scenario >= 2 and ev_f == 1 and not np.isfinite(s_start1):
+                    s_start1 = p if phase == 1 else 0.0
+                    if record:
+                        ne = _log(events, ne, EV_ACTUATE, 0, -1, phase, p)
+                if scenario == 3 and ev_f == 1 and not np.isfinite(s_hold):
+                    both = True
+                    for i in range(n):
+                        if cs[1, i, _ACT] == 0.0:
+                            both = False
+                    if both:
+                        s_hold = p
+                        if record:
+                            ne = _log(events, ne, EV_HOLD, 1, -1, phase, p)
+            elif event == EV_RELEASE:
+                cs[ev_f, ev_j, _ACT] = 0.0
+            elif event == EV_SLIP:
+                cs[ev_f, ev_j, _SLIP] = 1.0 if forces[ev_f, ev_j, 1] > 0.0 else -1.0
+            elif event == EV_FOLD:
+                outcome = Outcome.FOLD
+            elif event == EV_BASE:
+                outcome = Outcome.BASE_CONTACT
+            if record and event >= 0:
+                ne = _log(events, ne, event, ev_f, ev_j, phase, p)
+            if outcome >= 0:
+                break
+            relaxed = _relax_contacts(kind, sp, q, hand, cs, forces, base, xc, yc, k_s, mu,
+                                      w.joints)
+            if record and relaxed > 0:
+                ne = _log(events, ne, relaxed, -1, -1, phase, p)
+            if relaxed > 0 or event >= 0:
+                ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand,
+                                      base, cs, q, k_s, mu, tau, forces, w)
+            forces_acc[:] = forces
+            if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.joints):
+                outcome = Outcome.SUCCESS
+                if record:
+                    ne = _log(events, ne, EV_ENVELOPED, -1, -1, phase, p)
+                break
+            if _tip_loaded(cs, hand):
+                outcome = Outcome.TIP_CONTACT
+                if record:
+                    ne = _log(events, ne, EV_TIP, -1, -1, phase, p)
+                break
+            ds = min(ds * 2.0, ds_max) if event < 0 else ds_max * 0.125
+        p_end = p
+    if outcome < 0:
+        outcome = Outcome.NO_ENVELOPE
+        if record:
+            ne = _log(events, ne, EV_END, -1, -1, 1, p_end)
+    if outcome == Outcome.SUCCESS and max_force > force_limit:
+        outcome = Outcome.FORCE_LIMIT
+    mask = 0
+    for f in range(2):
+        for j in range(n):
+            if cs[f, j, _ACT] != 0.0:
+                mask |= 1 << (f * n + j)
+    return outcome, max_force, p_end, nt, ne, mask, s_link3, s_distal, lever
+
+
+# --------------------------------------------------------------------------- batches
+
+
+def paper_hand(rest1: float, rest2: float, stiffness_ratio: float, torque_ratio: float) -> tuple[Array, Array]:
+    """Hand arrays of :func:`grasp_kernel` for the paper's symmetric two-link hand.
+
+    Both fingers on one base joint at the origin (OPEN-QUESTIONS 2), unit
+    links, ``k1 = 1``, ``k2 = k_r``; the actuator torque ``tau`` drives the
+    proximal joint with ``tau`` and the distal with ``tau_r tau = rho k_r tau``.
+    """
+    hand = np.empty((2, LINKS, 4))
+    hand[:, :, _LEN] = 1.0
+    hand[:, 0, _REST], hand[:, 1, _REST] = rest1, rest2
+    hand[:, 0, _STIFF], hand[:, 1, _STIFF] = 1.0, stiffness_ratio
+    hand[:, 0, _RATIO], hand[:, 1, _RATIO] = 1.0, torque_ratio * stiffness_ratio
+    base = np.array([[0.0, 1.0], [0.0, -1.0]])
+    return hand, base
+
+
+@numba.njit(cache=True)
+def _paper_hand_into(hand: Array, rest1: float, rest2: float, k_r: float, rho: float) -> None:
+    for f in range(2):
+        hand[f, 0, _LEN] = 1.0
+        hand[f, 1, _LEN] = 1.0
+        hand[f, 0, _REST] = rest1
+        hand[f, 1, _REST] = rest2
+        hand[f, 0, _STIFF] = 1.0
+        hand[f, 1, _STIFF] = k_r
+        hand[f, 0, _RATIO] = 1.0
+        hand[f, 1, _RATIO] = rho * k_r
+
+
+@numba.njit(cache=True)
+def _batch(scenario: int, r: Array, xc: Array, yc: Array, travel: Array, rho: Array, k_r: Array,
+           k_s: Array, mu: Array, phi1: Array, phi2: Array, limit: Array, t_end: Array,
+           live: NDArray[np.bool_], out: Array, mask: NDArray[np.int64]) -> None:
+    """Run :func:`grasp_kernel` over flat arrays; ``out`` columns: outcome, force, end, t3, td, a."""
+    hand = np.empty((2, LINKS, 4))
+    base = np.array([[0.0, 1.0], [0.0, -1.0]])
+    sp = np.empty(1)
+    trace = np.empty((1, len(TRACE_COLUMNS)))
+    events = np.empty((1, 5))
+    for i in range(r.shape[0]):
+        if not live[i]:
+            continue
+        _paper_hand_into(hand, phi1[i], phi2[i], k_r[i], rho[i])
+        sp[0] = r[i]
+        res = grasp_kernel(scenario, shapes.CIRCLE, sp, xc[i], yc[i], travel[i], hand, base,
+                           k_s[i], mu[i], limit[i], t_end[i], False, trace, events)
+        out[i, 0], out[i, 1], out[i, 2] = res[0], res[1], res[2]
+        out[i, 3], out[i, 4], out[i, 5] = res[6], res[7], res[8]
+        mask[i] = res[5]
+
+
+@dataclass(frozen=True)
+class EngineTrace:
+    """One grasp followed by the engine, with its full path.
+
+    ``rows``: the accepted states, columns :data:`TRACE_COLUMNS`, hand frame
+    with the object at ``x_c >= 0`` (mirror ``x`` for a negative offset);
+    ``events``: rows (code of :data:`EVENT_NAMES`, finger 0/1, link 0/1,
+    phase, progress). Phase 0 is scenario 1a's travel, phase 1 actuation.
+    """
+
+    outcome: int
+    max_force: float
+    first_contact: int
+    x_c: float  #: |x_c| [l]
+    y_c: float  #: object height where the approach stopped [l]
+    rows: Array
+    events: Array
+    final_contacts: tuple[int, ...]
+
+
+def trace_grasp(scenario: str, r: float, x_c: float, torque_ratio: float, *,
+                rest1: float = REST1, rest2: float = REST2, stiffness_ratio: float = 1.0,
+                skin_stiffness: float = 1000.0, friction: float = 2.0, force_limit: float = 1.0,
+                travel: float = 0.0) -> EngineTrace:
+    """Follow one grasp and keep its path (parameters as :func:`grasp_batch`)."""
+    check_option("scenario", scenario)
+    xc = abs(float(x_c))
+    travel = float(travel) if scenario == "1a" else 0.0
+    first, y0 = geo.first_contact(xc, r, rest1, rest2)
+    if int(first) == geo.FIRST_NONE:
+        return EngineTrace(int(Outcome.MISS), float("nan"), int(first), xc, float("nan"),
+                           np.empty((0, len(TRACE_COLUMNS))), np.empty((0, 5)), ())
+    hand, base = paper_hand(rest1, rest2, stiffness_ratio, torque_ratio)
+    trace = np.empty((MAX_TRACE, len(TRACE_COLUMNS)))
+    events = np.empty((MAX_EVENTS, 5))
+    out = grasp_kernel(SCENARIO_CODES[scenario], shapes.CIRCLE, np.array([float(r)]), xc,
+                       float(y0), travel, hand, base, float(skin_stiffness), float(friction),
+                       float(force_limit), float(actuation_end(rest2, torque_ratio)), True, trace,
+                       events)
+    return EngineTrace(int(out[0]), float(out[1]), int(first), xc, float(y0),
+                       trace[:out[3]].copy(), events[:out[4]].copy(), contact_links(out[5]))
+
+
+def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
+                rest1: ArrayLike = REST1, rest2: ArrayLike = REST2, stiffness_ratio: ArrayLike = 1.0,
+                skin_stiffness: ArrayLike = 1000.0, friction: ArrayLike = 2.0,
+                force_limit: ArrayLike = 1.0, travel: ArrayLike = 0.0) -> EngineBatch:
+    """Outcome and maximum unbalanced force of a batch of grasps under the contact engine.
+
+    Parameters as :func:`underact.core.analytic.chain.plan` (lengths [l],
+    angles [rad]). The object first touches the hand where the chain's
+    approach puts it (:func:`underact.core.geometry.first_contact`); unlike
+    the chain, every first contact is followed, not only a proximal one.
+    """
+    check_option("scenario", scenario)
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (
+        r, x_c, torque_ratio, stiffness_ratio, skin_stiffness, friction, rest1, rest2,
+        force_limit, travel)))
+    shape = arrays[0].shape
+    r_, x_, rho, k_r, k_s, mu, phi1, phi2, limit, trav = (np.ascontiguousarray(a).ravel() for a in arrays)
+    xc = np.abs(x_)
+    if scenario != "1a":
+        trav = np.zeros_like(trav)
+    first, y0 = geo.first_contact(xc, r_, phi1, phi2)
+    live = first != geo.FIRST_NONE
+    out = np.full((r_.size, 6), np.nan)
+    out[:, 0] = Outcome.MISS
+    mask = np.zeros(r_.size, dtype=np.int64)
+    t_end = actuation_end(phi2, rho)
+    _batch(SCENARIO_CODES[scenario], r_, xc, np.where(live, y0, 0.0), trav, rho, k_r, k_s, mu,
+           phi1, phi2, limit, t_end, live, out, mask)
+    not_simulated = ~live
+    out[not_simulated, 1] = np.nan
+    return EngineBatch(
+        outcome=out[:, 0].astype(np.int8).reshape(shape), max_force=out[:, 1].reshape(shape),
+        first_contact=first.reshape(shape), link3_torque=out[:, 3].reshape(shape),
+        distal_torque=out[:, 4].reshape(shape), end_progress=out[:, 2].reshape(shape),
+        lever_arm=out[:, 5].reshape(shape), final_contacts=mask.astype(np.int8).reshape(shape))
