@@ -72,6 +72,8 @@ MAX_STEP_FRACTION = 1.0 / 16.0
 MIN_STEP_FRACTION = 1.0 / 4096.0
 MAX_STEPS = 20000
 NEWTON_TOL = 1e-11
+#: A Newton iteration that no longer reduces the residual is accepted below this.
+NEWTON_FLOOR = 1e-9
 NEWTON_ITER = 30
 #: Distance along the link [l] within which a contact counts as at the fingertip.
 TIP_TOLERANCE = 1e-9
@@ -162,10 +164,9 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
 
     ``forces[j]`` gets ``(F_N, F_T, F_x, F_y)`` of link ``j`` on the object
     (finger frame) for each active contact, zeros otherwise. ``jm`` gets the
-    residual's Jacobian without the small geometric term ``(dJ^T/dq) F``
-    (relative size ``|F| / (k_s l)``): ``-K - k_s sum J^T D J`` with ``D`` the
-    identity for a sticking contact and ``m m^T - s mu t m^T`` for one sliding
-    in direction ``s``. Newton with it converges linearly at that small rate.
+    residual's Jacobian ``-K - sum (J^T dF/dq + (dJ^T/dq) F)`` with
+    ``dF/dq = k_s D J``, ``D`` the identity for a sticking contact and
+    ``(m - s mu t) m^T`` for one sliding in direction ``s``.
     """
     n = q.shape[0]
     joints_scalar(q, hand[:, _LEN], joints)
@@ -207,35 +208,22 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
                 dfx = d00 * jac[0, k] + d01 * jac[1, k]
                 dfy = d10 * jac[0, k] + d11 * jac[1, k]
                 jm[i, k] -= k_s * (jac[0, i] * dfx + jac[1, i] * dfy)
+                # the Jacobian's own change: d(z x (P - J_i))/dq_k . F = -(P - J_max(i,k)) . F
+                m = max(i, k)
+                jm[i, k] += (px - joints[m, 0]) * fx + (py - joints[m, 1]) * fy
 
 
 @numba.njit(cache=True)
 def _solve_small(a: Array, b: Array, x: Array) -> bool:
-    """Solve ``a x = b`` for a small dense system by Gaussian elimination with pivoting."""
-    n = b.shape[0]
-    m = a.copy()
-    v = b.copy()
-    for c in range(n):
-        p = c
-        for r_ in range(c + 1, n):
-            if abs(m[r_, c]) > abs(m[p, c]):
-                p = r_
-        if abs(m[p, c]) < 1e-300:
+    """Solve ``a x = b`` for a small dense system (Cramer for 2 by 2, else LAPACK)."""
+    if b.shape[0] == 2:
+        det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+        if abs(det) < 1e-300:
             return False
-        if p != c:
-            for k in range(n):
-                m[c, k], m[p, k] = m[p, k], m[c, k]
-            v[c], v[p] = v[p], v[c]
-        for r_ in range(c + 1, n):
-            f = m[r_, c] / m[c, c]
-            for k in range(c, n):
-                m[r_, k] -= f * m[c, k]
-            v[r_] -= f * v[c]
-    for c in range(n - 1, -1, -1):
-        s = v[c]
-        for k in range(c + 1, n):
-            s -= m[c, k] * x[k]
-        x[c] = s / m[c, c]
+        x[0] = (b[0] * a[1, 1] - a[0, 1] * b[1]) / det
+        x[1] = (a[0, 0] * b[1] - a[1, 0] * b[0]) / det
+        return True
+    x[:] = np.linalg.solve(a, b)
     return True
 
 
@@ -286,6 +274,8 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
             if new < norm:
                 break
             lam *= 0.5
+        if new >= norm:  # no descent left: at the round-off floor or stuck
+            return new <= NEWTON_FLOOR * scale
         norm = new
     return norm <= NEWTON_TOL * scale
 
@@ -318,11 +308,17 @@ def _schedule(scenario: int, phase: int, p: float, travel: float, yc0: float, s_
 def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
                  s_start1: float, s_hold: float, xc: float, hand: Array, base: Array, cs: Array,
                  q: Array, k_s: float, mu: float, tau: Array, forces: Array,
-                 w: Work) -> tuple[bool, float]:
-    """Solve both fingers at progress ``p`` in place from the guess ``q``; returns (converged, y_c)."""
+                 w: Work, only: int = -1) -> tuple[bool, float]:
+    """Solve the fingers at progress ``p`` in place from the guess ``q``; returns (converged, y_c).
+
+    The fingers touch only the fixed object, so each is solved on its own;
+    ``only`` (0 or 1) solves just that finger.
+    """
     yc = _schedule(scenario, phase, p, travel, yc0, s_start1, s_hold, tau)
     ok = True
     for f in range(2):
+        if only >= 0 and f != only:
+            continue
         cfx = base[f, 1] * (xc - base[f, 0])
         if not _solve_finger(q[f], tau[f], hand[f], cs[f], cfx, yc, k_s, mu, forces[f], w):
             ok = False
@@ -486,7 +482,14 @@ def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Arra
     consecutive directions reaches 180 deg (then the contact normals
     positively span the plane and the object cannot translate).
     """
-    ang = np.empty(cs.shape[0] * cs.shape[1])
+    active = 0
+    for f in range(cs.shape[0]):
+        for j in range(cs.shape[1]):
+            if cs[f, j, _ACT] != 0.0:
+                active += 1
+    if active < 3:
+        return False
+    ang = np.empty(active)
     k = 0
     for f in range(cs.shape[0]):
         cfx = base[f, 1] * (xc - base[f, 0])
@@ -575,16 +578,15 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
         if not lo < mid < hi:
             mid = 0.5 * (lo + hi)
         t = (mid - lo) / (hi - lo)
-        for g in range(2):
-            for i in range(q_mid.shape[1]):
-                q_mid[g, i] = q_lo[g, i] + t * (q_hi[g, i] - q_lo[g, i])
+        for i in range(q_mid.shape[1]):
+            q_mid[f, i] = q_lo[f, i] + t * (q_hi[f, i] - q_lo[f, i])
         _, ycm = _solve_state(scenario, phase, mid, travel, yc0, s_start1, s_hold, xc, hand, base,
-                              cs, q_mid, k_s, mu, tau, forces, w)
+                              cs, q_mid, k_s, mu, tau, forces, w, f)
         vm = _event_value(ev, f, j, kind, sp, q_mid, hand, cs, forces, base, xc, ycm, mu,
                           w.joints)
         if vm <= 0.0:
             hi, vb = mid, vm
-            q_hi[:] = q_mid
+            q_hi[f] = q_mid[f]
             if side == -1:
                 va *= 0.5
             side = -1
@@ -597,19 +599,28 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
 
 
 @numba.njit(cache=True)
-def _certified_step(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
-                    base: Array, xc: float, yc: float, reach_step: float, joints: Array) -> float:
+def _certified_step(phase: int, kind: int, sp: Array, q: Array, q_prev: Array, dp: float,
+                    hand: Array, cs: Array, base: Array, xc: float, yc: float, reach_step: float,
+                    joints: Array) -> float:
     """Progress step over which no link that is not touching can cross the object unseen.
 
     No point of link ``j`` moves faster (per unit progress) than the sum over
-    its joints of the free joint rate times the reach from that joint; a
-    clearance ``g`` cannot close in a step ``g / speed``. Near the object the
-    step still lets a link move ``reach_step`` [l]: a penetration that deep is
-    seen at the step's end and located by root finding.
+    its joints of the joint rate times the reach from that joint, so a
+    clearance ``g`` cannot close in a step ``g / speed``. A finger without
+    contacts moves at its free rates (``ratio / k``, exact); a finger held by a
+    contact at twice the rates of its last step (``dp`` long) plus a margin,
+    which is exact for its free joints. Near the object the step still lets a
+    link move ``reach_step`` [l]: a penetration that deep is seen at the
+    step's end and located by root finding (only a graze shallower than that
+    can be missed).
     """
     n = q.shape[1]
     step = np.inf
     for f in range(2):
+        touching = False
+        for j in range(n):
+            if cs[f, j, _ACT] != 0.0:
+                touching = True
         cfx = base[f, 1] * (xc - base[f, 0])
         for j in range(n):
             if cs[f, j, _ACT] != 0.0:
@@ -619,10 +630,11 @@ def _certified_step(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs:
                 reach = 0.0
                 for m in range(i, j + 1):
                     reach += hand[f, m, _LEN]
-                if phase == 0:
-                    speed += TRAVEL_SPEED * reach
-                else:
-                    speed += abs(hand[f, i, _RATIO] / hand[f, i, _STIFF]) * reach
+                free = abs(hand[f, i, _RATIO] / hand[f, i, _STIFF]) if phase == 1 else TRAVEL_SPEED
+                rate = free
+                if touching and dp > 0.0:
+                    rate = min(free, 2.0 * abs(q[f, i] - q_prev[f, i]) / dp + 0.02 * free)
+                speed += rate * reach
             if speed > 0.0:
                 g, _ = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
                 step = min(step, max(g, reach_step) / speed)
@@ -734,8 +746,8 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
             if steps > MAX_STEPS:
                 outcome = Outcome.NOT_CONVERGED
                 break
-            step = min(ds, max(_certified_step(phase, kind, sp, q, hand, cs, base, xc, yc,
-                                               reach_step, w.joints), ds_min))
+            step = min(ds, max(_certified_step(phase, kind, sp, q, q_prev, p - p_prev, hand, cs,
+                                               base, xc, yc, reach_step, w.joints), ds_min))
             p_try = min(p + step, p_stop)
             # predictor: extrapolate the joint angles linearly in p
             slope = (p_try - p) / (p - p_prev) if p > p_prev else 0.0
@@ -776,7 +788,7 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
                         q_hi[:] = q_try
                         _, yc_hi = _solve_state(scenario, phase, p_try, travel, yc0, s_start1,
                                                 s_hold, xc, hand, base, cs, q_hi, k_s, mu, tau,
-                                                forces, w)
+                                                forces, w, f)
                         vb = _event_value(ev, f, j, kind, sp, q_hi, hand, cs, forces, base, xc,
                                           yc_hi, mu, w.joints)
                         hi = _locate(ev, f, j, scenario, phase, p, p_try, va, vb, travel, yc0,

@@ -1,0 +1,230 @@
+"""The contact engine (core.engine): hand-derived events, invariances, the paper's chain as its special case."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from underact.core import engine as en
+from underact.core import geometry as geo
+from underact.core import shapes
+from underact.core.analytic import chain
+from underact.core.outcomes import Outcome
+
+PHI1, PHI2 = np.radians(25.0), np.radians(45.0)
+COL = {name: k for k, name in enumerate(en.TRACE_COLUMNS)}
+
+
+def run_kernel(scenario: str, r: float, x_c: float, rho: float, *, mu: float = 2.0, k_s: float = 1000.0,
+               scale_k: float = 1.0, scale_l: float = 1.0, travel: float = 0.0, mirror: bool = False):
+    """Run :func:`en.grasp_kernel` with the trace on, optionally on a scaled or mirrored hand."""
+    first, y0 = geo.first_contact(abs(x_c), r, PHI1, PHI2)
+    hand, base = en.paper_hand(PHI1, PHI2, 1.0, rho)
+    hand[:, :, 0] *= scale_l  # link lengths
+    hand[:, :, 2] *= scale_k  # joint stiffnesses
+    trace = np.empty((en.MAX_TRACE, len(en.TRACE_COLUMNS)))
+    events = np.empty((en.MAX_EVENTS, 5))
+    out = en.grasp_kernel(en.SCENARIO_CODES[scenario], shapes.CIRCLE, np.array([r * scale_l]),
+                          (-x_c if mirror else x_c) * scale_l, float(y0) * scale_l, travel * scale_l,
+                          hand, base, k_s * scale_k / scale_l**2, mu, scale_k / scale_l,
+                          float(en.actuation_end(PHI2, rho)) * scale_k, True, trace, events)
+    return out, trace[:out[3]], events[:out[4]]
+
+
+def first_event(events, code, finger=None, link=None):
+    for e in events:
+        if int(e[0]) == code and (finger is None or int(e[1]) == finger) and (link is None or int(e[2]) == link):
+            return e
+    return None
+
+
+def test_paper_example_envelops_with_links_1_2_4():
+    """r/l 0.5, x_c/l 0.3, tau_r/k_r 1.6: link 4 touches the object along its side before link 3.
+
+    The chain ends there (side_contact); MuJoCo envelops with links 1, 2, 4 at T = 0.587 k1 with
+    a maximum force of 0.83 k1/l (issue evidence). The engine follows the same sequence:
+    link 2 touches, then link 4, and the three contacts envelop.
+    """
+    out, _, events = run_kernel("1", 0.5, 0.3, 1.6)
+    assert Outcome(out[0]) == Outcome.SUCCESS
+    assert en.contact_links(out[5]) == (1, 2, 4)
+    assert out[2] == pytest.approx(0.587, rel=0.05)
+    assert out[1] == pytest.approx(0.83, rel=0.05)
+    assert int(chain.grasp_batch("1", 0.5, 0.3, 1.6).outcome) == Outcome.SIDE_CONTACT
+
+
+def test_single_contact_on_a_distal_link():
+    """A finger touching the object only with its distal link, at a2 from joint 2.
+
+    Statics of the finger (tau = J^T F, exact at the deflected angles; the
+    point P = J1 + a2 e2), with the net joint torques ``T_i = tau_i - k_i
+    (q_i - phi_i)``: joint 2: ``(z x (P - J1)) . F = a2 F_N = T2``, so
+    ``F_N = T2 / a2``; joint 1: ``(n1 + a2 n2) . F = T1`` with ``n1 = cos(psi2)
+    n2 + sin(psi2) e2``, so ``F_T = (T1 - T2 - cos(psi2) F_N) / sin(psi2)``
+    along ``e2``, and ``|F| = hypot(F_N, F_T)``, which is also the unbalanced
+    force (the only contact). Exact to the Newton tolerance.
+    """
+    r, x_c, rho = 0.2, 1.0, 1.0  # the object first touches link 2's inner face
+    feature, _ = geo.first_contact(x_c, r, PHI1, PHI2)
+    assert int(feature) == geo.FIRST_DISTAL
+    out, trace, events = run_kernel("1", r, x_c, rho)
+    a2 = out[8]
+    rows = [row for row in trace if row[COL["phase"]] == 1 and 0.0 < row[COL["progress"]]
+            and np.hypot(row[COL["f3x"]], row[COL["f3y"]]) == 0.0
+            and np.hypot(row[COL["f4x"]], row[COL["f4y"]]) == 0.0
+            and np.hypot(row[COL["f1x"]], row[COL["f1y"]]) == 0.0]
+    slips = first_event(events, en.EV_SLIP, 0, 1)
+    if slips is not None:
+        rows = [row for row in rows if row[COL["progress"]] < slips[4]]
+    assert len(rows) >= 2
+    for row in rows:
+        tau, q1, q2 = row[COL["tau1"]], row[COL["q1"]], row[COL["q2"]]
+        t1, t2 = tau - (q1 - PHI1), rho * tau - (q2 - PHI2)
+        fn = t2 / a2
+        ft = (t1 - t2 - np.cos(q2) * fn) / np.sin(q2)
+        assert np.hypot(row[COL["f2x"]], row[COL["f2y"]]) == pytest.approx(np.hypot(fn, ft), rel=1e-8)
+        assert np.hypot(row[COL["fx"]], row[COL["fy"]]) == pytest.approx(np.hypot(fn, ft), rel=1e-8)
+
+
+def test_slip_onset_of_a_proximal_contact():
+    """Link 1 pinned at ``a`` from its joint, turning by ``D`` into the object.
+
+    The skin spring from the anchor ``a e`` to the material point ``a e'``
+    (Section 2.1.1) gives ``F_N = k_s a sin D`` and ``F_T = k_s a (1 - cos D)``,
+    so the contact slides once ``1 - cos D = mu sin D``, i.e. ``D = 2 atan(mu)``.
+    Joint 1 then balances ``tau = k1 D + (z x a e') . F = k1 D + k_s a^2 sin D``
+    (exact, no small-angle step). With mu = 5e-4 that is below link 3's contact.
+    """
+    mu, r, x_c, rho = 5e-4, 0.5, 0.3, 1.6
+    out, _, events = run_kernel("1", r, x_c, rho, mu=mu)
+    slip = first_event(events, en.EV_SLIP, 0, 0)
+    assert slip is not None
+    a = out[8]
+    d = 2.0 * np.arctan(mu)
+    assert slip[4] == pytest.approx(d + 1000.0 * a**2 * np.sin(d), rel=1e-6)
+
+
+def test_lift_off_torque_of_a_frictionless_two_link_finger():
+    """Scenario 2, mu = 0: finger 2 held on the object by links 3 and 4 lifts link 3 off.
+
+    Without friction each contact force is normal, so the locked finger is
+    statically determinate: joint 4 ``a4 F_N4 = tau4 - k2 (psi4c - phi2) =
+    rho (s - t_d)`` (k_r = 1) and joint 3 ``a3 F_N3 + F_N4 (a4 + cos psi4c) =
+    s - t3``. Link 3 lifts off (``F_N3 = 0``) at
+    ``s* = (t3 - rho t_d c) / (1 - rho c)``, ``c = (a4 + cos psi4c) / a4``.
+    ``t3``, ``t_d``, ``a3 = a`` and ``a4 = l - a`` are the chain's closed forms
+    (tested against hand calculations in tests/reference). Tolerance: the
+    skin deflection, relative ``(1 + 1/rho) k1 / (a^2 k_s)``.
+    """
+    r, x_c, rho = 0.7, 0.1125, 2.0
+    p = chain.plan("2", r, x_c, rho, friction=0.0)
+    t3, td, a, psi = float(p.tc3), float(p.td), float(p.a), float(p.psi_dc)
+    c = (1.0 - a + np.cos(psi)) / (1.0 - a)
+    assert rho * c > 1.0
+    s_star = (t3 - rho * td * c) / (1.0 - rho * c)
+    _, _, events = run_kernel("2", r, x_c, rho, mu=0.0)
+    release = first_event(events, en.EV_RELEASE, 1, 0)
+    assert release is not None
+    assert release[4] == pytest.approx(s_star, rel=3 * (1 + 1 / rho) / (a**2 * 1000.0))
+
+
+@pytest.mark.parametrize("scenario", ["1", "2"])
+@pytest.mark.parametrize("cell", [(0.5, 0.1, 1.0), (0.5, 0.3, 1.6), (0.3, 0.2, 0.5), (0.7, 0.12, 2.5)])
+def test_invariant_to_the_magnitudes_of_k1_and_l(scenario, cell):
+    """Scaling every stiffness and torque by c (k_s by c) and every length by L
+    (k_s by 1/L^2, forces by c/L) leaves the outcome, the contacts and
+    F_Ru l/k1 unchanged: the model is non-dimensional (Section 2.3)."""
+    base, _, _ = run_kernel(scenario, *cell)
+    for c, length in ((7.5, 1.0), (1.0, 0.075), (0.1, 0.075)):
+        out, _, _ = run_kernel(scenario, *cell, scale_k=c, scale_l=length)
+        assert out[0] == base[0] and out[5] == base[5]
+        assert out[1] * length / c == pytest.approx(base[1], rel=1e-6)
+        assert out[2] / c == pytest.approx(base[2], rel=1e-6)
+
+
+@pytest.mark.parametrize("cell", [(0.5, 0.1, 1.0), (0.5, 0.3, 1.6), (0.3, 0.25, 0.5), (0.9, 0.05, 3.0)])
+def test_mirror_symmetry(cell):
+    """The object at -x_c in scenario 1 is the mirror image: same outcome, force and end,
+    with the contacts of the two fingers swapped (finger 2 is now touched first)."""
+    out, _, _ = run_kernel("1", *cell)
+    mirrored, _, _ = run_kernel("1", *cell, mirror=True)
+    swap = {1: 3, 2: 4, 3: 1, 4: 2}
+    assert mirrored[0] == out[0]
+    assert mirrored[1] == pytest.approx(out[1], rel=1e-6)
+    assert mirrored[2] == pytest.approx(out[2], rel=1e-6)
+    assert sorted(swap[k] for k in en.contact_links(mirrored[5])) == list(en.contact_links(out[5]))
+
+
+def test_work_of_the_actuators_equals_the_stored_energy_without_slip():
+    """Along a path without slip the skin forces are conservative:
+    ``int sum_i tau_i dq_i = sum_i k_i (q_i - phi_i)^2 / 2 + sum_c |F_c|^2 / (2 k_s)``
+    (the paper's work balance of Section 2.1.2 plus the joint springs). The
+    work is integrated with the trapezoid rule on the engine's steps; between
+    steps tau and q are nearly affine, so the rule is accurate to ~1e-3."""
+    out, trace, events = run_kernel("1", 0.5, 0.1, 1.0)
+    assert first_event(events, en.EV_SLIP) is None
+    rows = trace[trace[:, COL["phase"]] == 1]
+    tau = np.stack([rows[:, COL["tau1"]], rows[:, COL["tau1"]], rows[:, COL["tau3"]],
+                    rows[:, COL["tau3"]]], axis=-1)  # tau_r = rho k_r = 1
+    q = rows[:, COL["q1"]:COL["q4"] + 1]
+    work = np.sum(0.5 * (tau[1:] + tau[:-1]) * np.diff(q, axis=0))
+    rest = np.array([PHI1, PHI2, PHI1, PHI2])
+    springs = 0.5 * np.sum((q[-1] - rest) ** 2)
+    f = rows[-1, COL["f1x"]:COL["f4y"] + 1]
+    skin = np.sum(f**2) / (2 * 1000.0)
+    assert work == pytest.approx(springs + skin, rel=2e-3)
+
+
+@settings(max_examples=40, deadline=None)
+@given(r=st.sampled_from([0.1, 0.3, 0.5, 0.7, 0.9]), x_c=st.floats(0.0, 1.0),
+       rho=st.floats(0.1, 3.0), scenario=st.sampled_from(["1", "1a", "2", "2b"]),
+       mu=st.sampled_from([0.0, 0.35, 2.0]))
+def test_every_grasp_gets_an_outcome_and_no_nan(r, x_c, rho, scenario, mu):
+    b = en.grasp_batch(scenario, r, x_c, rho, friction=mu, travel=0.05)
+    code = int(b.outcome)
+    assert code in {o.value for o in Outcome}
+    if code != Outcome.MISS:
+        assert np.isfinite(float(b.max_force))
+
+
+def _chain_engine_grid(scenario):
+    r = np.arange(1, 10) / 10
+    x_c = np.round(np.arange(0, 1.0001, 0.02), 10)
+    rho = np.round(np.arange(0.1, 3.0001, 0.1), 10)
+    R, X, T = np.meshgrid(r, x_c, rho, indexing="ij")
+    return R, X, T, chain.grasp_batch(scenario, R, X, T), en.grasp_batch(scenario, R, X, T)
+
+
+def test_chain_is_the_small_deflection_special_case():
+    """Where the paper's chain ends enveloped, the engine gives the same outcome and force.
+
+    The chain keeps a touching proximal joint at its contact angle; the
+    engine solves the deflected equilibrium, the joint turning a further
+    ``D = F_N / (a k_s)`` into the skin. That changes the normal force by
+    ``k1 D / a`` (relative ``k1 / (a^2 k_s)``) and the distal contact torque
+    by ``D / rho`` (relative ``k1 / (rho a^2 k_s)``): the bound is
+    ``3 (1 + 1/rho) k1 / (a^2 k_s)`` (3 for the two fingers and the lever
+    geometry). Excluded: cells where the chain's skin is not small
+    (``D > 0.1`` rad, small objects at the centre at low ratios, tens of times
+    over the force limit) and cells whose envelopment margin (180 deg less the
+    largest gap between contacts) is below ``3 D`` (r/l = 0.9 at the centre):
+    there the deflection decides envelopment. Outcomes may differ only within
+    the bound of the force limit.
+    """
+    R, X, T, c, e = _chain_engine_grid("1")
+    a = c.lever_arm
+    dpsi = c.max_force / (a * 1000.0)
+    p = chain.plan("1", R, X, T)
+    gap = geo.max_angular_gap(chain._contact_directions(p.psi_t1, p.psi_t3, p.psi_dc, links=4))
+    margin = np.pi - gap
+    enveloped = np.isin(c.outcome, [Outcome.SUCCESS, Outcome.FORCE_LIMIT])
+    cells = enveloped & (dpsi <= 0.1) & (margin > 3 * dpsi)
+    assert cells.sum() > 2000
+    bound = 3 * (1 + 1 / T) / (a**2 * 1000.0)
+    assert np.all(np.isin(e.outcome[cells], [Outcome.SUCCESS, Outcome.FORCE_LIMIT]))
+    rel = np.abs(e.max_force - c.max_force) / c.max_force
+    assert np.all(rel[cells] <= bound[cells])
+    differ = cells & (e.outcome != c.outcome)
+    assert np.all(np.abs(c.max_force[differ] - 1.0) <= bound[differ] * c.max_force[differ])
