@@ -25,7 +25,7 @@ from tqdm.auto import tqdm
 
 from . import __version__
 from .core.batch import grasp_batch
-from .core.options import DISTAL_FORCE_RULES, SCENARIOS, SIDE_CONTACT_RULES
+from .core.options import DEFAULT_MECHANICS, DISTAL_FORCE_RULES, MECHANICS, SCENARIOS, SIDE_CONTACT_RULES
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
 from .core.quality import largest_contiguous_range
 from .errors import InvalidParameterError
@@ -149,6 +149,7 @@ def _grid(name: str, value: ArrayLike) -> NDArray[np.float64] | float:
 #: Each task runs one combination; swept ones are the leading dimensions.
 CHOICES: dict[str, tuple[tuple[str, ...], str]] = {
     "scenario": (SCENARIOS, "grasp scenario (Section 2.2)"),
+    "mechanics": (MECHANICS, "mechanics: the paper's closed-form chain or the contact engine"),
     "side_contact": (SIDE_CONTACT_RULES,
                      "rule for link 4 touching along its length before link 3 (OPEN-QUESTIONS 4)"),
     "distal_force": (DISTAL_FORCE_RULES,
@@ -296,6 +297,7 @@ def sweep(
     force_limit: ArrayLike = dh.FORCE_LIMIT,
     side_contact: str | Sequence[str] = "fail",
     distal_force: str | Sequence[str] = "derived",
+    mechanics: str | Sequence[str] = DEFAULT_MECHANICS,
     jobs: int | None = None,
     chunk_size: int = CHUNK_SIZE,
     progress: bool | None = None,
@@ -334,6 +336,10 @@ def sweep(
         :func:`underact.core.analytic.chain.plan`.
     distal_force : str or sequence of str
         Model option (OPEN-QUESTIONS 9), ``"derived"`` or ``"paper"``.
+    mechanics : str or sequence of str
+        ``"paper"`` (the closed-form chain of Section 2.2) or ``"contacts"``
+        (the contact engine, :mod:`underact.core.engine`), which takes the
+        default side-contact and distal-force options only.
     jobs : int, optional
         Worker processes; default all available cores.
     chunk_size : int
@@ -364,7 +370,8 @@ def sweep(
         For a parameter outside its allowed range or an empty grid.
     """
     choices = {name: _choice(name, v) for name, v in
-               dict(scenario=scenario, side_contact=side_contact, distal_force=distal_force).items()}
+               dict(scenario=scenario, mechanics=mechanics, side_contact=side_contact,
+                    distal_force=distal_force).items()}
     values = dict(r=r, x_c=x_c, torque_ratio=torque_ratio, travel=travel,
                   rest_proximal=rest_proximal, rest_distal=rest_distal,
                   stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness,

@@ -58,7 +58,13 @@ GALLERY_OUTCOMES = (Outcome.SUCCESS, Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, 
 VARIANTS: dict[str, dict[str, str]] = {
     "wrap": {"side_contact": "wrap"},  # OPEN-QUESTIONS 4
     "paper-two-link": {"distal_force": "paper"},  # OPEN-QUESTIONS 9
+    "contacts": {"mechanics": "contacts"},  # the contact engine (docs/model.md)
 }
+#: The paper's figures are drawn with the paper's mechanics; these figures are
+#: drawn again from a variant's sweeps, beside them.
+VARIANT_FIGURES: dict[str, tuple[str, ...]] = {"contacts": ("fig09", "fig14")}
+#: What the paper's figures and claims are computed with.
+PAPER_OPTIONS: dict[str, str] = {"mechanics": "paper"}
 #: Figure file stems, in the order they are drawn.
 FIGURES = ("fig09", "fig10", "fig11", "fig12", "fig13", "fig14", "gallery")
 #: Figures drawn from the sweeps alone, started while the quality is computed, and
@@ -249,6 +255,8 @@ class Results:
     options: dict[str, Any]
     #: variant name -> claim verdicts (envelope rule) with that model option
     variants: dict[str, list[ClaimResult]] = field(default_factory=dict)
+    #: variant name -> its sweeps, for the variants of :data:`VARIANT_FIGURES`
+    variant_sweeps: dict[str, dict[str, xr.Dataset]] = field(default_factory=dict)
 
 
 def analyse(sweeps: Mapping[str, xr.Dataset], rules: Sequence[str] = RANGE_RULES,
@@ -294,10 +302,12 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
     from ..quality import figure12_curves
 
     s1, s2 = inputs.sweeps["1"], inputs.sweeps["2"]
+    stem, _, variant = stem.partition("-")
+    engine = " - contact engine" if inputs.options.get("mechanics") == "contacts" else ""
     if stem == "fig09":
-        return force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)")
+        return force_map(s1, title=f"Fig. 9 - max unbalanced force, one actuator (scenario 1){engine}")
     if stem == "fig14":
-        return force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)")
+        return force_map(s2, title=f"Fig. 14 - max unbalanced force, two actuators (scenario 2){engine}")
     if stem == "gallery":
         return gallery([simulate_case(c, s1, inputs.options) for c in pick_cases(s1)],
                        title="Grasps at their final state (scenario 1)")
@@ -409,10 +419,12 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     start = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    options = {**PAPER_OPTIONS, **dict(options or {})}
     reqs = requests(quick, options)
     # Quick grids take less time than starting sweep worker processes.
     sweep_jobs = 1 if quick and jobs is None else jobs
-    total = len(reqs) * (1 + len(VARIANTS)) + 1 + len(VARIANTS) + len(FIGURES) + 1
+    total = (len(reqs) * (1 + len(VARIANTS)) + 1 + len(VARIANTS) + len(FIGURES) + 1
+             + sum(len(v) for v in VARIANT_FIGURES.values()))
     with tqdm(total=total, desc="reproduce", unit="step", file=sys.stderr,
               disable=not progress) as bar:
         reused: dict[str, bool] = {}
@@ -434,11 +446,20 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
             queue.submit(QUALITY_FIGURES, FigureInputs(sweeps, qualities["envelope"], opts))
             figures = queue.collect()
         variants = {}
+        variant_sweeps = {}
         for name, variant in VARIANTS.items():
-            varied = load(requests(quick, {**opts, **variant}, suffix=f"-{name}"))
+            varied_options = {**opts, **variant}
+            varied = load(requests(quick, varied_options, suffix=f"-{name}"))
             with _step(bar, f"claims, {name}"):
                 variants[name] = analyse(varied, rules=("envelope",))[1]["envelope"]
-        results = Results(sweeps, qualities, verdicts, reused, quick, opts, variants)
+            if name in VARIANT_FIGURES:
+                variant_sweeps[name] = varied
+            for stem in VARIANT_FIGURES.get(name, ()):
+                with _step(bar, f"{stem}-{name}"):
+                    figures[f"{stem}-{name}"] = render_figure(
+                        f"{stem}-{name}", FigureInputs(varied, None, varied_options), out)
+        results = Results(sweeps, qualities, verdicts, reused, quick, opts, variants,
+                          variant_sweeps)
         with _step(bar, "report"):
             md, html = write_report(results, figures, out)
     return ReproduceOutput(out, figures, md, html, verdicts["envelope"], reused,

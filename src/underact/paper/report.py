@@ -198,7 +198,47 @@ VARIANT_NOTES = {
             "roll into contact without loading the object (OPEN-QUESTIONS 4)",
     "paper-two-link": "distal_force = paper: the two-link balance as printed, F_N2 = tau2/a2 and "
                       "no a2 F_N2 moment about joint 1 (OPEN-QUESTIONS 9)",
+    "contacts": "mechanics = contacts: the contact engine follows every grasp through whatever "
+                "contacts happen, to the first envelopment (docs/model.md)",
 }
+
+
+def outcome_transitions(paper: xr.Dataset, engine: xr.Dataset) -> Table:
+    """How the contact engine ends each grasp, by the paper chain's outcome (counts)."""
+    a = paper["outcome"].transpose(*engine["outcome"].dims).values.ravel()
+    b = engine["outcome"].values.ravel()
+    present = [o for o in Outcome if np.any(b == o)]
+    rows = []
+    for o in Outcome:
+        hit = a == o
+        if hit.any():
+            rows.append((o.name.lower(), str(int(hit.sum())))
+                        + tuple(str(int(np.sum(hit & (b == e)))) for e in present))
+    return Table(("paper chain", "grasps") + tuple(f"engine: {e.name.lower()}" for e in present),
+                 tuple(rows))
+
+
+def engine_blocks(results: Results) -> list[Block]:
+    """The contact engine's Figs. 9 and 14 and how it ends the chain's grasps."""
+    sweeps = results.variant_sweeps.get("contacts")
+    if not sweeps:
+        return []
+    out: list[Block] = [
+        Heading("The contact engine"),
+        Paragraph("The same sweeps under mechanics = contacts: the engine follows each grasp "
+                  "through whatever contacts happen (side contacts of link 4, lift-off of link 3, "
+                  "first contacts on a distal link) to the first moment its contacts envelop the "
+                  "object, where the paper's chain stops at the first contact outside its "
+                  "sequence. The figures above and the claims are the paper's chain; the claims "
+                  "under the engine are in the model-options table below."),
+    ]
+    for scenario, stem, fig in (("1", "fig09-contacts", "Fig. 9"), ("2", "fig14-contacts", "Fig. 14")):
+        out += [Image(stem, f"{fig} under the contact engine (scenario {scenario})"),
+                Paragraph(describe_force_map(sweeps[scenario], f"{fig} (contact engine)")),
+                Paragraph(f"Scenario {scenario}: how the engine ends the grasps, by the paper "
+                          "chain's outcome (grid points of the sweep)."),
+                outcome_transitions(results.sweeps[scenario], sweeps[scenario])]
+    return out
 
 
 def variant_table(results: Results) -> Table:
@@ -261,6 +301,7 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]]) -> list[Bloc
         headline,
         per_claim,
     ]
+    out += engine_blocks(results)
     if results.variants:
         out += [
             Heading("Model options: how much the other readings move the claims"),
