@@ -25,7 +25,13 @@ from tqdm.auto import tqdm
 
 from . import __version__
 from .core.batch import grasp_batch
-from .core.options import DEFAULT_MECHANICS, DISTAL_FORCE_RULES, MECHANICS, SCENARIOS, SIDE_CONTACT_RULES
+from .core.options import (
+    DEFAULT_MECHANICS,
+    DISTAL_FORCE_RULES,
+    MECHANICS,
+    SCENARIOS,
+    SIDE_CONTACT_RULES,
+)
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
 from .core.quality import largest_contiguous_range
 from .errors import InvalidParameterError

@@ -16,6 +16,7 @@ from underact.paper.pipeline import (
     FIGURES,
     QUALITY_FIGURES,
     SWEEP_FIGURES,
+    VARIANT_FIGURES,
     VARIANTS,
     FigureInputs,
     SweepRequest,
@@ -38,8 +39,9 @@ def quick_run(tmp_path_factory):
 
 
 def test_every_figure_is_a_valid_png_and_svg(quick_run):
-    assert list(quick_run.figures) == list(FIGURES)
-    for stem in FIGURES:
+    variant_stems = [f"{stem}-{name}" for name, stems in VARIANT_FIGURES.items() for stem in stems]
+    assert list(quick_run.figures) == list(FIGURES) + variant_stems
+    for stem in list(FIGURES) + variant_stems:
         png, svg = (quick_run.out / f"{stem}.{ext}" for ext in ("png", "svg"))
         assert png.stat().st_size > 1000 and png.read_bytes().startswith(PNG_SIGNATURE), stem
         assert svg.stat().st_size > 1000 and b"<svg" in svg.read_bytes()[:2000], stem
@@ -65,7 +67,7 @@ def test_report_states_tolerances_and_both_range_rules(quick_run):
 
 def test_html_report_embeds_every_figure(quick_run):
     page = quick_run.report_html.read_text()
-    assert page.count("data:image/png;base64,") == len(FIGURES)
+    assert page.count("data:image/png;base64,") == len(quick_run.figures)
     assert page.count("<tr>") > len(CHECKS)
 
 
