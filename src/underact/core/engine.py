@@ -599,45 +599,82 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
 
 
 @numba.njit(cache=True)
-def _certified_step(phase: int, kind: int, sp: Array, q: Array, q_prev: Array, dp: float,
-                    hand: Array, cs: Array, base: Array, xc: float, yc: float, reach_step: float,
-                    joints: Array) -> float:
-    """Progress step over which no link that is not touching can cross the object unseen.
+def _link_speed(phase: int, f: int, j: int, q: Array, q_prev: Array, dp: float, hand: Array,
+                touching: bool) -> float:
+    """Bound on how fast [l per unit progress] a point of link ``j`` of finger ``f`` moves.
 
-    No point of link ``j`` moves faster (per unit progress) than the sum over
-    its joints of the joint rate times the reach from that joint, so a
-    clearance ``g`` cannot close in a step ``g / speed``. A finger without
-    contacts moves at its free rates (``ratio / k``, exact); a finger held by a
-    contact at twice the rates of its last step (``dp`` long) plus a margin,
-    which is exact for its free joints. Near the object the step still lets a
-    link move ``reach_step`` [l]: a penetration that deep is seen at the
-    step's end and located by root finding (only a graze shallower than that
-    can be missed).
+    No point of link ``j`` moves faster than the sum over its joints of the
+    joint rate times the reach from that joint. A finger without contacts
+    moves at its free rates (``ratio / k``, exact); a finger held by a contact
+    at twice the rates of its last step (``dp`` long) plus a margin, which is
+    exact for its free joints. In phase 0 the object moves at unit speed.
+    """
+    speed = 1.0 if phase == 0 else 0.0
+    for i in range(j + 1):
+        reach = 0.0
+        for m in range(i, j + 1):
+            reach += hand[f, m, _LEN]
+        free = abs(hand[f, i, _RATIO] / hand[f, i, _STIFF]) if phase == 1 else TRAVEL_SPEED
+        rate = free
+        if touching and dp > 0.0:
+            rate = min(free, 2.0 * abs(q[f, i] - q_prev[f, i]) / dp + 0.02 * free)
+        speed += rate * reach
+    return speed
+
+
+@numba.njit(cache=True)
+def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: float,
+                    yc0: float, s_start1: float, s_hold: float, kind: int, sp: Array, q: Array,
+                    q_prev: Array, dp: float, hand: Array, cs: Array, base: Array, xc: float,
+                    yc: float, reach_step: float, tau: Array, q_free: Array,
+                    joints: Array) -> float:
+    """Progress step (at most ``limit``) over which no link that is not touching crosses the object unseen.
+
+    A clearance ``g`` cannot close in a step ``g / speed`` (:func:`_link_speed`).
+    A finger without contacts moves in closed form, so its certified steps
+    are marched ahead here without solving the other finger, up to where it
+    comes within ``reach_step`` [l] of the object. Near the object a step
+    still lets a link move ``reach_step``: a penetration that deep is seen at
+    the step's end and located by root finding (only a graze shallower than
+    that can be missed).
     """
     n = q.shape[1]
-    step = np.inf
+    step = limit
     for f in range(2):
         touching = False
         for j in range(n):
             if cs[f, j, _ACT] != 0.0:
                 touching = True
         cfx = base[f, 1] * (xc - base[f, 0])
-        for j in range(n):
-            if cs[f, j, _ACT] != 0.0:
-                continue
-            speed = 1.0 if phase == 0 else 0.0
-            for i in range(j + 1):
-                reach = 0.0
-                for m in range(i, j + 1):
-                    reach += hand[f, m, _LEN]
-                free = abs(hand[f, i, _RATIO] / hand[f, i, _STIFF]) if phase == 1 else TRAVEL_SPEED
-                rate = free
-                if touching and dp > 0.0:
-                    rate = min(free, 2.0 * abs(q[f, i] - q_prev[f, i]) / dp + 0.02 * free)
-                speed += rate * reach
-            if speed > 0.0:
+        if touching or phase == 0:
+            for j in range(n):
+                if cs[f, j, _ACT] != 0.0:
+                    continue
+                speed = _link_speed(phase, f, j, q, q_prev, dp, hand, touching)
                 g, _ = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
                 step = min(step, max(g, reach_step) / speed)
+            continue
+        # a free finger: march its certified steps ahead in closed form
+        ahead = 0.0
+        for i in range(n):
+            q_free[i] = q[f, i]
+        while ahead < step:
+            least = np.inf
+            for j in range(n):
+                speed = _link_speed(phase, f, j, q, q_prev, dp, hand, False)
+                if speed <= 0.0:
+                    continue
+                g, _ = _link_gap(kind, sp, q_free, hand[f], j, cfx, yc, joints)
+                least = min(least, max(g, 0.0) / speed)
+            if least * 4.0 * n <= reach_step or not np.isfinite(least):
+                ahead = max(ahead, reach_step / max(_link_speed(phase, f, n - 1, q, q_prev, dp,
+                                                                hand, False), 1e-300))
+                break
+            ahead += least
+            _schedule(scenario, phase, p + ahead, travel, yc0, s_start1, s_hold, tau)
+            for i in range(n):
+                q_free[i] = hand[f, i, _REST] + tau[f] * hand[f, i, _RATIO] / hand[f, i, _STIFF]
+        step = min(step, ahead)
     return step
 
 
@@ -677,6 +714,7 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
     q_hi = np.empty((2, n))
     q_mid = np.empty((2, n))
     q_best = np.empty((2, n))
+    q_free = np.empty(n)
     cs = np.zeros((2, n, 7))
     forces = np.zeros((2, n, 4))
     forces_acc = np.zeros((2, n, 4))
@@ -746,8 +784,9 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
             if steps > MAX_STEPS:
                 outcome = Outcome.NOT_CONVERGED
                 break
-            step = min(ds, max(_certified_step(phase, kind, sp, q, q_prev, p - p_prev, hand, cs,
-                                               base, xc, yc, reach_step, w.joints), ds_min))
+            step = max(_certified_step(scenario, phase, p, ds, travel, yc0, s_start1, s_hold,
+                                       kind, sp, q, q_prev, p - p_prev, hand, cs, base, xc, yc,
+                                       reach_step, tau, q_free, w.joints), min(ds, ds_min))
             p_try = min(p + step, p_stop)
             # predictor: extrapolate the joint angles linearly in p
             slope = (p_try - p) / (p - p_prev) if p > p_prev else 0.0
