@@ -15,30 +15,21 @@ from typing import Any
 from .core import geometry
 from .errors import InvalidParameterError
 from .parameters import dollar_howe_2011 as paper
+from .validation import Limit, check, check_fits, check_rest_angles
 
 
 def check_number(name: str, value: float, *, low: float | None = None, high: float | None = None,
                  low_open: bool = False, high_open: bool = False) -> float:
     """Return ``value`` as a float, or raise :class:`InvalidParameterError`.
 
-    Rejects NaN, infinities and values outside ``[low, high]`` (open ends with
-    ``low_open`` / ``high_open``); the message names the parameter and the
-    allowed range.
+    For parameters without an entry in :data:`underact.validation.LIMITS`
+    (counts, masses): rejects NaN, infinities and values outside
+    ``[low, high]`` (open ends with ``low_open`` / ``high_open``).
     """
-    lo = "(" if low_open or low is None else "["
-    hi = ")" if high_open or high is None else "]"
-    allowed = f"a finite number in {lo}{'-inf' if low is None else f'{low:g}'}, {'inf' if high is None else f'{high:g}'}{hi}"
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InvalidParameterError(name, value, allowed) from None
-    if not math.isfinite(v):
-        raise InvalidParameterError(name, value, allowed)
-    if low is not None and (v < low or (low_open and v == low)):
-        raise InvalidParameterError(name, value, allowed)
-    if high is not None and (v > high or (high_open and v == high)):
-        raise InvalidParameterError(name, value, allowed)
-    return v
+    limit = Limit(name, name, "", -math.inf if low is None else low,
+                  math.inf if high is None else high,
+                  low_open=low_open or low is None, high_open=high_open or high is None)
+    return limit.check(value)
 
 
 @dataclass(frozen=True)
@@ -48,14 +39,17 @@ class HandDesign:
     Parameters
     ----------
     rest_angles : (phi1, phi2) [deg]. ``phi1``: proximal link from the palm
-        line; ``phi2``: distal link relative to the proximal link. Each in (0, 180).
+        line, in (0, 90); ``phi2``: distal link relative to the proximal link,
+        in [0, 180); the fingertips apart at rest, ``cos phi1 + cos(phi1 + phi2) > 0``.
     torque_ratio : ``tau_r/k_r`` [-], distal/proximal torque ratio over the
-        stiffness ratio (Section 2.3). Must be > 0.
-    stiffness_ratio : ``k_r = k2/k1`` [-], > 0. Matters only when a finger has
-        both links on the object (scenario 2).
-    skin_stiffness : ``k_s`` [k1/l^2], > 0.
-    friction : ``mu`` [-], >= 0.
-    force_limit : limit on ``F_Ru l/k1`` [-], > 0.
+        stiffness ratio (Section 2.3), in [0.001, 1000].
+    stiffness_ratio : ``k_r = k2/k1`` [-], in [0.001, 1000]. Matters only when
+        a finger has both links on the object.
+    skin_stiffness : ``k_s`` [k1/l^2], in [10, 1e9].
+    friction : ``mu`` [-], in [0, 10].
+    force_limit : limit on ``F_Ru l/k1`` [k1/l], in [1e-6, 1e6].
+
+    The ranges and their reasons are those of :mod:`underact.validation`.
     """
 
     rest_angles: tuple[float, float] = paper.REST_ANGLES_DEG
@@ -66,18 +60,14 @@ class HandDesign:
     force_limit: float = paper.FORCE_LIMIT
 
     def __post_init__(self) -> None:
-        if len(self.rest_angles) != 2:
-            raise InvalidParameterError("rest_angles", self.rest_angles, "two angles (phi1, phi2) in degrees")
-        angles = tuple(
-            check_number(n, v, low=0.0, high=180.0, low_open=True, high_open=True)
-            for n, v in zip(("rest_angles[0] (phi1)", "rest_angles[1] (phi2)"), self.rest_angles, strict=True)
-        )
-        object.__setattr__(self, "rest_angles", angles)
-        object.__setattr__(self, "torque_ratio", check_number("torque_ratio", self.torque_ratio, low=0.0, low_open=True))
-        object.__setattr__(self, "stiffness_ratio", check_number("stiffness_ratio", self.stiffness_ratio, low=0.0, low_open=True))
-        object.__setattr__(self, "skin_stiffness", check_number("skin_stiffness", self.skin_stiffness, low=0.0, low_open=True))
-        object.__setattr__(self, "friction", check_number("friction", self.friction, low=0.0))
-        object.__setattr__(self, "force_limit", check_number("force_limit", self.force_limit, low=0.0, low_open=True))
+        try:
+            phi1, phi2 = self.rest_angles
+        except (TypeError, ValueError):
+            raise InvalidParameterError("rest_angles", self.rest_angles,
+                                        "two angles (phi1, phi2) in degrees") from None
+        object.__setattr__(self, "rest_angles", check_rest_angles(phi1, phi2))
+        for name in ("torque_ratio", "stiffness_ratio", "skin_stiffness", "friction", "force_limit"):
+            object.__setattr__(self, name, check(name, getattr(self, name)))
 
     @property
     def rest_radians(self) -> tuple[float, float]:
@@ -111,17 +101,17 @@ class GraspObject:
 
     Parameters
     ----------
-    radius : ``r`` [l], > 0.
+    radius : ``r`` [l], in [0.001, 2).
     offset : ``x_c`` [l], the object's distance from the hand's centerline
-        (positive towards finger 1; results are mirror-symmetric).
+        (positive towards finger 1; results are mirror-symmetric), in (-4, 4).
     """
 
     radius: float
     offset: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "radius", check_number("object_radius", self.radius, low=0.0, low_open=True))
-        object.__setattr__(self, "offset", check_number("object_offset", self.offset))
+        object.__setattr__(self, "radius", check("object_radius", self.radius))
+        object.__setattr__(self, "offset", check("object_offset", self.offset))
 
     def check_fits(self, hand: HandDesign) -> None:
         """Raise :class:`InvalidParameterError` if this object cannot be grasped by ``hand`` at all.
@@ -129,12 +119,7 @@ class GraspObject:
         The object must pass between the fingertips (``r`` below half their gap)
         and must touch the hand while approaching (``|x_c| < reach + r``).
         """
-        gap = hand.fingertip_half_gap
-        if self.radius >= gap:
-            raise InvalidParameterError(
-                "object_radius", self.radius,
-                f"< {gap:.4g} l (half the fingertip gap of this hand: a larger object cannot reach the proximal links)",
-            )
+        check_fits(self.radius, hand.fingertip_half_gap)
         limit = hand.reach + self.radius
         if abs(self.offset) >= limit:
             raise InvalidParameterError(

@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import itertools
 import math
-import os
 import sys
-from collections.abc import Callable, Iterator, Mapping, Sequence
+import warnings
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -25,14 +24,17 @@ from tqdm.auto import tqdm
 
 from . import __version__
 from .core.batch import grasp_batch
-from .core.options import DISTAL_FORCE_RULES, SCENARIOS, SIDE_CONTACT_RULES
+from .core.options import DISTAL_FORCE_RULES, MECHANICS, SCENARIOS, SIDE_CONTACT_RULES
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
 from .core.quality import largest_contiguous_range
 from .errors import InvalidParameterError
 from .parameters import dollar_howe_2011 as dh
+from .validation import BACKENDS, PARAMETERS, check_engine, check_sweep, parse_grid
+from .validation import sweep_values as _grid
+
+__all__ = ["BACKENDS", "PARAMETERS", "parse_grid", "sweep"]
 
 Backend = Literal["process", "serial", "dask"]
-BACKENDS = ("process", "serial", "dask")
 
 #: Grasps per task. At ~3.5 kB of kernel temporaries per grasp a chunk needs
 #: ~60 MB, so memory stays bounded whatever the grid size.
@@ -45,110 +47,11 @@ UNITS_NOTE = (
 )
 
 
-@dataclass(frozen=True)
-class _Spec:
-    """Validation rule and metadata of one sweep parameter."""
-
-    long_name: str
-    units: str
-    allowed: str
-    check: Callable[[NDArray[np.float64]], NDArray[np.bool_]]
-
-
-def _finite(v: NDArray[np.float64]) -> NDArray[np.bool_]:
-    return np.isfinite(v)
-
-
-#: Numeric parameters of :func:`sweep`, in the order of its dimensions.
-PARAMETERS: dict[str, _Spec] = {
-    "r": _Spec("object radius r/l", "l", "finite and > 0 [l]", lambda v: _finite(v) & (v > 0)),
-    "x_c": _Spec("object offset from the centerline x_c/l", "l", "finite and >= 0 [l]",
-                 lambda v: _finite(v) & (v >= 0)),
-    "torque_ratio": _Spec("torque ratio tau_r/k_r", "1", "finite and > 0",
-                          lambda v: _finite(v) & (v > 0)),
-    "travel": _Spec("forward travel after first contact y/l", "l", "finite and >= 0 [l]",
-                    lambda v: _finite(v) & (v >= 0)),
-    "rest_proximal": _Spec("proximal rest angle phi1 (from the palm line)", "degree",
-                           "in (0, 90) degrees", lambda v: _finite(v) & (v > 0) & (v < 90)),
-    "rest_distal": _Spec("distal rest angle phi2 (relative to link 1)", "degree",
-                         "in [0, 180) degrees", lambda v: _finite(v) & (v >= 0) & (v < 180)),
-    "stiffness_ratio": _Spec("stiffness ratio k_r = k2/k1", "1", "finite and > 0",
-                             lambda v: _finite(v) & (v > 0)),
-    "skin_stiffness": _Spec("fingerpad skin stiffness k_s", "k1/l^2", "finite and > 0 [k1/l^2]",
-                            lambda v: _finite(v) & (v > 0)),
-    "friction": _Spec("coefficient of friction mu", "1", "finite and >= 0",
-                      lambda v: _finite(v) & (v >= 0)),
-    "force_limit": _Spec("limit on the unbalanced force F_Ru l/k1", "k1/l",
-                         "finite and > 0 [k1/l]", lambda v: _finite(v) & (v > 0)),
-}
-
-
-def parse_grid(text: str, name: str = "grid") -> NDArray[np.float64]:
-    """Parse a grid specification: ``0.1,0.5,0.9`` or ``start:stop:step``.
-
-    A range includes ``stop`` when it lies on the grid within rounding
-    (1e-9 of a step); values are rounded to 10 decimals so ``0.1:0.9:0.1``
-    gives exactly 0.1, 0.2, ... 0.9.
-
-    Parameters
-    ----------
-    text : str
-        The specification.
-    name : str
-        Name of the flag or parameter, used in error messages.
-
-    Returns
-    -------
-    ndarray
-        The grid values, 1-D and non-empty.
-
-    Raises
-    ------
-    InvalidParameterError
-        For non-numbers, a zero or negative step, or an empty range.
-    """
-    allowed = "a comma list like 0.1,0.5,0.9 or a range start:stop:step with step > 0"
-    parts = text.split(":")
-    try:
-        numbers = [float(p) for p in (parts if len(parts) == 3 else text.split(","))]
-    except ValueError:
-        raise InvalidParameterError(name, text, allowed) from None
-    if len(parts) not in (1, 3) or not np.all(np.isfinite(numbers)):
-        raise InvalidParameterError(name, text, allowed)
-    if len(parts) == 1:
-        return np.array(numbers)
-    start, stop, step = numbers
-    if step <= 0 or stop < start:
-        raise InvalidParameterError(name, text, "a non-empty range start:stop:step with step > 0 and stop >= start")
-    n = math.floor((stop - start) / step + 1e-9) + 1
-    return np.round(start + np.arange(n) * step, 10)
-
-
-def _grid(name: str, value: ArrayLike) -> NDArray[np.float64] | float:
-    """Validated scalar (fixed) or 1-D array (swept) of one numeric parameter."""
-    spec = PARAMETERS[name]
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidParameterError(name, value, f"a number or 1-D sequence, {spec.allowed}") from None
-    if v.ndim > 1 or v.size == 0:
-        raise InvalidParameterError(name, value, f"a number or a non-empty 1-D sequence, {spec.allowed}")
-    ok = spec.check(v)
-    if not np.all(ok):
-        raise InvalidParameterError(name, float(v[~ok].flat[0]), spec.allowed)
-    if v.ndim == 0:
-        return float(v)
-    if np.unique(v).size != v.size:
-        raise InvalidParameterError(name, value, "a sequence without repeated values")
-    if name == "x_c" and np.any(np.diff(v) <= 0):
-        raise InvalidParameterError(name, value, "increasing (the range is the run from the centre)")
-    return v
-
-
 #: String-valued parameters of :func:`sweep`: allowed values and long name.
 #: Each task runs one combination; swept ones are the leading dimensions.
 CHOICES: dict[str, tuple[tuple[str, ...], str]] = {
     "scenario": (SCENARIOS, "grasp scenario (Section 2.2)"),
+    "mechanics": (MECHANICS, "grasp mechanics: the paper's event chain or the contact engine"),
     "side_contact": (SIDE_CONTACT_RULES,
                      "rule for link 4 touching along its length before link 3 (OPEN-QUESTIONS 4)"),
     "distal_force": (DISTAL_FORCE_RULES,
@@ -267,18 +170,11 @@ def _show_progress(progress: bool | None) -> bool:
     return sys.stderr.isatty() if progress is None else bool(progress)
 
 
-def _default_jobs() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-
-
-def _check_engine(jobs: int | None, chunk_size: int, backend: str) -> int:
-    if backend not in BACKENDS:
-        raise InvalidParameterError("backend", backend, f"one of {', '.join(BACKENDS)}")
-    if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
-        raise InvalidParameterError("jobs", jobs, "None (all cores) or an integer >= 1")
-    if not isinstance(chunk_size, int) or chunk_size < 1:
-        raise InvalidParameterError("chunk_size", chunk_size, "an integer >= 1")
-    return _default_jobs() if jobs is None else jobs
+def _check_engine(jobs: int | None, chunk_size: int, backend: str, dask_address: str | None) -> int:
+    jobs, note = check_engine(jobs, chunk_size, backend, dask_address)
+    if note:
+        warnings.warn(note, stacklevel=3)
+    return jobs
 
 
 def sweep(
@@ -287,6 +183,7 @@ def sweep(
     torque_ratio: ArrayLike,
     *,
     scenario: str | Sequence[str] = "1",
+    mechanics: str | Sequence[str] = MECHANICS[0],
     travel: ArrayLike = 0.0,
     rest_proximal: ArrayLike = dh.REST_ANGLES_DEG[0],
     rest_distal: ArrayLike = dh.REST_ANGLES_DEG[1],
@@ -316,8 +213,12 @@ def sweep(
         ``tau_r/k_r`` [-], > 0.
     scenario : str or sequence of str
         Grasp scenario(s), ``"1"``, ``"1a"``, ``"2"``, ``"2b"`` (Section 2.2).
+    mechanics : str or sequence of str
+        One of :data:`underact.core.options.MECHANICS`, passed to
+        :func:`underact.core.batch.grasp_batch`.
     travel : float or sequence
-        Forward travel ``y/l`` after first contact [l], used by scenario 1a.
+        Forward travel ``y/l`` after first contact [l], scenario 1a only
+        (every scenario must be 1a when it is > 0).
     rest_proximal, rest_distal : float or sequence
         Rest angles ``phi1`` (from the palm line) and ``phi2`` (relative to
         link 1) [degree].
@@ -361,16 +262,20 @@ def sweep(
     Raises
     ------
     InvalidParameterError
-        For a parameter outside its allowed range or an empty grid.
+        For a parameter outside its allowed range (:mod:`underact.validation`),
+        an empty grid or one of more than
+        :data:`underact.validation.MAX_GRASPS` grasps.
     """
     choices = {name: _choice(name, v) for name, v in
-               dict(scenario=scenario, side_contact=side_contact, distal_force=distal_force).items()}
+               dict(scenario=scenario, mechanics=mechanics, side_contact=side_contact,
+                    distal_force=distal_force).items()}
     values = dict(r=r, x_c=x_c, torque_ratio=torque_ratio, travel=travel,
                   rest_proximal=rest_proximal, rest_distal=rest_distal,
                   stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness,
                   friction=friction, force_limit=force_limit)
     grids = {name: _grid(name, v) for name, v in values.items()}
-    jobs = _check_engine(jobs, chunk_size, backend)
+    check_sweep(choices, grids)
+    jobs = _check_engine(jobs, chunk_size, backend, dask_address)
     axes = {k: v for k, v in grids.items() if isinstance(v, np.ndarray)}
     fixed = {k: v for k, v in grids.items() if not isinstance(v, np.ndarray)}
     labels = {k: v for k, v in choices.items() if isinstance(v, list)}

@@ -12,6 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .design import GraspObject, HandDesign, check_number
+from .errors import InvalidParameterError
+from .validation import check
 
 #: Standard gravity [m/s^2], for converting a force limit from an object mass.
 GRAVITY = 9.80665
@@ -23,10 +25,12 @@ class HandHardware:
 
     Parameters
     ----------
-    link_length : ``l`` [m], both links.
-    proximal_stiffness : ``k1`` [N m/rad].
-    distal_stiffness : ``k2`` [N m/rad]; ``k_r = k2/k1``.
-    skin_stiffness : ``k_s`` [N/m], the fingerpad's linear stiffness.
+    link_length : ``l`` [m], both links, in [1e-4, 10].
+    proximal_stiffness : ``k1`` [N m/rad], in [1e-6, 1e4].
+    distal_stiffness : ``k2`` [N m/rad], in [1e-6, 1e4]; ``k_r = k2/k1``.
+    skin_stiffness : ``k_s`` [N/m], the fingerpad's linear stiffness, > 0.
+
+    Defaults are the paper's example hand (Section 2.1). Ranges: :mod:`underact.validation`.
     """
 
     link_length: float = 0.075
@@ -35,8 +39,10 @@ class HandHardware:
     skin_stiffness: float = 1000.0 * 0.1 / 0.075**2
 
     def __post_init__(self) -> None:
-        for name in ("link_length", "proximal_stiffness", "distal_stiffness", "skin_stiffness"):
-            check_number(name, getattr(self, name), low=0.0, low_open=True)
+        for name in ("link_length", "proximal_stiffness", "distal_stiffness"):
+            object.__setattr__(self, name, check(name, getattr(self, name)))
+        object.__setattr__(self, "skin_stiffness",
+                           check("skin_stiffness_si", self.skin_stiffness, as_name="skin_stiffness"))
 
     @property
     def force_unit(self) -> float:
@@ -82,7 +88,7 @@ class HandHardware:
         and ``r1 = r2 / (torque_ratio k_r)``.
         """
         k_r = self.distal_stiffness / self.proximal_stiffness
-        check_number("torque_ratio", torque_ratio, low=0.0, low_open=True)
+        check("torque_ratio", torque_ratio)
         check_number("distal_pulley_radius", distal_pulley_radius, low=0.0, low_open=True)
         return distal_pulley_radius / (torque_ratio * k_r), distal_pulley_radius
 
@@ -91,5 +97,7 @@ def force_limit_for(mass: float, friction: float, hardware: HandHardware) -> flo
     """Non-dimensional force limit to slide an object of ``mass`` [kg] on a
     surface of friction ``friction``: ``mu m g / (k1/l)`` (Section 2.1)."""
     check_number("mass", mass, low=0.0, low_open=True)
-    check_number("friction", friction, low=0.0, low_open=True)
+    check("friction", friction)
+    if friction == 0:
+        raise InvalidParameterError("friction", friction, "> 0 (without friction nothing holds the object)")
     return hardware.from_newtons(friction * mass * GRAVITY)
