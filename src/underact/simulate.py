@@ -16,10 +16,12 @@ import numpy as np
 from . import __version__
 from .core import geometry
 from .core.analytic import chain as sc
+from .core.options import check_option
 from .core.outcomes import Outcome
-from .design import GraspObject, HandDesign, check_number
+from .design import GraspObject, HandDesign
 from .errors import InvalidParameterError
 from .parameters.dollar_howe_2011 import CITATION
+from .validation import DEFAULT_MECHANICS, check
 
 
 @dataclass(frozen=True)
@@ -81,6 +83,7 @@ class GraspResult:
     trace: Trace
     side_contact: str = "fail"
     distal_force: str = "derived"
+    mechanics: str = DEFAULT_MECHANICS
     version: str = field(default=__version__)
 
     @property
@@ -113,6 +116,7 @@ class GraspResult:
                 "travel": self.travel,
                 "side_contact": self.side_contact,
                 "distal_force": self.distal_force,
+                "mechanics": self.mechanics,
             },
             "units": "lengths in l, torques in k1, forces in k1/l, angles in rad",
             "object_center": list(self.object_center),
@@ -177,6 +181,7 @@ def simulate(
     *,
     side_contact: str = "fail",
     distal_force: str = "derived",
+    mechanics: str = DEFAULT_MECHANICS,
 ) -> GraspResult:
     """Simulate one quasi-static grasp (Section 2.2).
 
@@ -185,23 +190,28 @@ def simulate(
     hand : the hand design.
     obj : the object; it must fit the hand (:meth:`GraspObject.check_fits`).
     scenario : "1", "1a", "2" or "2b" (see :mod:`underact.core.analytic.chain`).
-    travel : forward travel ``y`` after first contact [l], scenario 1a only, >= 0.
+    travel : forward travel ``y`` after first contact [l], scenario 1a only, in [0, 2].
     samples : number of trace samples over the actuation (>= 2).
     side_contact, distal_force : model options, see
         :func:`underact.core.analytic.chain.plan` and ``docs/model.md``.
+    mechanics : one of :data:`underact.core.options.MECHANICS`; only
+        ``"paper"`` (the closed-form chain) is available so far.
 
     Raises
     ------
     InvalidParameterError
-        For a negative travel, travel outside scenario 1a, an object that
-        cannot be grasped by this hand at all, or (from the core) an unknown
-        scenario or model option.
+        For a travel outside its range or outside scenario 1a, an object that
+        cannot be grasped by this hand at all, a mechanics not available yet,
+        or (from the core) an unknown scenario or model option.
     """
-    travel = check_number("travel", travel, low=0.0)
+    travel = check("travel", travel)
     if travel > 0 and scenario != "1a":
-        raise InvalidParameterError("travel", travel, "0 unless scenario is 1a")
-    if samples < 2:
+        raise InvalidParameterError("travel", travel, "0 unless scenario is 1a (the others ignore travel)")
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
         raise InvalidParameterError("samples", samples, "an integer >= 2")
+    if check_option("mechanics", mechanics) != "paper":
+        raise InvalidParameterError("mechanics", mechanics,
+                                    "paper (the contact engine is not available yet)")
     obj.check_fits(hand)
     params = hand.core_parameters()
     p = sc.plan(scenario, obj.radius, obj.offset, hand.torque_ratio, travel=travel,
@@ -229,4 +239,5 @@ def simulate(
         trace=trace,
         side_contact=side_contact,
         distal_force=distal_force,
+        mechanics=mechanics,
     )

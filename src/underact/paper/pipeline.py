@@ -26,6 +26,7 @@ import xarray as xr
 from tqdm.auto import tqdm
 
 from .. import __version__
+from ..core.options import check_option
 from ..core.outcomes import Outcome
 from ..design import GraspObject, HandDesign
 from ..io import read_dataset, write_dataset
@@ -33,6 +34,7 @@ from ..parameters import dollar_howe_2011 as dh
 from ..quality import RANGE_RULES, RangeRule, quality
 from ..simulate import GraspResult, simulate
 from ..sweep import sweep
+from ..validation import DEFAULT_MECHANICS
 from .claims import ClaimResult, check_all
 
 if TYPE_CHECKING:
@@ -389,7 +391,8 @@ class ReproduceOutput:
 
 
 def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None = None,
-              progress: bool = False, options: Mapping[str, Any] | None = None) -> ReproduceOutput:
+              progress: bool = False, options: Mapping[str, Any] | None = None,
+              mechanics: str = DEFAULT_MECHANICS) -> ReproduceOutput:
     """Run the sweeps, draw Figures 9-14 and the gallery, write the report.
 
     Parameters
@@ -399,6 +402,8 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     jobs : worker processes of the sweeps; default all cores.
     progress : show progress bars on stderr.
     options : extra model options passed to every :func:`underact.sweep.sweep`.
+    mechanics : one of :data:`underact.core.options.MECHANICS`, passed to every
+        sweep and gallery grasp (it enters the cache keys).
 
     Returns
     -------
@@ -406,6 +411,7 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     """
     from .report import write_report
 
+    options = {"mechanics": check_option("mechanics", mechanics), **dict(options or {})}
     start = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
