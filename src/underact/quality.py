@@ -20,6 +20,7 @@ from .core import quality as cq
 from .core.outcomes import is_enveloped
 from .errors import InvalidParameterError
 from .parameters import dollar_howe_2011 as dh
+from .validation import check_sigma, check_targets
 
 RangeRule = Literal["envelope", "strict"]
 RANGE_RULES = ("envelope", "strict")
@@ -31,13 +32,25 @@ INTEGRATION_RULE = (
 )
 
 
-def _weight_grid(name: str, value: ArrayLike, positive: bool) -> np.ndarray:
-    v = np.atleast_1d(np.asarray(value, dtype=float))
-    ok = v.ndim == 1 and v.size > 0 and np.all(np.isfinite(v)) and (not positive or np.all(v > 0))
-    if not ok or np.unique(v).size != v.size:
-        raise InvalidParameterError(name, value, "a non-empty 1-D grid of distinct finite "
-                                    + ("values > 0 [l]" if positive else "values [l]"))
-    return v
+def no_success(ds: xr.Dataset) -> xr.DataArray:
+    """Where no grasp succeeds at any offset and torque ratio: per object size (and other parameters).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A sweep with ``success``.
+
+    Returns
+    -------
+    xarray.DataArray
+        Boolean flag over the sweep's dimensions without ``x_c`` and ``torque_ratio``.
+    """
+    over = [d for d in ("x_c", "torque_ratio") if d in ds["success"].dims]
+    flag = ~ds["success"].any(over)
+    return flag.rename("no_success").assign_attrs(
+        long_name="no grasp succeeds at any offset x_c and torque ratio", units="1",
+        description="True where no recommendation can be made: Q is computed from no "
+                    "successful grasp")
 
 
 def _accepted(ds: xr.Dataset, range_rule: str) -> xr.DataArray:
@@ -63,9 +76,9 @@ def quality(
         A :func:`underact.sweep.sweep` result with an ``x_c`` dimension that
         starts at the centre, 0.
     sigma : array_like
-        Standard deviations ``sigma/l`` of the object position [l], > 0.
+        Standard deviations ``sigma/l`` of the object position [l], in [0.001, 1000].
     x_t : array_like
-        Target positions ``x_t/l`` [l].
+        Target positions ``x_t/l`` [l], within the swept offsets ``|x_t| <= max x_c``.
     range_rule : {"envelope", "strict"}
         Grasps counted inside the range: enveloped (success or force limit,
         the default, as Fig. 9's black areas lie inside the range) or
@@ -76,13 +89,22 @@ def quality(
     xarray.Dataset
         ``Q_FRu`` [k1/l], ``Q_xcmax`` [-], ``Q`` [l/k1] over the sweep's
         dimensions without ``x_c``, then ``sigma`` and ``x_t``; ``x_cmax`` [l]
-        of the rule used. Attributes: those of ``ds``, ``range_rule``,
-        ``integration_rule``.
+        of the rule used; ``no_success`` (bool), True for each size (and
+        other swept parameter) where no grasp succeeds at any ``x_c`` and
+        torque ratio, so that ``Q`` there recommends nothing. Attributes: those
+        of ``ds``, ``range_rule``, ``integration_rule``, ``grasps`` and
+        ``successful_grasps`` (counts over the whole sweep).
+
+    Raises
+    ------
+    InvalidParameterError
+        For ``sigma`` or ``x_t`` outside :mod:`underact.validation`'s ranges,
+        targets outside the swept offsets, or an unknown ``range_rule``.
     """
     if "x_c" not in ds.dims:
         raise InvalidParameterError("ds", "a Dataset without x_c", "a sweep over x_c")
-    sigma = _weight_grid("sigma", sigma, positive=True)
-    x_t = _weight_grid("x_t", x_t, positive=False)
+    sigma = check_sigma(sigma)
+    x_t = check_targets(x_t, ds["x_c"].values)
     accepted = _accepted(ds, range_rule)
     x_c = ds["x_c"].values
     n_run = xr.apply_ufunc(cq.run_length, accepted, input_core_dims=[["x_c"]])
@@ -104,13 +126,15 @@ def quality(
             "Q": q.assign_attrs(long_name="overall quality Q = Q_xcmax / Q_FRu", units="l/k1"),
             "x_cmax": x_cmax.assign_attrs(
                 long_name=f"successful grasp range x_cmax/l ({range_rule} rule)", units="l"),
+            "no_success": no_success(ds),
         },
         coords={
             "sigma": ("sigma", sigma, {"long_name": "standard deviation of x_c sigma/l", "units": "l"}),
             "x_t": ("x_t", x_t, {"long_name": "target position x_t/l", "units": "l"}),
         },
     )
-    out.attrs.update(ds.attrs, range_rule=range_rule, integration_rule=INTEGRATION_RULE)
+    out.attrs.update(ds.attrs, range_rule=range_rule, integration_rule=INTEGRATION_RULE,
+                     grasps=int(ds["success"].size), successful_grasps=int(ds["success"].sum()))
     return out
 
 
@@ -190,61 +214,105 @@ def figure12_curves(qds: xr.Dataset, sigma: float) -> xr.Dataset:
 
 @dataclass(frozen=True)
 class SizeChoice:
-    """Best torque ratio and target for one object size."""
+    """Best torque ratio and target for one object size; None where none can be recommended."""
 
     r: float  #: object radius r/l [l]
-    torque_ratio: float  #: tau_r/k_r [-]
-    target: float  #: x_t/l [l]
-    quality: float  #: Q [l/k1]
+    torque_ratio: float | None  #: tau_r/k_r [-]
+    target: float | None  #: x_t/l [l]
+    quality: float | None  #: Q [l/k1]
+    note: str = ""  #: why there is no recommendation
+
+    @property
+    def defined(self) -> bool:
+        """Whether a torque ratio is recommended for this size."""
+        return self.torque_ratio is not None
+
+
+def _g(value: float | None, spec: str = "g") -> str:
+    return "none" if value is None else format(value, spec)
 
 
 @dataclass(frozen=True)
 class Recommendation:
     """Design recommendation of :func:`best` (Section 3.1.1, Figs. 11 (d), 12).
 
-    Ties go to the smallest torque ratio, then the smallest target.
+    Ties go to the smallest torque ratio, then the smallest target. Sizes
+    where no grasp succeeds, or whose ``Q`` is 0 everywhere (no range from
+    the centre), get no choice (``None`` and a ``note``) and are left out of
+    the average and worst-case recommendations, which are ``None`` when no
+    size is left.
     """
 
     sigma: float  #: [l]
     per_size: tuple[SizeChoice, ...]
-    average_torque_ratio: float  #: argmax of Fig. 12's mean curve
-    average_quality: float  #: its value [-]
-    worst_case_torque_ratio: float  #: argmax of Fig. 12's minimum curve: the best worst case
-    worst_case_quality: float  #: its value [-]
-    fixed_target_torque_ratio: float  #: argmax of Fig. 11 (d), one target for all sizes
-    fixed_target: float  #: [l]
-    fixed_target_quality: float  #: [-]
+    average_torque_ratio: float | None  #: argmax of Fig. 12's mean curve
+    average_quality: float | None  #: its value [-]
+    worst_case_torque_ratio: float | None  #: argmax of Fig. 12's minimum curve: the best worst case
+    worst_case_quality: float | None  #: its value [-]
+    fixed_target_torque_ratio: float | None  #: argmax of Fig. 11 (d), one target for all sizes
+    fixed_target: float | None  #: [l]
+    fixed_target_quality: float | None  #: [-]
+    grasps: int | None = None  #: grasps of the sweep
+    successful_grasps: int | None = None  #: successful grasps of the sweep
+
+    @property
+    def defined(self) -> bool:
+        """Whether any size gets a recommendation."""
+        return any(c.defined for c in self.per_size)
 
     def to_dict(self) -> dict[str, object]:
-        """Plain dictionary, e.g. for :func:`underact.io.write_json`."""
+        """Plain dictionary, e.g. for :func:`underact.io.write_json` (None where undefined)."""
         return asdict(self)
 
     def __str__(self) -> str:
+        lines = [f"sigma/l = {self.sigma:g}"]
+        counts = ("" if self.grasps is None else
+                  f" ({self.successful_grasps:,} successful grasps of {self.grasps:,})")
+        if not self.defined:
+            return "\n".join(lines + [f"no recommendation: no size has a successful grasp range{counts}"]
+                             + [f"  r/l = {c.r:g}: {c.note}" for c in self.per_size])
         rows = [("r/l", "tau_r/k_r", "x_t/l", "Q")]
         rows += [(f"{c.r:g}", f"{c.torque_ratio:g}", f"{c.target:g}", f"{c.quality:.4g}")
-                 for c in self.per_size]
+                 if c.defined else (f"{c.r:g}", "none", "none", c.note) for c in self.per_size]
         rows += [
-            ("average", f"{self.average_torque_ratio:g}", "per size", f"{self.average_quality:.3f}"),
-            ("best worst case", f"{self.worst_case_torque_ratio:g}", "per size",
-             f"{self.worst_case_quality:.3f}"),
-            ("average, one target", f"{self.fixed_target_torque_ratio:g}",
-             f"{self.fixed_target:g}", f"{self.fixed_target_quality:.3f}"),
+            ("average", _g(self.average_torque_ratio), "per size", _g(self.average_quality, ".3f")),
+            ("best worst case", _g(self.worst_case_torque_ratio), "per size",
+             _g(self.worst_case_quality, ".3f")),
+            ("average, one target", _g(self.fixed_target_torque_ratio),
+             _g(self.fixed_target), _g(self.fixed_target_quality, ".3f")),
         ]
         widths = [max(len(row[i]) for row in rows) for i in range(4)]
-        lines = [f"sigma/l = {self.sigma:g}"]
         lines += ["  ".join(cell.rjust(w) for cell, w in zip(row, widths, strict=True)) for row in rows]
+        left_out = [c for c in self.per_size if not c.defined]
+        if left_out:
+            lines.append("averages and worst case leave out r/l = "
+                         + ", ".join(f"{c.r:g}" for c in left_out) + " (no recommendation)")
         return "\n".join(lines)
 
 
-def _argmax(q: xr.DataArray) -> dict[str, float]:
-    """Coordinates and value of the first maximum of ``q`` (C order)."""
+def _argmax(q: xr.DataArray) -> dict[str, float] | None:
+    """Coordinates and value of the first maximum of ``q`` (C order); None if it is not > 0."""
     values = q.values
-    if not np.any(np.isfinite(values)):
-        return {**{str(d): float("nan") for d in q.dims}, "value": float("nan")}
+    if not np.any(np.isfinite(values)) or not np.nanmax(values) > 0:
+        return None
     flat = int(np.nanargmax(values))
     index = np.unravel_index(flat, values.shape)
     coords = {str(d): float(q[d].values[i]) for d, i in zip(q.dims, index, strict=True)}
     return {**coords, "value": float(values[index])}
+
+
+def _size_choice(qds: xr.Dataset, q: xr.DataArray, r: float) -> SizeChoice:
+    """The choice for radius ``r``: none where nothing succeeds or ``Q`` is 0 everywhere."""
+    if "no_success" in qds and bool(qds["no_success"].sel(r=r)):
+        return SizeChoice(float(r), None, None, None, "no successful grasp")
+    m = _argmax(q.sel(r=r))
+    if m is None:
+        return SizeChoice(float(r), None, None, None, "no range from the centre (Q = 0)")
+    return SizeChoice(float(r), m["torque_ratio"], m["x_t"], m["value"])
+
+
+def _value(m: dict[str, float] | None, key: str) -> float | None:
+    return None if m is None else m[key]
 
 
 def best(qds: xr.Dataset, sigma: float) -> Recommendation:
@@ -261,7 +329,8 @@ def best(qds: xr.Dataset, sigma: float) -> Recommendation:
     Returns
     -------
     Recommendation
-        Printable as a table.
+        Printable as a table; sizes without a successful grasp (``no_success``)
+        or without a range get no choice, and the averages use the other sizes.
     """
     i = _sigma_index(qds, sigma)
     q = qds["Q"].isel(sigma=i)
@@ -271,17 +340,19 @@ def best(qds: xr.Dataset, sigma: float) -> Recommendation:
         raise InvalidParameterError("qds", f"dimensions {q.dims}",
                                     f"only r, torque_ratio, sigma, x_t; select {sorted(map(str, extra))} first")
     q = q.transpose("r", "torque_ratio", "x_t")
-    per_size = []
-    for r in q["r"].values:
-        m = _argmax(q.sel(r=r))
-        per_size.append(SizeChoice(float(r), m["torque_ratio"], m["x_t"], m["value"]))
-    curves = figure12_curves(qds, sigma)
-    avg, worst = _argmax(curves["mean"]), _argmax(curves["minimum"])
-    fixed = _argmax(normalised_average(qds).isel(sigma=i).transpose("torque_ratio", "x_t"))
+    per_size = tuple(_size_choice(qds, q, r) for r in q["r"].values)
+    defined = [c.r for c in per_size if c.defined]
+    avg = worst = fixed = None
+    if defined:
+        kept = qds.sel(r=defined)
+        curves = figure12_curves(kept, sigma)
+        avg, worst = _argmax(curves["mean"]), _argmax(curves["minimum"])
+        fixed = _argmax(normalised_average(kept).isel(sigma=i).transpose("torque_ratio", "x_t"))
+    counts = {k: int(qds.attrs[k]) for k in ("grasps", "successful_grasps") if k in qds.attrs}
     return Recommendation(
-        sigma=float(q["sigma"]), per_size=tuple(per_size),
-        average_torque_ratio=avg["torque_ratio"], average_quality=avg["value"],
-        worst_case_torque_ratio=worst["torque_ratio"], worst_case_quality=worst["value"],
-        fixed_target_torque_ratio=fixed["torque_ratio"], fixed_target=fixed["x_t"],
-        fixed_target_quality=fixed["value"],
+        sigma=float(q["sigma"]), per_size=per_size,
+        average_torque_ratio=_value(avg, "torque_ratio"), average_quality=_value(avg, "value"),
+        worst_case_torque_ratio=_value(worst, "torque_ratio"), worst_case_quality=_value(worst, "value"),
+        fixed_target_torque_ratio=_value(fixed, "torque_ratio"), fixed_target=_value(fixed, "x_t"),
+        fixed_target_quality=_value(fixed, "value"), **counts,
     )

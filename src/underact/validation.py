@@ -435,3 +435,11 @@ def flag_for(name: str, overrides: Mapping[str, str] | None = None) -> str:
     if name in LIMITS:
         return LIMITS[name].flag
     return "--" + name.replace("_", "-")
+
+
+def parse_rest_angles(text: str, name: str = "rest_angles") -> tuple[float, float]:
+    """Parse ``"25,45"`` into checked rest angles (phi1, phi2) [deg]."""
+    parts = str(text).split(",")
+    if len(parts) != 2:
+        raise InvalidParameterError(name, text, "two comma-separated angles phi1,phi2 in degrees, e.g. 25,45")
+    return check_rest_angles(parts[0].strip(), parts[1].strip(), name)

@@ -1,21 +1,76 @@
-"""The shared Typer application and its error handling."""
+"""The shared Typer application, its options and its error handling.
+
+Every command takes numbers as text and checks them with
+:mod:`underact.validation`, so bad input is one line naming the flag and the
+allowed range (exit code 2), never a traceback or a formatted box. Options
+shared by several commands are defined once here, so each has one name, one
+short flag and one help text everywhere.
+"""
 
 from __future__ import annotations
 
 import sys
-from typing import Annotated
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, Any
 
+import click
 import typer
+from typer.core import TyperGroup
 
 from .. import __version__
-from ..errors import UnderactError
+from ..core.options import MECHANICS
+from ..errors import InvalidParameterError, UnderactError
+from ..validation import DEFAULT_MECHANICS, check_jobs, flag_for
+
+#: Commands in the order a user meets them: one grasp, a sweep, its quality,
+#: the recommendation, the paper, the physics check.
+ORDER = ("grasp", "sweep", "quality", "best", "reproduce", "crosscheck")
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
+
+
+class OrderedGroup(TyperGroup):
+    """Lists the commands in :data:`ORDER`; every error is one line on stderr, exit code 2."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        known = [c for c in ORDER if c in self.commands]
+        return known + sorted(set(self.commands) - set(known))
+
+    def main(self, args: Sequence[str] | None = None, prog_name: str | None = None,
+             complete_var: str | None = None, standalone_mode: bool = True, **extra: Any) -> Any:
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        try:
+            code = super().main(args, prog_name or "underact", complete_var,
+                                standalone_mode=False, **extra)
+        except click.exceptions.NoArgsIsHelpError as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        except click.exceptions.Abort:
+            typer.echo("underact: interrupted", err=True)
+            sys.exit(130)
+        except click.ClickException as exc:
+            typer.echo(f"underact: error: {_one_line(exc.format_message())}", err=True)
+            sys.exit(exc.exit_code)
+        except UnderactError as exc:
+            typer.echo(f"underact: error: {_one_line(str(exc))}", err=True)
+            sys.exit(2)
+        sys.exit(code if isinstance(code, int) else 0)
+
 
 app = typer.Typer(
     name="underact",
-    help="Design compliant, underactuated robot hands (Dollar & Howe 2011 grasp model).",
+    help="Design compliant, underactuated robot hands (Dollar & Howe 2011 grasp model). "
+         "Units: lengths in link lengths l, torques in k1, forces in k1/l, angles in degrees.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    cls=OrderedGroup,
 )
 
 
@@ -36,14 +91,85 @@ def _root(
 
 def fail(message: str, code: int = 2) -> None:
     """Print ``message`` on one line to stderr and exit with ``code``."""
-    typer.echo(f"underact: error: {message}", err=True)
+    typer.echo(f"underact: error: {_one_line(message)}", err=True)
     raise typer.Exit(code)
 
 
-def main() -> None:
-    """Console-script entry point: bad input is one line on stderr and exit code 2."""
+def note(message: str) -> None:
+    """Print a one-line note to stderr."""
+    typer.echo(f"underact: note: {message}", err=True)
+
+
+@contextmanager
+def cli_errors(flags: Mapping[str, str] | None = None) -> Iterator[None]:
+    """Turn bad input into a one-line error naming the CLI flag, and exit code 2.
+
+    ``flags`` maps API parameter names to this command's flags where they
+    differ from :func:`underact.validation.flag_for`.
+    """
     try:
-        app()
-    except UnderactError as exc:
-        typer.echo(f"underact: error: {exc}", err=True)
-        sys.exit(2)
+        yield
+    except InvalidParameterError as exc:
+        fail(str(InvalidParameterError(flag_for(exc.name, flags), exc.value, exc.allowed)))
+    except (UnderactError, OSError, ImportError) as exc:
+        fail(str(exc))
+
+
+def jobs_option(jobs: int | None) -> int | None:
+    """``--jobs``: None (all cores) or an integer >= 1; above the cores, capped with a note."""
+    if jobs is None:
+        return None
+    capped, message = check_jobs(jobs, "--jobs")
+    if message:
+        note(message)
+    return capped
+
+
+def check_mechanics(value: str) -> str:
+    """``--mechanics``: one of :data:`underact.core.options.MECHANICS`."""
+    if value not in MECHANICS:
+        raise InvalidParameterError("--mechanics", value, f"one of {', '.join(MECHANICS)}")
+    return value
+
+
+Out = Annotated[Path, typer.Option("--out", "-o", help="Output file, .nc or .zarr.")]
+Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")]
+Jobs = Annotated[int | None, typer.Option(
+    "--jobs", "-j", help="Worker processes (default: all cores; more than the cores is capped).")]
+Mechanics = Annotated[str, typer.Option(
+    "--mechanics", help=f"Grasp mechanics: {', '.join(MECHANICS)} (only paper is available so far).")]
+Radius = Annotated[str, typer.Option("--radius", "-r", metavar="GRID",
+                                     help="Object radius r/l [l], in [0.001, 2) and below half the "
+                                          "fingertip gap.")]
+RestAngles = Annotated[str, typer.Option(
+    "--rest-angles", metavar="PHI1,PHI2",
+    help="Rest angles phi1,phi2 [deg]: proximal link from the palm line in (0, 90), distal "
+         "relative to it in [0, 180), fingertips apart.")]
+TorqueRatio = Annotated[str, typer.Option(
+    "--torque-ratio", metavar="GRID", help="Torque ratio tau_r/k_r [-], in [0.001, 1000].")]
+StiffnessRatio = Annotated[str, typer.Option(
+    "--stiffness-ratio", metavar="GRID", help="Stiffness ratio k_r = k2/k1 [-], in [0.001, 1000].")]
+Friction = Annotated[str, typer.Option(
+    "--friction", metavar="GRID", help="Coefficient of friction mu [-], in [0, 10].")]
+SkinStiffness = Annotated[str, typer.Option(
+    "--skin-stiffness", metavar="GRID", help="Skin stiffness k_s [k1/l^2], in [10, 1e9].")]
+ForceLimit = Annotated[str, typer.Option(
+    "--force-limit", metavar="GRID", help="Limit on the unbalanced force F_Ru l/k1 [k1/l], "
+                                          "in [1e-6, 1e6].")]
+Travel = Annotated[str, typer.Option(
+    "--travel", metavar="GRID", help="Forward travel y/l after first contact [l], in [0, 2]; "
+                                     "scenario 1a only.")]
+SideContact = Annotated[str, typer.Option(
+    "--side-contact", help="Link 4 touching along its side before link 3: fail or wrap "
+                           "(OPEN-QUESTIONS 4).")]
+DistalForce = Annotated[str, typer.Option(
+    "--distal-force", help="Distal normal force with two links in contact: derived or paper "
+                           "(OPEN-QUESTIONS 9).")]
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Console-script entry point (see :class:`OrderedGroup` for the error handling)."""
+    app(args=list(argv) if argv is not None else None, prog_name="underact")
+
+
+__all__ = ["DEFAULT_MECHANICS", "app", "cli_errors", "fail", "main", "note"]

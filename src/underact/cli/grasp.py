@@ -10,23 +10,27 @@ import typer
 
 from ..core.options import SCENARIOS
 from ..design import GraspObject, HandDesign
-from ..errors import InvalidParameterError, UnderactError
+from ..errors import InvalidParameterError
 from ..parameters import dollar_howe_2011 as paper
 from ..simulate import GraspResult, simulate
 from ..units import HandHardware
-from ._app import app, fail
-
-
-def parse_pair(text: str, name: str) -> tuple[float, float]:
-    """Parse ``"25,45"`` into two floats, or raise :class:`InvalidParameterError`."""
-    parts = [p.strip() for p in text.split(",")]
-    try:
-        values = tuple(float(p) for p in parts)
-    except ValueError:
-        raise InvalidParameterError(name, text, "two comma-separated numbers, e.g. 25,45") from None
-    if len(values) != 2:
-        raise InvalidParameterError(name, text, "two comma-separated numbers, e.g. 25,45")
-    return values  # type: ignore[return-value]
+from ..validation import DEFAULT_MECHANICS, check, parse_rest_angles
+from ._app import (
+    DistalForce,
+    Friction,
+    Mechanics,
+    Radius,
+    RestAngles,
+    SideContact,
+    SkinStiffness,
+    StiffnessRatio,
+    TorqueRatio,
+    Travel,
+    app,
+    check_mechanics,
+    cli_errors,
+)
+from ._app import ForceLimit as ForceLimitOption
 
 
 def summary(result: GraspResult, hardware: HandHardware | None = None) -> str:
@@ -56,53 +60,84 @@ def summary(result: GraspResult, hardware: HandHardware | None = None) -> str:
     return "\n".join(lines)
 
 
-@app.command()
+def hardware_of(hand: HandDesign, link_length: str | None,
+                proximal_stiffness: str | None) -> HandHardware | None:
+    """The SI hand of ``--link-length``/``--proximal-stiffness`` (either defaults to the
+    paper's example, 0.075 m and 0.1 N m/rad); k2 and the SI skin stiffness follow from
+    the hand's k_r and k_s, so the hardware is this hand."""
+    if link_length is None and proximal_stiffness is None:
+        return None
+    length = paper_hardware.link_length if link_length is None else check("link_length", link_length)
+    k1 = (paper_hardware.proximal_stiffness if proximal_stiffness is None
+          else check("proximal_stiffness", proximal_stiffness))
+    return HandHardware(link_length=length, proximal_stiffness=k1,
+                        distal_stiffness=k1 * hand.stiffness_ratio,
+                        skin_stiffness=hand.skin_stiffness * k1 / length**2)
+
+
+paper_hardware = HandHardware()
+
+
+@app.command(epilog="Examples:\n\n\b\n  underact grasp -r 0.5 --xc 0.1 --torque-ratio 1.5\n"
+                    "  underact grasp -r 0.7 --scenario 2 --json\n"
+                    "  underact grasp -r 0.5 --xc 0.1 --link-length 0.075 --proximal-stiffness 0.1")
 def grasp(
-    radius: Annotated[float, typer.Option("--radius", "-r", help="Object radius r/l.")] = 0.5,
-    xc: Annotated[float, typer.Option("--xc", help="Object offset from the centerline x_c/l.")] = 0.0,
-    torque_ratio: Annotated[float, typer.Option("--torque-ratio", help="Torque ratio tau_r/k_r.")] = 1.0,
+    radius: Radius = "0.5",
+    xc: Annotated[str, typer.Option("--xc", metavar="NUMBER",
+                                    help="Object offset from the centerline x_c/l [l]; the object "
+                                         "must touch the hand.")] = "0",
+    torque_ratio: TorqueRatio = "1",
     scenario: Annotated[str, typer.Option("--scenario", help=f"Grasp scenario: {', '.join(SCENARIOS)}.")] = "1",
-    travel: Annotated[float, typer.Option("--travel", help="Forward travel y/l after contact (scenario 1a).")] = 0.0,
-    rest_angles: Annotated[str, typer.Option("--rest-angles", help="Rest angles phi1,phi2 in degrees.")] = "25,45",
-    stiffness_ratio: Annotated[float, typer.Option("--stiffness-ratio", help="k_r = k2/k1.")] = paper.STIFFNESS_RATIO,
-    friction: Annotated[float, typer.Option("--friction", help="Coefficient of friction mu.")] = paper.FRICTION,
-    skin_stiffness: Annotated[float, typer.Option("--skin-stiffness", help="Skin stiffness k_s [k1/l^2].")] = paper.SKIN_STIFFNESS,
-    force_limit: Annotated[float, typer.Option("--force-limit", help="Limit on F_Ru l/k1.")] = paper.FORCE_LIMIT,
-    side_contact: Annotated[str, typer.Option("--side-contact", help="Link 4 side contact before link 3: fail or wrap.")] = "fail",
-    distal_force: Annotated[str, typer.Option("--distal-force", help="Two-link distal force: derived or paper.")] = "derived",
+    mechanics: Mechanics = DEFAULT_MECHANICS,
+    travel: Travel = "0",
+    rest_angles: RestAngles = "25,45",
+    stiffness_ratio: StiffnessRatio = f"{paper.STIFFNESS_RATIO:g}",
+    friction: Friction = f"{paper.FRICTION:g}",
+    skin_stiffness: SkinStiffness = f"{paper.SKIN_STIFFNESS:g}",
+    force_limit: ForceLimitOption = f"{paper.FORCE_LIMIT:g}",
+    side_contact: SideContact = "fail",
+    distal_force: DistalForce = "derived",
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
-    out: Annotated[Path | None, typer.Option("--out", help="Write the result (with trace) to a JSON file.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write the result (with trace) to a JSON file.")] = None,
     plot: Annotated[Path | None, typer.Option("--plot", help="Draw the grasp and its force history (PNG/SVG).")] = None,
-    link_length: Annotated[float | None, typer.Option("--link-length", help="Link length l [m], to report in SI units.")] = None,
-    proximal_stiffness: Annotated[float | None, typer.Option("--proximal-stiffness", help="k1 [N m/rad], with --link-length.")] = None,
+    link_length: Annotated[str | None, typer.Option(
+        "--link-length", metavar="NUMBER",
+        help="Link length l [m], in [1e-4, 10], to report in SI units (default with "
+             "--proximal-stiffness: 0.075).")] = None,
+    proximal_stiffness: Annotated[str | None, typer.Option(
+        "--proximal-stiffness", metavar="NUMBER",
+        help="Proximal joint stiffness k1 [N m/rad], in [1e-6, 1e4], to report in SI units "
+             "(default with --link-length: 0.1).")] = None,
 ) -> None:
     """Simulate one quasi-static grasp of a circular object (Dollar & Howe 2011, Section 2)."""
-    try:
+    with cli_errors():
         hand = HandDesign(
-            rest_angles=parse_pair(rest_angles, "--rest-angles"), torque_ratio=torque_ratio,
-            stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness, friction=friction,
-            force_limit=force_limit,
+            rest_angles=parse_rest_angles(rest_angles), torque_ratio=check("torque_ratio", torque_ratio),
+            stiffness_ratio=check("stiffness_ratio", stiffness_ratio),
+            skin_stiffness=check("skin_stiffness", skin_stiffness),
+            friction=check("friction", friction), force_limit=check("force_limit", force_limit),
         )
-        result = simulate(hand, GraspObject(radius, xc), scenario=scenario, travel=travel,
-                          side_contact=side_contact, distal_force=distal_force)
-        hardware = None
-        if link_length is not None or proximal_stiffness is not None:
-            hardware = HandHardware(link_length=link_length or 0.075,
-                                    proximal_stiffness=proximal_stiffness or 0.1)
-    except UnderactError as exc:
-        fail(str(exc))
-        return
+        obj = GraspObject(check("object_radius", radius), check("object_offset", xc))
+        hardware = hardware_of(hand, link_length, proximal_stiffness)
+        for name, path in (("out", out), ("plot", plot)):
+            if path is not None and not path.parent.is_dir():
+                raise InvalidParameterError(name, str(path), "a file in an existing folder")
+        if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
+            raise InvalidParameterError("plot", str(plot), "a file name ending in .png or .svg")
+        result = simulate(hand, obj, scenario=scenario, travel=check("travel", travel),
+                          side_contact=side_contact, distal_force=distal_force,
+                          mechanics=check_mechanics(mechanics))
     if as_json:
         data = result.to_dict(trace=False)
         if hardware is not None and result.max_force is not None:
             data["hardware"] = {"link_length_m": hardware.link_length,
                                 "proximal_stiffness_Nm_per_rad": hardware.proximal_stiffness,
                                 "max_force_N": hardware.to_newtons(result.max_force)}
-        typer.echo(json.dumps(data, indent=2))
+        typer.echo(json.dumps(data, indent=2, allow_nan=False))
     else:
         typer.echo(summary(result, hardware))
     if out is not None:
-        out.write_text(json.dumps(result.to_dict(), indent=1))
+        out.write_text(json.dumps(result.to_dict(), indent=1, allow_nan=False))
     if plot is not None:
         from ..figures import metadata
 

@@ -7,7 +7,9 @@ one scenario each, dims ``r``, ``x_c``, ``torque_ratio``) or quality Datasets
 tolerance that turns the paper's words ("near", "most", "identical") into a
 test; the same text is stored in ``details["tolerance"]`` for the report.
 Verdicts are never tuned: a claim that does not hold is reported with its
-numbers.
+numbers. A claim whose numbers cannot be computed from the data (a ratio
+0/0, no grasp to compare, no recommendation because nothing succeeds) is
+"undefined": ``defined`` is False and ``holds`` is False.
 """
 
 from __future__ import annotations
@@ -71,6 +73,19 @@ class ClaimResult:
     measured: str  #: our numbers, in words
     holds: bool  #: whether the model's numbers satisfy the claim within its tolerance
     details: dict[str, object] = field(default_factory=dict)  #: numbers and the tolerance
+    defined: bool = True  #: False when the data cannot test the claim (0/0, nothing to compare)
+
+    @property
+    def verdict(self) -> str:
+        """One of :data:`VERDICTS`."""
+        if not self.defined:
+            return UNDEFINED
+        return HOLDS if self.holds else FAILS
+
+
+#: The verdict vocabulary of the report.
+HOLDS, FAILS, UNDEFINED = "holds", "does not hold", "undefined"
+VERDICTS = (HOLDS, FAILS, UNDEFINED)
 
 
 def near(value: float, target: float) -> bool:
@@ -94,6 +109,15 @@ def _range_var(range_rule: RangeRule) -> str:
 def _choice(rec: Recommendation, r: float) -> SizeChoice:
     """The :class:`~underact.quality.SizeChoice` of radius ``r`` in a recommendation."""
     return next(c for c in rec.per_size if np.isclose(c.r, r))
+
+
+def _num(value: float | None, spec: str = "g") -> str:
+    """A number of a claim's text; "undefined" for None or NaN."""
+    return "undefined" if value is None or not np.isfinite(value) else format(value, spec)
+
+
+def _all_defined(*values: float | None) -> bool:
+    return all(v is not None and bool(np.isfinite(v)) for v in values)
 
 
 def force_falls_with_torque_ratio(ds: xr.Dataset) -> ClaimResult:
@@ -125,8 +149,8 @@ def force_falls_with_torque_ratio(ds: xr.Dataset) -> ClaimResult:
         id="1",
         paper_wording="as torque ratio is increased (for a given object position x_c/l) "
                       "net contact force decreases",
-        measured=f"force does not rise in {share:.1%} of {pairs} neighbouring torque-ratio steps",
-        holds=bool(pairs and share >= MONOTONE_SHARE),
+        measured=f"force does not rise in {_num(share, '.1%')} of {pairs} neighbouring torque-ratio steps",
+        holds=bool(pairs and share >= MONOTONE_SHARE), defined=pairs > 0,
         details={"share_not_rising": share, "pairs": pairs,
                  "tolerance": f"at least {MONOTONE_SHARE:.0%} of steps do not rise"},
     )
@@ -164,9 +188,9 @@ def range_falls_with_torque_ratio(ds: xr.Dataset, range_rule: RangeRule = "envel
         id="2",
         paper_wording="as torque ratios increase, the position range in which an object can be "
                       "successfully grasped is decreased",
-        measured=f"x_cmax does not rise in {share:.1%} of {pairs} steps; x_cmax at "
+        measured=f"x_cmax does not rise in {_num(share, '.1%')} of {pairs} steps; x_cmax at "
                  f"tau_r/k_r={lo_tr:g}->{hi_tr:g}: {ends_text}",
-        holds=bool(pairs and share >= MONOTONE_SHARE and all(shrinks.values())),
+        holds=bool(pairs and share >= MONOTONE_SHARE and all(shrinks.values())), defined=pairs > 0,
         details={"share_not_rising": share, "pairs": pairs, "range_at_ends": ends,
                  "shrinks": shrinks, "range_rule": range_rule,
                  "tolerance": f"at least {MONOTONE_SHARE:.0%} of steps do not rise and every "
@@ -223,8 +247,8 @@ def range_within_proximal_reach(ds: xr.Dataset, range_rule: RangeRule = "envelop
                       "initial contact is made with the inner (proximal) link ... always less "
                       "than the maximum object position resulting in proximal link contact",
         measured=f"{n_beyond} enveloped grasps beyond the proximal reach ({reach_text}); "
-                 f"largest x_cmax / reach = {worst:.2f}",
-        holds=bool(n_beyond == 0 and within),
+                 f"largest x_cmax / reach = {_num(worst, '.2f')}",
+        holds=bool(n_beyond == 0 and within), defined=bool(np.isfinite(worst)),
         details={"enveloped_beyond_reach": n_beyond, "max_range_over_reach": worst,
                  "proximal_reach": {float(r): float(v) for r, v in zip(reach["r"].values,
                                                                        reach.values, strict=True)},
@@ -257,9 +281,9 @@ def poor_sensing_optimum(q: xr.Dataset) -> ClaimResult:
         id="4a",
         paper_wording="for poor sensing (sigma/l = 1.5) a hand should be designed with a "
                       "torque ratio of approximately tau_r/k_r = 1",
-        measured=f"normalised-average optimum at tau_r/k_r = {tr:g} "
-                 f"(x_t/l = {rec.fixed_target:g}, value {rec.fixed_target_quality:.3f})",
-        holds=near(tr, POOR_SENSING_OPTIMUM),
+        measured=f"normalised-average optimum at tau_r/k_r = {_num(tr)} "
+                 f"(x_t/l = {_num(rec.fixed_target)}, value {_num(rec.fixed_target_quality, '.3f')})",
+        holds=tr is not None and near(tr, POOR_SENSING_OPTIMUM), defined=_all_defined(tr),
         details={"torque_ratio": tr, "target": rec.fixed_target,
                  "tolerance": f"torque ratio {_near_text(POOR_SENSING_OPTIMUM)}"},
     )
@@ -283,15 +307,16 @@ def poor_sensing_targeting(q: xr.Dataset) -> ClaimResult:
     """
     rec = best(q, POOR_SENSING)
     small = _choice(rec, SMALL_OBJECT)
-    centred = rec.fixed_target <= CENTRE_TOLERANCE
-    small_ok = near(small.target, SMALL_OBJECT_TARGET)
+    defined = _all_defined(rec.fixed_target, small.target)
+    centred = defined and rec.fixed_target <= CENTRE_TOLERANCE  # type: ignore[operator]
+    small_ok = defined and near(small.target, SMALL_OBJECT_TARGET)  # type: ignore[arg-type]
     return ClaimResult(
         id="4b",
         paper_wording="targeting the object in the center (x_t/l = 0) gives the best performance "
                       "for poor sensing, except for the smaller objects (x_t/l ~ 0.4 for r/l = 0.1)",
-        measured=f"normalised-average best x_t/l = {rec.fixed_target:g}; "
-                 f"r/l = {SMALL_OBJECT:g} best x_t/l = {small.target:g}",
-        holds=bool(centred and small_ok),
+        measured=f"normalised-average best x_t/l = {_num(rec.fixed_target)}; "
+                 f"r/l = {SMALL_OBJECT:g} best x_t/l = {_num(small.target)}",
+        holds=bool(centred and small_ok), defined=defined,
         details={"average_target": rec.fixed_target, "small_object_target": small.target,
                  "tolerance": f"average target <= {CENTRE_TOLERANCE:g}; small-object target "
                               f"{_near_text(SMALL_OBJECT_TARGET)}"},
@@ -318,15 +343,16 @@ def good_sensing_shift(q: xr.Dataset) -> ClaimResult:
     """
     sigmas = sorted((float(s) for s in q["sigma"].values), reverse=True)
     optimum = {s: best(q, s).fixed_target_torque_ratio for s in sigmas}
-    values = list(optimum.values())
-    rising = all(b >= a for a, b in zip(values, values[1:], strict=False)) and values[-1] > values[0]
-    text = ", ".join(f"sigma/l={s:g}: {v:g}" for s, v in optimum.items())
+    values = [v for v in optimum.values() if v is not None]
+    defined = len(values) == len(optimum)
+    rising = defined and all(b >= a for a, b in zip(values, values[1:], strict=False)) and values[-1] > values[0]
+    text = ", ".join(f"sigma/l={s:g}: {_num(v)}" for s, v in optimum.items())
     return ClaimResult(
         id="5",
         paper_wording="as the standard deviation decreases (better sensing), the optimum torque "
                       "ratio generally shifts towards higher tau_r/k_r",
         measured=f"normalised-average optimum tau_r/k_r: {text}",
-        holds=bool(rising),
+        holds=bool(rising), defined=defined,
         details={"optimum": optimum,
                  "tolerance": "optimum non-decreasing as sigma falls, and higher at the "
                               "smallest sigma than at the largest"},
@@ -354,8 +380,8 @@ def small_object_optimum(q: xr.Dataset) -> ClaimResult:
     return ClaimResult(
         id="6a",
         paper_wording="a lower torque ratio should be used with small objects (tau_r/k_r ~ 0.4)",
-        measured=f"r/l = {SMALL_OBJECT:g} optimum at tau_r/k_r = {tr:g}",
-        holds=near(tr, SMALL_OBJECT_OPTIMUM),
+        measured=f"r/l = {SMALL_OBJECT:g} optimum at tau_r/k_r = {_num(tr)}",
+        holds=tr is not None and near(tr, SMALL_OBJECT_OPTIMUM), defined=_all_defined(tr),
         details={"torque_ratio": tr, "tolerance": _near_text(SMALL_OBJECT_OPTIMUM)},
     )
 
@@ -378,8 +404,8 @@ def large_object_optimum(q: xr.Dataset) -> ClaimResult:
     return ClaimResult(
         id="6b",
         paper_wording="a large torque ratio for large objects (tau_r/k_r > 2.0)",
-        measured=f"r/l = {LARGE_OBJECT:g} optimum at tau_r/k_r = {tr:g}",
-        holds=bool(tr > LARGE_OBJECT_OPTIMUM_ABOVE),
+        measured=f"r/l = {LARGE_OBJECT:g} optimum at tau_r/k_r = {_num(tr)}",
+        holds=tr is not None and bool(tr > LARGE_OBJECT_OPTIMUM_ABOVE), defined=_all_defined(tr),
         details={"torque_ratio": tr, "tolerance": f"> {LARGE_OBJECT_OPTIMUM_ABOVE:g}"},
     )
 
@@ -408,9 +434,9 @@ def average_good_above(q: xr.Dataset) -> ClaimResult:
         id="6c",
         paper_wording="the average across object size shows that any value of "
                       "tau_r/k_r > 0.5 performs well",
-        measured=f"average curve above tau_r/k_r = {AVERAGE_GOOD_ABOVE:g} falls to {low:.0%} "
-                 f"of its maximum (at {at:g})",
-        holds=bool(low >= PERFORMS_WELL),
+        measured=f"average curve above tau_r/k_r = {AVERAGE_GOOD_ABOVE:g} falls to {_num(low, '.0%')} "
+                 f"of its maximum (at {_num(at)})",
+        holds=bool(low >= PERFORMS_WELL), defined=_all_defined(low),
         details={"lowest_share": low, "at_torque_ratio": at,
                  "tolerance": f"average >= {PERFORMS_WELL:.0%} of its maximum for "
                               f"tau_r/k_r > {AVERAGE_GOOD_ABOVE:g}"},
@@ -440,8 +466,11 @@ def best_worst_case(q: xr.Dataset) -> ClaimResult:
         id="6d",
         paper_wording="a torque ratio of around tau_r/k_r = 1.0 ensures that overall quality for "
                       "all object sizes is above 50% of the maximum for that object",
-        measured=f"best worst case at tau_r/k_r = {tr:g}, every size at >= {value:.0%} of its maximum",
-        holds=bool(near(tr, WORST_CASE_OPTIMUM) and value >= WORST_CASE_FLOOR),
+        measured=f"best worst case at tau_r/k_r = {_num(tr)}, every size at >= {_num(value, '.0%')} "
+                 "of its maximum",
+        holds=bool(_all_defined(tr, value) and near(tr, WORST_CASE_OPTIMUM)  # type: ignore[arg-type]
+                   and value >= WORST_CASE_FLOOR),  # type: ignore[operator]
+        defined=_all_defined(tr, value),
         details={"torque_ratio": tr, "minimum_share": value,
                  "tolerance": f"torque ratio {_near_text(WORST_CASE_OPTIMUM)} and minimum "
                               f">= {WORST_CASE_FLOOR:.0%}"},
@@ -471,15 +500,17 @@ def travel_lowers_quality(q_travel: xr.Dataset, q_none: xr.Dataset) -> ClaimResu
     """
     with_travel, without = (_choice(best(qd.sel(r=[LARGE_OBJECT]), POOR_SENSING), LARGE_OBJECT)
                             for qd in (q_travel, q_none))
-    lower = with_travel.quality < without.quality
-    close = without.torque_ratio > 0 and near(with_travel.torque_ratio, without.torque_ratio)
+    defined = _all_defined(with_travel.quality, without.quality)
+    lower = defined and with_travel.quality < without.quality  # type: ignore[operator]
+    close = defined and near(with_travel.torque_ratio, without.torque_ratio)  # type: ignore[arg-type]
     return ClaimResult(
         id="7",
         paper_wording="Q decreases with forward travel. However, the optimum torque ratio does "
                       "not vary much with forward travel after contact",
-        measured=f"max Q {with_travel.quality:.3g} with travel vs {without.quality:.3g} without; "
-                 f"optimum tau_r/k_r {with_travel.torque_ratio:g} vs {without.torque_ratio:g}",
-        holds=bool(lower and close),
+        measured=f"max Q {_num(with_travel.quality, '.3g')} with travel vs "
+                 f"{_num(without.quality, '.3g')} without; optimum tau_r/k_r "
+                 f"{_num(with_travel.torque_ratio)} vs {_num(without.torque_ratio)}",
+        holds=bool(lower and close), defined=defined,
         details={"max_q_travel": with_travel.quality, "max_q_none": without.quality,
                  "optimum_travel": with_travel.torque_ratio, "optimum_none": without.torque_ratio,
                  "tolerance": "lower maximum; optimum within a factor sqrt(2)"},
@@ -532,7 +563,8 @@ def two_actuator_forces(ds_one: xr.Dataset, ds_two: xr.Dataset) -> ClaimResult:
     Tolerance: for ``r/l = 0.1, 0.3`` more than half of the compared points
     have a lower force with two actuators; for ``r/l = 0.5, 0.7, 0.9`` more
     than half have a higher force and the median ratio (two / one) is at least
-    ``SIGNIFICANT_RATIO`` (1.1). A size with no compared point fails.
+    ``SIGNIFICANT_RATIO`` (1.1). A size with no compared point makes the claim
+    undefined.
 
     Parameters
     ----------
@@ -559,7 +591,7 @@ def two_actuator_forces(ds_one: xr.Dataset, ds_two: xr.Dataset) -> ClaimResult:
     large_ok = all(per_size[r]["share_higher"] > 0.5 and per_size[r]["median_ratio"] >= SIGNIFICANT_RATIO
                    for r in LARGE_RADII)
     text = "; ".join(
-        f"r/l={r:g}: lower at {v['share_lower']:.0%}, median ratio {v['median_ratio']:.2f}"
+        f"r/l={r:g}: lower at {_num(v['share_lower'], '.0%')}, median ratio {_num(v['median_ratio'], '.2f')}"
         for r, v in per_size.items())
     return ClaimResult(
         id="9",
@@ -568,17 +600,19 @@ def two_actuator_forces(ds_one: xr.Dataset, ds_two: xr.Dataset) -> ClaimResult:
                       "significantly larger",
         measured=f"two vs one actuator: {text}",
         holds=bool(small_ok and large_ok),
+        defined=all(v["points"] > 0 for v in per_size.values()),
         details={"per_size": per_size,
                  "tolerance": f"small sizes: > 50% lower; larger sizes: > 50% higher and median "
                               f"ratio >= {SIGNIFICANT_RATIO:g}"},
     )
 
 
-def _quality_ratio(two: float, one: float) -> float:
-    """``two / one``; 1 when both are 0 (equally poor), inf when only ``one`` is 0."""
+def _quality_ratio(two: float | None, one: float | None) -> float:
+    """``two / one``; NaN (undefined) when both are 0 or missing, inf when only ``one`` is."""
+    one, two = one or 0.0, two or 0.0
     if one > 0:
         return two / one
-    return float("inf") if two > 0 else 1.0
+    return float("inf") if two > 0 else float("nan")
 
 
 def _size_label(key: float | str) -> str:
@@ -594,7 +628,9 @@ def one_actuator_enough(q_one: xr.Dataset, q_two: xr.Dataset) -> ClaimResult:
     (mean of the per-size ratios, the multi-purpose gripper).
 
     Tolerance: two actuators "do not perform any better" when every such
-    ratio is at most ``NO_BETTER_SLACK`` (1.05).
+    ratio is at most ``NO_BETTER_SLACK`` (1.05). A size where neither
+    scenario has a recommendation (``Q`` = 0 for both: 0/0) makes the claim
+    undefined, and so does an average over such sizes.
 
     Parameters
     ----------
@@ -611,15 +647,18 @@ def one_actuator_enough(q_one: xr.Dataset, q_two: xr.Dataset) -> ClaimResult:
         per = {c.r: _quality_ratio(_choice(two, c.r).quality, c.quality) for c in one.per_size}
         ratios[s] = {**{r: per[r] for r in LARGE_RADII if r in per},
                      "average": float(np.mean(list(per.values())))}
-    worst = max(max(v.values()) for v in ratios.values())
-    text = "; ".join(f"sigma/l={s:g}: " + ", ".join(f"{_size_label(k)} {v:.2f}" for k, v in d.items())
+    every = [v for d in ratios.values() for v in d.values()]
+    defined = not any(np.isnan(v) for v in every)
+    worst = max(every) if defined else float("nan")
+    text = "; ".join(f"sigma/l={s:g}: " + ", ".join(f"{_size_label(k)} {_num(v, '.2f')}"
+                                                    for k, v in d.items())
                      for s, d in ratios.items())
     return ClaimResult(
         id="10",
         paper_wording="a design consisting of one actuator per finger does not perform any "
                       "better than a single actuator for the two fingers",
         measured=f"best Q two / one actuator: {text}",
-        holds=bool(worst <= NO_BETTER_SLACK),
+        holds=bool(defined and worst <= NO_BETTER_SLACK), defined=defined,
         details={"ratios": ratios, "largest_ratio": worst,
                  "tolerance": f"every ratio <= {NO_BETTER_SLACK:g}"},
     )

@@ -21,7 +21,8 @@ from .. import __version__
 from ..core.outcomes import Outcome, is_enveloped
 from ..parameters import dollar_howe_2011 as dh
 from ..quality import best, figure12_curves
-from .claims import AVERAGE_GOOD_ABOVE, ClaimResult
+from .claims import AVERAGE_GOOD_ABOVE, FAILS, HOLDS, UNDEFINED, ClaimResult
+from .claims import _num as _n
 from .pipeline import (
     FIG10_RADIUS,
     FIG10_SIGMA,
@@ -59,9 +60,16 @@ class Image:
 Block = Heading | Paragraph | Table | Image
 
 
-def verdict(holds: bool) -> str:
-    """The report's wording of a verdict."""
-    return "holds" if holds else "does not hold"
+def verdict(claim: ClaimResult) -> str:
+    """The report's wording of a verdict: holds, does not hold or undefined."""
+    return claim.verdict
+
+
+def tally(claims: Sequence[ClaimResult]) -> str:
+    """``"9 of 14 claims hold"``, with the undefined ones counted apart."""
+    undefined = sum(not c.defined for c in claims)
+    text = f"{sum(c.holds for c in claims)} of {len(claims)} claims hold"
+    return text + (f", {undefined} undefined (computed from nothing, e.g. 0/0)" if undefined else "")
 
 
 def _fmt(values: Iterable[float]) -> str:
@@ -120,8 +128,8 @@ def fig11_table(q: xr.Dataset) -> Table:
             for s in dh.SIGMAS))
     recs = [best(q, s) for s in dh.SIGMAS]
     rows.append(("normalised average",) + tuple(
-        f"tau_r/k_r = {c.fixed_target_torque_ratio:g}, x_t/l = {c.fixed_target:g} "
-        f"({c.fixed_target_quality:.3f})" for c in recs))
+        f"tau_r/k_r = {_n(c.fixed_target_torque_ratio)}, x_t/l = {_n(c.fixed_target)} "
+        f"({_n(c.fixed_target_quality, '.3f')})" for c in recs))
     return Table(("panel",) + tuple(f"sigma/l = {s:g}" for s in dh.SIGMAS), tuple(rows))
 
 
@@ -129,16 +137,16 @@ def describe_fig12(q: xr.Dataset) -> str:
     """Paragraph for Fig. 12: per-size optima, mean and best worst case."""
     rec = best(q, FIG12_SIGMA)
     curves = figure12_curves(q, FIG12_SIGMA)
-    per = "; ".join(f"r/l = {c.r:g} at {c.torque_ratio:g}" for c in rec.per_size
+    per = "; ".join(f"r/l = {c.r:g} at {_n(c.torque_ratio)}" for c in rec.per_size
                     if np.isclose(FIG12_RADII, c.r).any())
     above = curves["mean"].where(curves["torque_ratio"] > AVERAGE_GOOD_ABOVE, drop=True)
     return (f"Fig. 12 plots, for sigma/l = {FIG12_SIGMA:g}, the best-target quality of each size "
             f"normalised to its maximum. Optima: {per}. The mean over "
-            f"{curves['r'].size} sizes peaks at tau_r/k_r = {rec.average_torque_ratio:g} "
-            f"({rec.average_quality:.2f}) and stays between {float(above.min()):.2f} and "
+            f"{curves['r'].size} sizes peaks at tau_r/k_r = {_n(rec.average_torque_ratio)} "
+            f"({_n(rec.average_quality, '.2f')}) and stays between {float(above.min()):.2f} and "
             f"{float(above.max()):.2f} above tau_r/k_r = {AVERAGE_GOOD_ABOVE:g}; the minimum over sizes (best worst "
-            f"case) peaks at tau_r/k_r = {rec.worst_case_torque_ratio:g}, where every size reaches "
-            f"{rec.worst_case_quality:.0%} of its own maximum.")
+            f"case) peaks at tau_r/k_r = {_n(rec.worst_case_torque_ratio)}, where every size reaches "
+            f"{_n(rec.worst_case_quality, '.0%')} of its own maximum.")
 
 
 def describe_fig13(q_travel: xr.Dataset, q_none: xr.Dataset) -> str:
@@ -165,7 +173,7 @@ def describe_gallery(ds: xr.Dataset) -> str:
 def claims_table(claims: Sequence[ClaimResult]) -> Table:
     """The claims table: id, the paper's words, our numbers, verdict."""
     return Table(("claim", "paper's wording", "our number(s)", "verdict"),
-                 tuple((c.id, f'"{c.paper_wording}"', c.measured, verdict(c.holds)) for c in claims))
+                 tuple((c.id, f'"{c.paper_wording}"', c.measured, verdict(c)) for c in claims))
 
 
 def range_rule_tables(results: Results) -> tuple[Table, Table]:
@@ -175,19 +183,17 @@ def range_rule_tables(results: Results) -> tuple[Table, Table]:
     for s in dh.SIGMAS:
         recs = [best(results.quality[rule]["1"], s) for rule in rules]
         rows.append((f"best torque ratio, normalised average, sigma/l = {s:g}",) + tuple(
-            f"{r.fixed_target_torque_ratio:g} (x_t/l = {r.fixed_target:g})" for r in recs))
+            f"{_n(r.fixed_target_torque_ratio)} (x_t/l = {_n(r.fixed_target)})" for r in recs))
     recs = [best(results.quality[rule]["1"], FIG12_SIGMA) for rule in rules]
     rows.append((f"Fig. 12 best worst case, sigma/l = {FIG12_SIGMA:g}",) + tuple(
-        f"{r.worst_case_torque_ratio:g} ({r.worst_case_quality:.0%})" for r in recs))
+        f"{_n(r.worst_case_torque_ratio)} ({_n(r.worst_case_quality, '.0%')})" for r in recs))
     rows.append(("median x_cmax over (r, tau_r/k_r), scenario 1",) + tuple(
         f"{float(results.sweeps['1'][v].median()):.3g}" for v in ("x_cmax", "x_cmax_strict")))
-    rows.append(("claims that hold",) + tuple(
-        f"{sum(c.holds for c in results.claims[rule])} of {len(results.claims[rule])}"
-        for rule in rules))
+    rows.append(("claims that hold",) + tuple(tally(results.claims[rule]) for rule in rules))
     headline = Table(("result",) + tuple(f"{rule} rule" for rule in rules), tuple(rows))
     per_claim = Table(
         ("claim",) + tuple(f"{rule} rule" for rule in rules) + ("strict rule: our number(s)",),
-        tuple((cs[0].id,) + tuple(verdict(c.holds) for c in cs) + (cs[-1].measured,)
+        tuple((cs[0].id,) + tuple(verdict(c) for c in cs) + (cs[-1].measured,)
               for cs in zip(*(results.claims[rule] for rule in rules), strict=True)))
     return headline, per_claim
 
@@ -206,10 +212,10 @@ def variant_table(results: Results) -> Table:
     names = tuple(results.variants)
     rows = []
     for k, c in enumerate(results.claims["envelope"]):
-        cells = [c.id, verdict(c.holds)]
+        cells = [c.id, verdict(c)]
         for name in names:
             v = results.variants[name][k]
-            cells.append(f"{verdict(v.holds)}: {v.measured}")
+            cells.append(f"{verdict(v)}: {v.measured}")
         rows.append(tuple(cells))
     return Table(("claim", "default") + names, tuple(rows))
 
@@ -249,7 +255,9 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]]) -> list[Bloc
         Image("gallery", "Gallery: single grasps at their final state"),
         Paragraph(describe_gallery(s1)),
         Heading("Claims of Section 3"),
-        Paragraph(f"{sum(c.holds for c in claims)} of {len(claims)} claims hold (envelope rule)."),
+        Paragraph(f"{tally(claims)} (envelope rule). A claim is undefined when the model's data "
+                  "cannot test it: a ratio 0/0, no grasp to compare, or no size with a "
+                  "successful grasp to recommend from."),
         claims_table(claims),
         Heading("Tolerances", 3),
         Table(("claim", "what the verdict requires"),
@@ -267,10 +275,8 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]]) -> list[Bloc
             Paragraph("Each claim checked again (envelope rule) with one model option changed; "
                       "docs/model.md argues for the defaults. "
                       + "; ".join(f"{n}: {VARIANT_NOTES.get(n, n)}" for n in results.variants) + ". "
-                      + "Claims that hold: default "
-                      + f"{sum(c.holds for c in claims)} of {len(claims)}, "
-                      + ", ".join(f"{n} {sum(c.holds for c in v)} of {len(v)}"
-                                  for n, v in results.variants.items()) + "."),
+                      + f"Default: {tally(claims)}; "
+                      + "; ".join(f"{n}: {tally(v)}" for n, v in results.variants.items()) + "."),
             variant_table(results),
         ]
     return [b for b in out if not isinstance(b, Image) or b.stem in figures]
@@ -302,7 +308,7 @@ _CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-heigh
         "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}"
         "td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top;text-align:left}"
         "th{background:#eee}img{max-width:100%}figure{margin:1.5em 0}"
-        "td.holds{background:#e3f4e3}td.fails{background:#f8e1e1}")
+        "td.holds{background:#e3f4e3}td.fails{background:#f8e1e1}td.undefined{background:#eee}")
 
 
 def to_html(content: Sequence[Block], directory: Path) -> str:
@@ -328,7 +334,8 @@ def to_html(content: Sequence[Block], directory: Path) -> str:
 
 
 def _html_cell(text: str) -> str:
-    cls = {verdict(True): " class='holds'", verdict(False): " class='fails'"}.get(text, "")
+    cls = {HOLDS: " class='holds'", FAILS: " class='fails'", UNDEFINED: " class='undefined'"}.get(
+        text.split(":")[0], "")
     return f"<td{cls}>{html.escape(text)}</td>"
 
 
