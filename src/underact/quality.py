@@ -32,6 +32,11 @@ INTEGRATION_RULE = (
 )
 
 
+def default_targets(x_c: ArrayLike) -> np.ndarray:
+    """The paper's targets ``x_t/l`` (Section 3.1.1) within the swept offsets [l]."""
+    return dh.TARGETS[dh.TARGETS <= np.max(x_c) * (1 + 1e-12)]
+
+
 def no_success(ds: xr.Dataset) -> xr.DataArray:
     """Where no grasp succeeds at any offset and torque ratio: per object size (and other parameters).
 
@@ -48,9 +53,31 @@ def no_success(ds: xr.Dataset) -> xr.DataArray:
     over = [d for d in ("x_c", "torque_ratio") if d in ds["success"].dims]
     flag = ~ds["success"].any(over)
     return flag.rename("no_success").assign_attrs(
-        long_name="no grasp succeeds at any offset x_c and torque ratio", units="1",
-        description="True where no recommendation can be made: Q is computed from no "
-                    "successful grasp")
+        long_name="no grasp succeeds (within the force limit) at any offset x_c and torque ratio",
+        units="1", description="under the envelope rule Q may still rest on force-limited grasps")
+
+
+def no_range(x_cmax: xr.DataArray, rule: str) -> xr.DataArray:
+    """Where no torque ratio gives a grasp range from the centre: ``Q = 0`` everywhere, nothing to recommend.
+
+    Parameters
+    ----------
+    x_cmax : xarray.DataArray
+        Successful grasp range [l] under ``rule`` (NaN where the centre fails).
+    rule : str
+        The range rule, recorded in the attributes.
+
+    Returns
+    -------
+    xarray.DataArray
+        Boolean flag over the dimensions of ``x_cmax`` without ``torque_ratio``.
+    """
+    flag = ~(x_cmax > 0)
+    if "torque_ratio" in flag.dims:
+        flag = flag.all("torque_ratio")
+    return flag.rename("no_range").assign_attrs(
+        long_name=f"no grasp range from the centre at any torque ratio ({rule} rule)", units="1",
+        description="True where Q = 0 for every torque ratio and target: no recommendation")
 
 
 def _accepted(ds: xr.Dataset, range_rule: str) -> xr.DataArray:
@@ -65,7 +92,7 @@ def _accepted(ds: xr.Dataset, range_rule: str) -> xr.DataArray:
 def quality(
     ds: xr.Dataset,
     sigma: ArrayLike = dh.SIGMAS,
-    x_t: ArrayLike = dh.TARGETS,
+    x_t: ArrayLike | None = None,
     range_rule: RangeRule = "envelope",
 ) -> xr.Dataset:
     """Quality measures ``Q_FRu``, ``Q_xcmax`` and ``Q`` of a sweep (Section 3.1.1).
@@ -77,8 +104,9 @@ def quality(
         starts at the centre, 0.
     sigma : array_like
         Standard deviations ``sigma/l`` of the object position [l], in [0.001, 1000].
-    x_t : array_like
-        Target positions ``x_t/l`` [l], within the swept offsets ``|x_t| <= max x_c``.
+    x_t : array_like, optional
+        Target positions ``x_t/l`` [l], within the swept offsets ``|x_t| <= max x_c``;
+        default the paper's targets (Section 3.1.1) up to the largest offset.
     range_rule : {"envelope", "strict"}
         Grasps counted inside the range: enveloped (success or force limit,
         the default, as Fig. 9's black areas lie inside the range) or
@@ -89,11 +117,13 @@ def quality(
     xarray.Dataset
         ``Q_FRu`` [k1/l], ``Q_xcmax`` [-], ``Q`` [l/k1] over the sweep's
         dimensions without ``x_c``, then ``sigma`` and ``x_t``; ``x_cmax`` [l]
-        of the rule used; ``no_success`` (bool), True for each size (and
-        other swept parameter) where no grasp succeeds at any ``x_c`` and
-        torque ratio, so that ``Q`` there recommends nothing. Attributes: those
-        of ``ds``, ``range_rule``, ``integration_rule``, ``grasps`` and
-        ``successful_grasps`` (counts over the whole sweep).
+        of the rule used; flags (bool, per size and other swept parameter):
+        ``no_success`` where no grasp succeeds at any ``x_c`` and torque
+        ratio, ``no_range`` where no torque ratio has a range from the centre
+        under ``range_rule`` (``Q`` = 0 everywhere: nothing to recommend).
+        Attributes: those of ``ds``, ``range_rule``, ``integration_rule``,
+        ``grasps``, ``successful_grasps`` and ``enveloped_grasps`` (counts over
+        the whole sweep).
 
     Raises
     ------
@@ -104,7 +134,7 @@ def quality(
     if "x_c" not in ds.dims:
         raise InvalidParameterError("ds", "a Dataset without x_c", "a sweep over x_c")
     sigma = check_sigma(sigma)
-    x_t = check_targets(x_t, ds["x_c"].values)
+    x_t = check_targets(default_targets(ds["x_c"].values) if x_t is None else x_t, ds["x_c"].values)
     accepted = _accepted(ds, range_rule)
     x_c = ds["x_c"].values
     n_run = xr.apply_ufunc(cq.run_length, accepted, input_core_dims=[["x_c"]])
@@ -127,6 +157,7 @@ def quality(
             "x_cmax": x_cmax.assign_attrs(
                 long_name=f"successful grasp range x_cmax/l ({range_rule} rule)", units="l"),
             "no_success": no_success(ds),
+            "no_range": no_range(x_cmax, range_rule),
         },
         coords={
             "sigma": ("sigma", sigma, {"long_name": "standard deviation of x_c sigma/l", "units": "l"}),
@@ -134,8 +165,17 @@ def quality(
         },
     )
     out.attrs.update(ds.attrs, range_rule=range_rule, integration_rule=INTEGRATION_RULE,
-                     grasps=int(ds["success"].size), successful_grasps=int(ds["success"].sum()))
+                     grasps=int(ds["success"].size), successful_grasps=int(ds["success"].sum()),
+                     enveloped_grasps=int(xr.apply_ufunc(is_enveloped, ds["outcome"]).sum()))
     return out
+
+
+def _fixed_as_dims(qds: xr.Dataset, names: Sequence[str]) -> xr.Dataset:
+    """``qds`` with each fixed parameter of ``names`` (an attribute) as a dimension of length 1."""
+    for name in names:
+        if name not in qds.dims and isinstance(qds.attrs.get(name), int | float):
+            qds = qds.expand_dims({name: [float(qds.attrs[name])]})
+    return qds
 
 
 def _require_dims(q: xr.DataArray, dims: Sequence[str]) -> None:
@@ -214,13 +254,17 @@ def figure12_curves(qds: xr.Dataset, sigma: float) -> xr.Dataset:
 
 @dataclass(frozen=True)
 class SizeChoice:
-    """Best torque ratio and target for one object size; None where none can be recommended."""
+    """Best torque ratio and target for one object size; None where none can be recommended.
+
+    ``note`` says why there is no choice, or on what a choice rests when no
+    grasp of the size is within the force limit.
+    """
 
     r: float  #: object radius r/l [l]
     torque_ratio: float | None  #: tau_r/k_r [-]
     target: float | None  #: x_t/l [l]
     quality: float | None  #: Q [l/k1]
-    note: str = ""  #: why there is no recommendation
+    note: str = ""  #: why there is no choice, or what it rests on
 
     @property
     def defined(self) -> bool:
@@ -237,10 +281,11 @@ class Recommendation:
     """Design recommendation of :func:`best` (Section 3.1.1, Figs. 11 (d), 12).
 
     Ties go to the smallest torque ratio, then the smallest target. Sizes
-    where no grasp succeeds, or whose ``Q`` is 0 everywhere (no range from
-    the centre), get no choice (``None`` and a ``note``) and are left out of
+    whose ``Q`` is 0 everywhere (no grasp range from the centre under the
+    range rule) get no choice (``None`` and a ``note``) and are left out of
     the average and worst-case recommendations, which are ``None`` when no
-    size is left.
+    size is left. A size where every grasp exceeds the force limit keeps its
+    choice under the envelope rule, with a ``note`` saying so.
     """
 
     sigma: float  #: [l]
@@ -266,14 +311,14 @@ class Recommendation:
 
     def __str__(self) -> str:
         lines = [f"sigma/l = {self.sigma:g}"]
-        counts = ("" if self.grasps is None else
+        counts = ("" if self.grasps is None or self.successful_grasps is None else
                   f" ({self.successful_grasps:,} successful grasps of {self.grasps:,})")
         if not self.defined:
-            return "\n".join(lines + [f"no recommendation: no size has a successful grasp range{counts}"]
+            return "\n".join(lines + [f"no recommendation: no size has a grasp range from the centre{counts}"]
                              + [f"  r/l = {c.r:g}: {c.note}" for c in self.per_size])
         rows = [("r/l", "tau_r/k_r", "x_t/l", "Q")]
         rows += [(f"{c.r:g}", f"{c.torque_ratio:g}", f"{c.target:g}", f"{c.quality:.4g}")
-                 if c.defined else (f"{c.r:g}", "none", "none", c.note) for c in self.per_size]
+                 if c.defined else (f"{c.r:g}", "none", "none", "-") for c in self.per_size]
         rows += [
             ("average", _g(self.average_torque_ratio), "per size", _g(self.average_quality, ".3f")),
             ("best worst case", _g(self.worst_case_torque_ratio), "per size",
@@ -283,6 +328,7 @@ class Recommendation:
         ]
         widths = [max(len(row[i]) for row in rows) for i in range(4)]
         lines += ["  ".join(cell.rjust(w) for cell, w in zip(row, widths, strict=True)) for row in rows]
+        lines += [f"r/l = {c.r:g}: {c.note}" for c in self.per_size if c.note]
         left_out = [c for c in self.per_size if not c.defined]
         if left_out:
             lines.append("averages and worst case leave out r/l = "
@@ -303,12 +349,14 @@ def _argmax(q: xr.DataArray) -> dict[str, float] | None:
 
 def _size_choice(qds: xr.Dataset, q: xr.DataArray, r: float) -> SizeChoice:
     """The choice for radius ``r``: none where nothing succeeds or ``Q`` is 0 everywhere."""
-    if "no_success" in qds and bool(qds["no_success"].sel(r=r)):
-        return SizeChoice(float(r), None, None, None, "no successful grasp")
+    failed = "no_success" in qds and bool(qds["no_success"].sel(r=r).all())
     m = _argmax(q.sel(r=r))
     if m is None:
-        return SizeChoice(float(r), None, None, None, "no range from the centre (Q = 0)")
-    return SizeChoice(float(r), m["torque_ratio"], m["x_t"], m["value"])
+        why = "no successful grasp" if failed else "no grasp range from the centre (Q = 0)"
+        return SizeChoice(float(r), None, None, None, why)
+    note = (f"every grasp exceeds the force limit: the choice rests on force-limited grasps "
+            f"({qds.attrs.get('range_rule', 'envelope')} rule)") if failed else ""
+    return SizeChoice(float(r), m["torque_ratio"], m["x_t"], m["value"], note)
 
 
 def _value(m: dict[str, float] | None, key: str) -> float | None:
@@ -329,9 +377,10 @@ def best(qds: xr.Dataset, sigma: float) -> Recommendation:
     Returns
     -------
     Recommendation
-        Printable as a table; sizes without a successful grasp (``no_success``)
-        or without a range get no choice, and the averages use the other sizes.
+        Printable as a table; sizes without a grasp range get no choice, and
+        the averages use the other sizes.
     """
+    qds = _fixed_as_dims(qds, ("r", "torque_ratio"))
     i = _sigma_index(qds, sigma)
     q = qds["Q"].isel(sigma=i)
     _require_dims(q, ("r", "torque_ratio", "x_t"))

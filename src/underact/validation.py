@@ -210,25 +210,36 @@ def sweep_values(name: str, value: ArrayLike) -> NDArray[np.float64] | float:
     return v
 
 
-def check_rest_angles(phi1: object, phi2: object, name: str = "rest_angles") -> tuple[float, float]:
+def tip_x(phi1: float, phi2: float) -> float:
+    """Signed distance of the fingertip from the centerline at rest [l] (angles in deg)."""
+    _, tip = geometry.finger_points(math.radians(phi1), math.radians(phi2))
+    return float(tip[0])
+
+
+def check_rest_angles(phi1: object, phi2: object, name: str = "rest_angles",
+                      shown: object = None) -> tuple[float, float]:
     """Rest angles (phi1, phi2) [deg]: each in its range, and the fingertips apart at rest.
 
-    ``cos phi1 + cos(phi1 + phi2)`` is the fingertip's distance from the
-    centerline [l] (:func:`underact.core.geometry.tip_half_gap`); at or below 0
-    the two fingers cross each other.
+    ``cos phi1 + cos(phi1 + phi2)`` is the fingertip's signed distance from
+    the centerline [l] (:func:`tip_x`); at or below 0 the two fingers cross
+    each other. Errors show ``shown`` (default the pair) as the value.
     """
+    shown = (phi1, phi2) if shown is None else shown
     angles = []
     for key, label, value in (("phi1", "phi1 (proximal, first angle)", phi1),
                               ("phi2", "phi2 (distal, second angle)", phi2)):
         lim = LIMITS[key]
-        v = to_float(value, name, f"{label} {lim.allowed}")
+        try:
+            v = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            raise InvalidParameterError(name, shown, f"{label} {lim.allowed}") from None
         if not lim.ok(np.asarray(v)):
-            raise InvalidParameterError(name, (phi1, phi2), f"{label} {lim.allowed}")
+            raise InvalidParameterError(name, shown, f"{label} {lim.allowed}")
         angles.append(v)
-    gap = float(geometry.tip_half_gap(math.radians(angles[0]), math.radians(angles[1])))
+    gap = tip_x(angles[0], angles[1])
     if gap <= 0:
         raise InvalidParameterError(
-            name, (phi1, phi2), "angles whose fingertips stay apart at rest, "
+            name, shown, "angles whose fingertips stay apart at rest, "
             f"cos(phi1) + cos(phi1 + phi2) > 0 (here {gap:.3g}: the fingers cross)")
     return angles[0], angles[1]
 
@@ -384,8 +395,7 @@ def check_sweep(choices: Mapping[str, str | Sequence[str]],
     for phi1 in np.atleast_1d(grids["rest_proximal"]):
         for phi2 in np.atleast_1d(grids["rest_distal"]):
             check_rest_angles(float(phi1), float(phi2), "rest_proximal/rest_distal")
-            gaps.append((float(geometry.tip_half_gap(math.radians(phi1), math.radians(phi2))),
-                         float(phi1), float(phi2)))
+            gaps.append((tip_x(float(phi1), float(phi2)), float(phi1), float(phi2)))
     gap, phi1, phi2 = min(gaps)
     check_fits(float(np.max(grids["r"])), gap, "r", f" with rest angles {phi1:g}/{phi2:g} deg")
     n = math.prod(np.size(v) for v in grids.values())
@@ -403,7 +413,7 @@ def check_targets(x_t: ArrayLike, x_c: NDArray[np.float64], name: str = "x_t") -
     if np.any(outside):
         raise InvalidParameterError(
             name, float(v[outside][0]),
-            f"within the swept offsets [-{edge:g}, {edge:g}] l (no results outside them)")
+            f"|x_t| <= {edge:g} l, the largest swept offset (no results beyond it)")
     return v
 
 
@@ -442,4 +452,4 @@ def parse_rest_angles(text: str, name: str = "rest_angles") -> tuple[float, floa
     parts = str(text).split(",")
     if len(parts) != 2:
         raise InvalidParameterError(name, text, "two comma-separated angles phi1,phi2 in degrees, e.g. 25,45")
-    return check_rest_angles(parts[0].strip(), parts[1].strip(), name)
+    return check_rest_angles(parts[0].strip(), parts[1].strip(), name, shown=text)

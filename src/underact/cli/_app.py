@@ -15,14 +15,18 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
 
-import click
 import typer
 from typer.core import TyperGroup
 
+try:  # typer >= 0.22 carries its own copy of click
+    from typer._click import exceptions as click_exceptions
+except ImportError:  # pragma: no cover - older typer on click
+    from click import exceptions as click_exceptions  # type: ignore[no-redef]
+
 from .. import __version__
-from ..core.options import MECHANICS
+from ..core.options import MECHANICS, SCENARIOS
 from ..errors import InvalidParameterError, UnderactError
-from ..validation import DEFAULT_MECHANICS, check_jobs, flag_for
+from ..validation import DEFAULT_MECHANICS, LIMITS, check_jobs, flag_for
 
 #: Commands in the order a user meets them: one grasp, a sweep, its quality,
 #: the recommendation, the paper, the physics check.
@@ -36,24 +40,25 @@ def _one_line(text: str) -> str:
 class OrderedGroup(TyperGroup):
     """Lists the commands in :data:`ORDER`; every error is one line on stderr, exit code 2."""
 
-    def list_commands(self, ctx: click.Context) -> list[str]:
+    def list_commands(self, ctx: typer.Context) -> list[str]:  # type: ignore[override]
         known = [c for c in ORDER if c in self.commands]
         return known + sorted(set(self.commands) - set(known))
 
     def main(self, args: Sequence[str] | None = None, prog_name: str | None = None,
-             complete_var: str | None = None, standalone_mode: bool = True, **extra: Any) -> Any:
+             complete_var: str | None = None, standalone_mode: bool = True,
+             windows_expand_args: bool = True, **extra: Any) -> Any:
         if not standalone_mode:
-            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+            return super().main(args, prog_name, complete_var, False, windows_expand_args, **extra)
         try:
-            code = super().main(args, prog_name or "underact", complete_var,
-                                standalone_mode=False, **extra)
-        except click.exceptions.NoArgsIsHelpError as exc:
+            code = super().main(args, prog_name or "underact", complete_var, False,
+                                windows_expand_args, **extra)
+        except click_exceptions.NoArgsIsHelpError as exc:
             exc.show()
             sys.exit(exc.exit_code)
-        except click.exceptions.Abort:
+        except typer.Abort:
             typer.echo("underact: interrupted", err=True)
             sys.exit(130)
-        except click.ClickException as exc:
+        except click_exceptions.ClickException as exc:
             typer.echo(f"underact: error: {_one_line(exc.format_message())}", err=True)
             sys.exit(exc.exit_code)
         except UnderactError as exc:
@@ -132,39 +137,50 @@ def check_mechanics(value: str) -> str:
     return value
 
 
-Out = Annotated[Path, typer.Option("--out", "-o", help="Output file, .nc or .zarr.")]
+#: Help of every numeric model option, by key of :data:`underact.validation.LIMITS`:
+#: one text whatever the command.
+HELP = {
+    "object_radius": "Object radius r/l [l], in [0.001, 2) and below half the fingertip gap.",
+    "torque_ratio": "Torque ratio tau_r/k_r [-], in [0.001, 1000].",
+    "stiffness_ratio": "Stiffness ratio k_r = k2/k1 [-], in [0.001, 1000].",
+    "friction": "Coefficient of friction mu [-], in [0, 10].",
+    "skin_stiffness": "Skin stiffness k_s [k1/l^2], in [10, 1e9].",
+    "force_limit": "Limit on the unbalanced force F_Ru l/k1 [k1/l], in [1e-6, 1e6].",
+    "travel": "Forward travel y/l after first contact [l], in [0, 2]; scenario 1a only.",
+}
+#: Short flags, the same in every command that has the option.
+SHORT = {"object_radius": "-r"}
+
+
+def number(key: str, metavar: str = "NUMBER") -> Any:
+    """The option of numeric parameter ``key``: its flag, short flag and help everywhere.
+
+    ``metavar`` is ``NUMBER`` for one value, ``GRID`` where a list or range is taken.
+    """
+    names = [LIMITS[key].flag] + ([SHORT[key]] if key in SHORT else [])
+    return typer.Option(*names, metavar=metavar, help=HELP[key])
+
+
+Out = Annotated[Path, typer.Option("--out", "-o", metavar="FILE", help="Output file, .nc or .zarr.")]
 Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")]
 Jobs = Annotated[int | None, typer.Option(
-    "--jobs", "-j", help="Worker processes (default: all cores; more than the cores is capped).")]
+    "--jobs", "-j", metavar="N",
+    help="Worker processes (default: all cores; more than the cores is capped).")]
 Mechanics = Annotated[str, typer.Option(
-    "--mechanics", help=f"Grasp mechanics: {', '.join(MECHANICS)} (only paper is available so far).")]
-Radius = Annotated[str, typer.Option("--radius", "-r", metavar="GRID",
-                                     help="Object radius r/l [l], in [0.001, 2) and below half the "
-                                          "fingertip gap.")]
+    "--mechanics", metavar="NAME",
+    help=f"Grasp mechanics: {', '.join(MECHANICS)} (only paper is available so far).")]
+Scenario = Annotated[str, typer.Option(
+    "--scenario", metavar="NAME", help=f"Grasp scenario (Section 2.2): {', '.join(SCENARIOS)}.")]
 RestAngles = Annotated[str, typer.Option(
     "--rest-angles", metavar="PHI1,PHI2",
     help="Rest angles phi1,phi2 [deg]: proximal link from the palm line in (0, 90), distal "
          "relative to it in [0, 180), fingertips apart.")]
-TorqueRatio = Annotated[str, typer.Option(
-    "--torque-ratio", metavar="GRID", help="Torque ratio tau_r/k_r [-], in [0.001, 1000].")]
-StiffnessRatio = Annotated[str, typer.Option(
-    "--stiffness-ratio", metavar="GRID", help="Stiffness ratio k_r = k2/k1 [-], in [0.001, 1000].")]
-Friction = Annotated[str, typer.Option(
-    "--friction", metavar="GRID", help="Coefficient of friction mu [-], in [0, 10].")]
-SkinStiffness = Annotated[str, typer.Option(
-    "--skin-stiffness", metavar="GRID", help="Skin stiffness k_s [k1/l^2], in [10, 1e9].")]
-ForceLimit = Annotated[str, typer.Option(
-    "--force-limit", metavar="GRID", help="Limit on the unbalanced force F_Ru l/k1 [k1/l], "
-                                          "in [1e-6, 1e6].")]
-Travel = Annotated[str, typer.Option(
-    "--travel", metavar="GRID", help="Forward travel y/l after first contact [l], in [0, 2]; "
-                                     "scenario 1a only.")]
 SideContact = Annotated[str, typer.Option(
-    "--side-contact", help="Link 4 touching along its side before link 3: fail or wrap "
-                           "(OPEN-QUESTIONS 4).")]
+    "--side-contact", metavar="RULE", help="Link 4 touching along its side before link 3: fail or "
+                                           "wrap (OPEN-QUESTIONS 4).")]
 DistalForce = Annotated[str, typer.Option(
-    "--distal-force", help="Distal normal force with two links in contact: derived or paper "
-                           "(OPEN-QUESTIONS 9).")]
+    "--distal-force", metavar="RULE", help="Distal normal force with two links in contact: derived "
+                                           "or paper (OPEN-QUESTIONS 9).")]
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -8,7 +8,6 @@ from typing import Annotated
 
 import typer
 
-from ..core.options import SCENARIOS
 from ..design import GraspObject, HandDesign
 from ..errors import InvalidParameterError
 from ..parameters import dollar_howe_2011 as paper
@@ -17,20 +16,15 @@ from ..units import HandHardware
 from ..validation import DEFAULT_MECHANICS, check, parse_rest_angles
 from ._app import (
     DistalForce,
-    Friction,
     Mechanics,
-    Radius,
     RestAngles,
+    Scenario,
     SideContact,
-    SkinStiffness,
-    StiffnessRatio,
-    TorqueRatio,
-    Travel,
     app,
     check_mechanics,
     cli_errors,
+    number,
 )
-from ._app import ForceLimit as ForceLimitOption
 
 
 def summary(result: GraspResult, hardware: HandHardware | None = None) -> str:
@@ -82,24 +76,26 @@ paper_hardware = HandHardware()
                     "  underact grasp -r 0.7 --scenario 2 --json\n"
                     "  underact grasp -r 0.5 --xc 0.1 --link-length 0.075 --proximal-stiffness 0.1")
 def grasp(
-    radius: Radius = "0.5",
+    radius: Annotated[str, number("object_radius")] = "0.5",
     xc: Annotated[str, typer.Option("--xc", metavar="NUMBER",
                                     help="Object offset from the centerline x_c/l [l]; the object "
                                          "must touch the hand.")] = "0",
-    torque_ratio: TorqueRatio = "1",
-    scenario: Annotated[str, typer.Option("--scenario", help=f"Grasp scenario: {', '.join(SCENARIOS)}.")] = "1",
+    torque_ratio: Annotated[str, number("torque_ratio")] = "1",
+    scenario: Scenario = "1",
     mechanics: Mechanics = DEFAULT_MECHANICS,
-    travel: Travel = "0",
+    travel: Annotated[str, number("travel")] = "0",
     rest_angles: RestAngles = "25,45",
-    stiffness_ratio: StiffnessRatio = f"{paper.STIFFNESS_RATIO:g}",
-    friction: Friction = f"{paper.FRICTION:g}",
-    skin_stiffness: SkinStiffness = f"{paper.SKIN_STIFFNESS:g}",
-    force_limit: ForceLimitOption = f"{paper.FORCE_LIMIT:g}",
+    stiffness_ratio: Annotated[str, number("stiffness_ratio")] = f"{paper.STIFFNESS_RATIO:g}",
+    friction: Annotated[str, number("friction")] = f"{paper.FRICTION:g}",
+    skin_stiffness: Annotated[str, number("skin_stiffness")] = f"{paper.SKIN_STIFFNESS:g}",
+    force_limit: Annotated[str, number("force_limit")] = f"{paper.FORCE_LIMIT:g}",
     side_contact: SideContact = "fail",
     distal_force: DistalForce = "derived",
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write the result (with trace) to a JSON file.")] = None,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Draw the grasp and its force history (PNG/SVG).")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", metavar="FILE",
+                                             help="Write the result (with trace) to a JSON file.")] = None,
+    plot: Annotated[Path | None, typer.Option("--plot", metavar="FILE",
+                                              help="Draw the grasp and its force history (.png or .svg).")] = None,
     link_length: Annotated[str | None, typer.Option(
         "--link-length", metavar="NUMBER",
         help="Link length l [m], in [1e-4, 10], to report in SI units (default with "

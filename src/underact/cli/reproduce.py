@@ -8,24 +8,28 @@ from typing import Annotated
 import typer
 
 from ..paper.pipeline import DEFAULT_OUT, reproduce, show_progress
-from ._app import app, fail
+from ..paper.report import tally
+from ..validation import DEFAULT_MECHANICS
+from ._app import Jobs, Mechanics, Quiet, app, check_mechanics, cli_errors, jobs_option
 
 
-@app.command("reproduce")
+@app.command("reproduce", epilog="Examples:\n\n\b\n  underact reproduce --quick -q -o quick-results")
 def reproduce_command(
-    out: Annotated[Path, typer.Option("--out", help="Output folder for figures, report and sweep caches.")] = DEFAULT_OUT,
+    out: Annotated[Path, typer.Option("--out", "-o", metavar="FOLDER", help="Output folder for figures, report and sweep caches.")] = DEFAULT_OUT,
     quick: Annotated[bool, typer.Option("--quick", help="Coarse grids (x_c step 0.01, every second torque ratio).")] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bars.")] = False,
-    jobs: Annotated[int | None, typer.Option("--jobs", help="Worker processes for the sweeps (default: all cores).")] = None,
+    quiet: Quiet = False,
+    jobs: Jobs = None,
+    mechanics: Mechanics = DEFAULT_MECHANICS,
 ) -> None:
-    """Run the sweeps, draw Figs. 9-14 and a grasp gallery, check the claims, write report.md/html."""
-    if jobs is not None and jobs < 1:
-        fail(f"--jobs = {jobs} is invalid: must be an integer >= 1")
-    result = reproduce(out, quick=quick, jobs=jobs, progress=show_progress(quiet))
-    held = sum(c.holds for c in result.claims)
+    """Reproduce the paper: sweeps, Figures 9-14, a grasp gallery, the claims, report.md/html."""
+    with cli_errors():
+        if out.exists() and not out.is_dir():
+            raise NotADirectoryError(f"--out = {str(out)!r} is invalid: must be a folder")
+        result = reproduce(out, quick=quick, jobs=jobs_option(jobs), progress=show_progress(quiet),
+                           mechanics=check_mechanics(mechanics))
     reused = [name for name, hit in result.reused.items() if hit]
     if reused:
         typer.echo(f"reused cached sweeps: {', '.join(reused)}")
     typer.echo(f"{len(result.figures)} figures and the report written to {result.out} "
                f"in {result.seconds:.1f} s")
-    typer.echo(f"claims: {held} of {len(result.claims)} hold (envelope rule); see {result.report_md}")
+    typer.echo(f"claims: {tally(result.claims)} (envelope rule); see {result.report_md}")

@@ -8,8 +8,6 @@ Defaults are the grids of Dollar & Howe (2011), Section 2.3.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, cast
 
@@ -17,13 +15,36 @@ import numpy as np
 import typer
 import xarray as xr
 
-from ..errors import InvalidParameterError, UnderactError
-from ..io import read_dataset, write_dataset
+from ..core.options import SCENARIOS
+from ..errors import InvalidParameterError
+from ..io import SUFFIXES, read_dataset, write_dataset
 from ..parameters import dollar_howe_2011 as dh
 from ..quality import RANGE_RULES, RangeRule, best, quality
-from ..sweep import BACKENDS, Backend, parse_grid, sweep
-from ._app import app, fail
-from .grasp import parse_pair
+from ..sweep import BACKENDS, Backend, sweep
+from ..validation import (
+    DEFAULT_MECHANICS,
+    LIMITS,
+    MAX_GRASPS,
+    check,
+    estimate,
+    grid_points,
+    parse_grid,
+    parse_rest_angles,
+)
+from ._app import (
+    DistalForce,
+    Jobs,
+    Mechanics,
+    Out,
+    Quiet,
+    RestAngles,
+    SideContact,
+    app,
+    check_mechanics,
+    cli_errors,
+    jobs_option,
+    number,
+)
 
 
 def _spec(values: np.ndarray) -> str:
@@ -49,135 +70,199 @@ def _choices(text: str) -> str | list[str]:
     return names[0] if len(names) == 1 else names
 
 
-def _number(text: str, flag: str) -> float:
-    """One number; parsed here so that bad input gets the one-line error."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise InvalidParameterError(flag, text, "a number") from None
-    if not np.isfinite(value):
-        raise InvalidParameterError(flag, text, "a finite number")
-    return value
-
-
 def _offsets(step_text: str, stop_text: str) -> np.ndarray:
-    step, stop = _number(step_text, "--xc-step"), _number(stop_text, "--xc-stop")
+    """The offsets ``0, step, ... stop`` [l], checked before they are allocated."""
+    step = check("object_offset", step_text, as_name="--xc-step")
+    stop = check("object_offset", stop_text, as_name="--xc-stop")
     if step <= 0:
-        raise InvalidParameterError("--xc-step", step, "> 0, in l")
+        raise InvalidParameterError("--xc-step", step_text, "> 0, in l")
     if stop < 0:
-        raise InvalidParameterError("--xc-stop", stop, ">= 0, in l")
+        raise InvalidParameterError("--xc-stop", stop_text, ">= 0, in l")
+    n = grid_points(0.0, stop, step)
+    if n > MAX_GRASPS:
+        raise InvalidParameterError("--xc-step", step_text, f"a step giving at most {MAX_GRASPS:,} "
+                                    f"offsets (this one gives {n:.3g}; {estimate(n)})")
     return dh.offsets(step, stop)
 
 
-def _jobs(text: str | None) -> int | None:
-    if text is None:
-        return None
-    if not text.isdigit() or int(text) < 1:
-        raise InvalidParameterError("--jobs", text, "an integer >= 1")
-    return int(text)
+def _output(path: Path) -> Path:
+    """Refuse an output path that cannot be written, before any work."""
+    if path.suffix not in SUFFIXES:
+        raise InvalidParameterError("--out", str(path), "a file name ending in .nc or .zarr")
+    if not path.parent.is_dir():
+        raise InvalidParameterError("--out", str(path), "a path in an existing folder")
+    return path
 
 
-#: Command-line flag of each library parameter, for error messages.
-FLAGS = {"r": "--radius", "x_c": "--xc-step/--xc-stop", "rest_proximal": "--rest-angles",
-         "rest_distal": "--rest-angles", "x_t": "--targets", "path": "file"}
+#: Flags of the sweep API's parameter names in ``underact sweep``.
+SWEEP_FLAGS = {"object_offset": "--xc-step/--xc-stop", "dask_address": "--dask-address"}
 
 
-@contextmanager
-def _clean_errors() -> Iterator[None]:
-    """Turn bad input into a one-line error naming the flag, and exit code 2."""
-    try:
-        yield
-    except InvalidParameterError as exc:
-        flag = FLAGS.get(exc.name, exc.name if exc.name.startswith("-") else
-                         "--" + exc.name.replace("_", "-"))
-        fail(str(InvalidParameterError(flag, exc.value, exc.allowed)))
-    except (UnderactError, FileNotFoundError, ImportError) as exc:
-        fail(str(exc))
-
-
-Out = Annotated[Path, typer.Option("--out", "-o", help="Output file, .nc or .zarr.")]
-
-
-@app.command("sweep")
+@app.command("sweep", epilog="Examples:\n\n\b\n"
+                             "  underact sweep -r 0.3,0.9 --torque-ratio 0.5:2:0.5 --xc-step 0.05 -q -o small.nc\n"
+                             "  underact sweep -r 0.5 --scenario 1,2 --xc-step 0.01 -q -o two.zarr")
 def sweep_command(
     out: Out,
-    scenario: Annotated[str, typer.Option(help="Scenario(s): 1, 1a, 2, 2b, or a comma list.")] = "1",
-    radius: Annotated[str, typer.Option(help="Object radii r/l, in l.")] = DEFAULT_RADII,
-    xc_step: Annotated[str, typer.Option(help="Step of the offsets x_c/l from 0, in l.")] = f"{dh.XC_STEP:g}",
-    xc_stop: Annotated[str, typer.Option(help="Largest offset x_c/l, in l.")] = f"{dh.XC_STOP:g}",
-    torque_ratio: Annotated[str, typer.Option(help="Torque ratios tau_r/k_r [-].")] = DEFAULT_TORQUE_RATIOS,
-    travel: Annotated[str, typer.Option(help="Forward travel y/l after contact (scenario 1a), in l.")] = "0",
-    rest_angles: Annotated[str, typer.Option(help="Rest angles PROXIMAL,DISTAL, in degrees.")] = "25,45",
-    stiffness_ratio: Annotated[str, typer.Option(help="Stiffness ratio k_r = k2/k1 [-].")] = "1",
-    friction: Annotated[str, typer.Option(help="Coefficient of friction mu [-].")] = "2",
-    skin_stiffness: Annotated[str, typer.Option(help="Skin stiffness k_s, in k1/l^2.")] = "1000",
-    force_limit: Annotated[str, typer.Option(help="Limit on F_Ru l/k1, in k1/l.")] = "1",
-    side_contact: Annotated[str, typer.Option(help="Link 4 side contact before link 3: fail, wrap or both.")] = "fail",
-    distal_force: Annotated[str, typer.Option(help="Two-link distal force: derived, paper or both.")] = "derived",
-    jobs: Annotated[str | None, typer.Option(help="Worker processes (default: all cores).")] = None,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
-    backend: Annotated[str, typer.Option(help=f"One of {', '.join(BACKENDS)}.")] = "process",
-    dask_address: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
+    scenario: Annotated[str, typer.Option(metavar="NAMES", help=f"Scenario(s) (Section 2.2): {', '.join(SCENARIOS)}, or a comma list.")] = "1",
+    mechanics: Mechanics = DEFAULT_MECHANICS,
+    radius: Annotated[str, number("object_radius", "GRID")] = DEFAULT_RADII,
+    xc_step: Annotated[str, typer.Option(metavar="NUMBER", help="Step of the offsets x_c/l from 0 [l].")] = f"{dh.XC_STEP:g}",
+    xc_stop: Annotated[str, typer.Option(metavar="NUMBER", help="Largest offset x_c/l [l].")] = f"{dh.XC_STOP:g}",
+    torque_ratio: Annotated[str, number("torque_ratio", "GRID")] = DEFAULT_TORQUE_RATIOS,
+    travel: Annotated[str, number("travel", "GRID")] = "0",
+    rest_angles: RestAngles = "25,45",
+    stiffness_ratio: Annotated[str, number("stiffness_ratio", "GRID")] = f"{dh.STIFFNESS_RATIO:g}",
+    friction: Annotated[str, number("friction", "GRID")] = f"{dh.FRICTION:g}",
+    skin_stiffness: Annotated[str, number("skin_stiffness", "GRID")] = f"{dh.SKIN_STIFFNESS:g}",
+    force_limit: Annotated[str, number("force_limit", "GRID")] = f"{dh.FORCE_LIMIT:g}",
+    side_contact: SideContact = "fail",
+    distal_force: DistalForce = "derived",
+    jobs: Jobs = None,
+    quiet: Quiet = False,
+    backend: Annotated[str, typer.Option(metavar="NAME", help=f"One of {', '.join(BACKENDS)}.")] = "process",
+    dask_address: Annotated[str | None, typer.Option(metavar="ADDRESS",
+        help="Dask scheduler address, with --backend dask (its workers replace --jobs).")] = None,
 ) -> None:
-    """Simulate the grasp over a grid of object sizes, offsets and torque ratios."""
-    with _clean_errors():
-        proximal, distal = parse_pair(rest_angles, "--rest-angles")
+    """Simulate the grasp over a grid of object sizes, offsets and torque ratios.
+
+    Grid options take one value, a comma list (0.1,0.5,0.9) or a range
+    start:stop:step (stop included). Model options (--scenario,
+    --side-contact, --distal-force) take a name or a comma list to sweep them.
+    """
+    with cli_errors(SWEEP_FLAGS):
+        proximal, distal = parse_rest_angles(rest_angles, "--rest-angles")
+        _output(out)
         start = time.perf_counter()
         ds = sweep(
             _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
             _grid_or_scalar(torque_ratio, "--torque-ratio"),
-            scenario=_choices(scenario), side_contact=_choices(side_contact),
-            distal_force=_choices(distal_force),
+            scenario=_choices(scenario), mechanics=_choices(check_mechanics(mechanics)),
+            side_contact=_choices(side_contact), distal_force=_choices(distal_force),
             travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal, rest_distal=distal,
             stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
             friction=_grid_or_scalar(friction, "--friction"),
             skin_stiffness=_grid_or_scalar(skin_stiffness, "--skin-stiffness"),
             force_limit=_grid_or_scalar(force_limit, "--force-limit"),
-            jobs=_jobs(jobs), progress=False if quiet else None, backend=cast(Backend, backend),
-            dask_address=dask_address,
+            jobs=jobs_option(jobs), progress=False if quiet else None,
+            backend=cast(Backend, backend), dask_address=dask_address,
         )
         elapsed = time.perf_counter() - start
         write_dataset(ds, out)
-    typer.echo(f"wrote {out}: {ds['outcome'].size:,} grasps in {elapsed:.2f} s")
+    successes = int(ds["success"].sum())
+    typer.echo(f"wrote {out}: {ds['outcome'].size:,} grasps in {elapsed:.2f} s, "
+               f"{successes:,} successful" + ("" if successes else " (no grasp succeeds)"))
 
 
-def _quality(path: Path, sigma: str, targets: str, range_rule: str) -> xr.Dataset:
-    ds = read_dataset(path)
-    if "Q" in ds:
+def _mechanics(ds: xr.Dataset, mechanics: str | None, path: Path) -> xr.Dataset:
+    """Select or check the mechanics of a file: a swept ``mechanics`` is selected, a fixed one
+    must match (files without the attribute were computed with the paper's chain)."""
+    if mechanics is None:
         return ds
-    return quality(ds, sigma=parse_grid(sigma, "--sigma"), x_t=parse_grid(targets, "--targets"),
-                   range_rule=cast(RangeRule, range_rule))
+    check_mechanics(mechanics)
+    if "mechanics" in ds.dims:
+        present = [str(m) for m in ds["mechanics"].values]
+        if mechanics not in present:
+            raise InvalidParameterError("--mechanics", mechanics, f"one of {', '.join(present)} (in {path.name})")
+        return ds.sel(mechanics=mechanics).drop_vars("mechanics").assign_attrs(mechanics=mechanics)
+    recorded = str(ds.attrs.get("mechanics", "paper"))
+    if mechanics != recorded:
+        raise InvalidParameterError("--mechanics", mechanics,
+                                    f"{recorded}, the mechanics {path.name} was computed with")
+    return ds
 
 
-Sigma = Annotated[str, typer.Option(help="Standard deviations sigma/l of the object position, in l.")]
-Targets = Annotated[str, typer.Option(help="Target positions x_t/l, in l.")]
-Rule = Annotated[str, typer.Option(help=f"Grasps inside the range: {' or '.join(RANGE_RULES)}.")]
-SweepFile = Annotated[Path, typer.Argument(help="A sweep file (.nc or .zarr).")]
+def _from_quality_file(qds: xr.Dataset, path: Path, targets: str | None,
+                       range_rule: str | None) -> xr.Dataset:
+    """A quality file cannot be recomputed: --targets and --range-rule must match it or be omitted."""
+    if targets is not None:
+        given = parse_grid(targets, "--targets")
+        have = qds["x_t"].values
+        if given.shape != have.shape or not np.allclose(given, have, rtol=1e-9, atol=1e-12):
+            raise InvalidParameterError("--targets", targets, f"omitted or the targets of {path.name} "
+                                        f"({_fmt(have)}); give the sweep file to use others")
+    if range_rule is not None and range_rule != qds.attrs.get("range_rule"):
+        raise InvalidParameterError("--range-rule", range_rule,
+                                    f"omitted or {qds.attrs.get('range_rule')}, the rule of {path.name}; "
+                                    "give the sweep file to use another")
+    return qds
 
 
-@app.command("quality")
+def _fmt(values: np.ndarray) -> str:
+    return ",".join(f"{v:g}" for v in values)
+
+
+Sigma = Annotated[str, typer.Option(metavar="GRID", help="Standard deviations sigma/l of the object "
+                                                        "position [l], in [0.001, 1000].")]
+Targets = Annotated[str | None, typer.Option(metavar="GRID", help=f"Target positions x_t/l [l], within "
+                                                                 f"the swept offsets [default: {DEFAULT_TARGETS} "
+                                                                 "up to the largest offset].")]
+Rule = Annotated[str | None, typer.Option(metavar="RULE", help=f"Grasps inside the range: {' or '.join(RANGE_RULES)} "
+                                               "[default: envelope].")]
+ReadMechanics = Annotated[str | None, typer.Option(
+    "--mechanics", metavar="NAME", help="Mechanics to read: selects it in a file that sweeps it, else must be the "
+                        "file's [default: the file's].")]
+SweepFile = Annotated[Path, typer.Argument(metavar="SWEEP_FILE", help="A sweep file (.nc or .zarr).")]
+
+
+def _quality(path: Path, sigma: str, targets: str | None, range_rule: str | None,
+             mechanics: str | None) -> tuple[xr.Dataset, bool]:
+    """The quality of a sweep file, or the content of a quality file; and which it was."""
+    ds = _mechanics(read_dataset(path), mechanics, path)
+    if "Q" in ds:
+        return _from_quality_file(ds, path, targets, range_rule), True
+    rule = range_rule or "envelope"
+    if rule not in RANGE_RULES:
+        raise InvalidParameterError("--range-rule", rule, f"one of {', '.join(RANGE_RULES)}")
+    return quality(ds, sigma=parse_grid(sigma, "--sigma"),
+                   x_t=None if targets is None else parse_grid(targets, "--targets"),
+                   range_rule=cast(RangeRule, rule)), False
+
+
+@app.command("quality", epilog="Examples:\n\n\b\n"
+                               "  underact sweep -r 0.3,0.9 --torque-ratio 0.5:2:0.5 --xc-step 0.05 -q -o small.nc\n"
+                               "  underact quality small.nc --sigma 1.5,0.1 -o small-q.nc")
 def quality_command(
     sweep_file: SweepFile,
     out: Out,
     sigma: Sigma = DEFAULT_SIGMA,
-    targets: Targets = DEFAULT_TARGETS,
-    range_rule: Rule = "envelope",
+    targets: Targets = None,
+    range_rule: Rule = None,
+    mechanics: ReadMechanics = None,
 ) -> None:
-    """Compute the quality measures Q_FRu, Q_xcmax and Q of a sweep (Section 3.1.1)."""
-    with _clean_errors():
-        write_dataset(_quality(sweep_file, sigma, targets, range_rule), out)
-    typer.echo(f"wrote {out}")
+    """Compute the quality measures Q_FRu, Q_xcmax and Q of a sweep (Section 3.1.1).
+
+    Sizes where no grasp succeeds, or with no grasp range at any torque
+    ratio, are flagged in the file (variables no_success, no_range).
+    """
+    with cli_errors({"x_t": "--targets", "sigma": "--sigma"}):
+        _output(out)
+        qds, was_quality = _quality(sweep_file, sigma, targets, range_rule, mechanics)
+        if was_quality:
+            raise InvalidParameterError("path", str(sweep_file),
+                                        "a sweep file (this one already holds quality measures)")
+        write_dataset(qds, out)
+    notes = [f"{int(qds[v].sum())} of {qds[v].size} sizes have {what} ({v})"
+             for v, what in (("no_success", "no successful grasp"), ("no_range", "no grasp range"))
+             if int(qds[v].sum())]
+    typer.echo("; ".join([f"wrote {out}", *notes]))
 
 
-@app.command("best")
+@app.command("best", epilog="Examples:\n\n\b\n"
+                            "  underact sweep -r 0.3,0.9 --torque-ratio 0.5:2:0.5 --xc-step 0.05 -q -o small.nc\n"
+                            "  underact best small.nc --sigma 0.1")
 def best_command(
-    sweep_file: Annotated[Path, typer.Argument(help="A sweep or quality file (.nc or .zarr).")],
-    sigma: Annotated[str, typer.Option(help="Standard deviation sigma/l, in l.")] = f"{dh.SIGMAS[0]:g}",
-    targets: Targets = DEFAULT_TARGETS,
-    range_rule: Rule = "envelope",
+    sweep_file: Annotated[Path, typer.Argument(metavar="FILE", help="A sweep or quality file (.nc or .zarr).")],
+    sigma: Annotated[str, typer.Option(metavar="NUMBER", help="Standard deviation sigma/l [l], in "
+                                                              "[0.001, 1000]; one of a quality file's.")] = f"{dh.SIGMAS[0]:g}",
+    targets: Targets = None,
+    range_rule: Rule = None,
+    mechanics: ReadMechanics = None,
 ) -> None:
-    """Print the recommended torque ratio and target per object size."""
-    with _clean_errors():
-        value = _number(sigma, "--sigma")
-        recommendation = best(_quality(sweep_file, sigma, targets, range_rule), value)
+    """Print the recommended torque ratio and target per object size.
+
+    Sizes without a grasp range get no recommendation, and say so.
+    """
+    with cli_errors({"x_t": "--targets", "sigma": "--sigma"}):
+        value = LIMITS["sigma"].check(sigma, "--sigma")
+        recommendation = best(_quality(sweep_file, sigma, targets, range_rule, mechanics)[0], value)
     typer.echo(str(recommendation))
