@@ -34,13 +34,19 @@ def test_grasp_summary_and_plot(tmp_path):
 @pytest.mark.parametrize(
     ("args", "name"),
     [
-        (["--radius", "-1"], "object_radius"),
-        (["--radius", "nan"], "object_radius"),
-        (["--torque-ratio", "0"], "torque_ratio"),
-        (["--xc", "5"], "object_offset"),
+        (["--radius", "-1"], "--radius"),
+        (["--radius", "nan"], "--radius"),
+        (["--radius", "abc"], "--radius"),
+        (["--torque-ratio", "0"], "--torque-ratio"),
+        (["--xc", "5"], "--xc"),
+        (["--xc", "1.8"], "--xc"),
+        (["--radius", "1.3"], "--radius"),
+        (["--rest-angles", "100,0.5"], "--rest-angles"),
         (["--scenario", "7"], "scenario"),
         (["--rest-angles", "25"], "--rest-angles"),
-        (["--friction", "-1"], "friction"),
+        (["--friction", "-1"], "--friction"),
+        (["--mechanics", "contacts"], "--mechanics"),
+        (["--bogus"], "--bogus"),
     ],
 )
 def test_grasp_bad_input_is_one_line(args, name):

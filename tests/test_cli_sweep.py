@@ -45,11 +45,11 @@ def test_sweep_multiple_scenarios_options_and_friction(tmp_path):
 def test_quality_and_best(sweep_file, tmp_path):
     out = tmp_path / "q.nc"
     result = runner.invoke(app, ["quality", str(sweep_file), "--out", str(out), "--sigma", "1.5,0.1",
-                                 "--targets", "0:0.4:0.1", "--range-rule", "strict"])
+                                 "--targets", "0:0.4:0.1", "--range-rule", "envelope"])
     assert result.exit_code == 0, result.output
     qds = read_dataset(out)
     np.testing.assert_array_equal(qds["sigma"], [1.5, 0.1])
-    assert qds.sizes["x_t"] == 5 and qds.attrs["range_rule"] == "strict"
+    assert qds.sizes["x_t"] == 5 and qds.attrs["range_rule"] == "envelope"
     for source in (sweep_file, out):
         result = runner.invoke(app, ["best", str(source), "--sigma", "1.5"])
         assert result.exit_code == 0, result.output

@@ -163,13 +163,19 @@ def test_figure12_curves_and_best():
     np.testing.assert_allclose(curves["mean"].values, [0.2, 0.4, 0.8 / 3, 1.25 / 3])
     np.testing.assert_allclose(curves["minimum"].values, 0.0)
     rec = best(qds, 0.1)
-    assert [(c.r, c.torque_ratio, c.target, c.quality) for c in rec.per_size[:2]] == [
-        (0.1, 1.0, 0.0, 4.0), (0.5, 3.0, 0.4, 10.0)]
-    assert rec.average_torque_ratio == 3.0 and rec.average_quality == pytest.approx(1.25 / 3)
-    assert rec.worst_case_torque_ratio == 0.5  # all-zero minimum: ties go to the smallest
+    assert [(c.r, c.torque_ratio, c.target, c.quality) for c in rec.per_size] == [
+        (0.1, 1.0, 0.0, 4.0), (0.5, 3.0, 0.4, 10.0), (0.9, None, None, None)]
+    assert "Q = 0" in rec.per_size[2].note
+    # r/l = 0.9 (Q = 0 everywhere) is left out: the mean of the two other normalised
+    # curves [0.5, 1, 0.5, 0.25] and [0.1, 0.2, 0.3, 1] is [0.3, 0.6, 0.4, 0.625], their
+    # minimum [0.1, 0.2, 0.3, 0.25]; with 0.9 kept the minimum would be 0 everywhere.
+    assert rec.average_torque_ratio == 3.0 and rec.average_quality == pytest.approx(0.625)
+    assert rec.worst_case_torque_ratio == 2.0 and rec.worst_case_quality == pytest.approx(0.3)
     assert rec.fixed_target_torque_ratio == 3.0 and rec.fixed_target == 0.4
+    assert rec.fixed_target_quality == pytest.approx((0.25 + 1.0) / 2)
     table = str(rec)
     assert "sigma/l = 0.1" in table and "best worst case" in table
+    assert "leave out r/l = 0.9" in table and "nan" not in table
     with pytest.raises(InvalidParameterError, match="^sigma"):
         best(qds, 0.5)
 

@@ -20,7 +20,7 @@ from .core import quality as cq
 from .core.outcomes import is_enveloped
 from .errors import InvalidParameterError
 from .parameters import dollar_howe_2011 as dh
-from .validation import check_sigma, check_targets
+from .validation import check_sigma, check_targets, hand_reach
 
 RangeRule = Literal["envelope", "strict"]
 RANGE_RULES = ("envelope", "strict")
@@ -32,9 +32,12 @@ INTEGRATION_RULE = (
 )
 
 
-def default_targets(x_c: ArrayLike) -> np.ndarray:
-    """The paper's targets ``x_t/l`` (Section 3.1.1) within the swept offsets [l]."""
-    return dh.TARGETS[dh.TARGETS <= np.max(x_c) * (1 + 1e-12)]
+def sweep_reach(ds: xr.Dataset) -> float:
+    """The largest reach [l] of the hands of a sweep (its rest angles; the paper's if absent)."""
+    angles = [np.atleast_1d(ds[k].values if k in ds.coords else ds.attrs.get(k, default))
+              for k, default in (("rest_proximal", dh.REST_ANGLES_DEG[0]),
+                                 ("rest_distal", dh.REST_ANGLES_DEG[1]))]
+    return max(hand_reach(float(a), float(b)) for a in angles[0] for b in angles[1])
 
 
 def no_success(ds: xr.Dataset) -> xr.DataArray:
@@ -92,7 +95,7 @@ def _accepted(ds: xr.Dataset, range_rule: str) -> xr.DataArray:
 def quality(
     ds: xr.Dataset,
     sigma: ArrayLike = dh.SIGMAS,
-    x_t: ArrayLike | None = None,
+    x_t: ArrayLike = dh.TARGETS,
     range_rule: RangeRule = "envelope",
 ) -> xr.Dataset:
     """Quality measures ``Q_FRu``, ``Q_xcmax`` and ``Q`` of a sweep (Section 3.1.1).
@@ -104,9 +107,9 @@ def quality(
         starts at the centre, 0.
     sigma : array_like
         Standard deviations ``sigma/l`` of the object position [l], in [0.001, 1000].
-    x_t : array_like, optional
-        Target positions ``x_t/l`` [l], within the swept offsets ``|x_t| <= max x_c``;
-        default the paper's targets (Section 3.1.1) up to the largest offset.
+    x_t : array_like
+        Target positions ``x_t/l`` [l], on the hand: ``|x_t|`` at most its reach
+        at rest (:func:`underact.validation.hand_reach`).
     range_rule : {"envelope", "strict"}
         Grasps counted inside the range: enveloped (success or force limit,
         the default, as Fig. 9's black areas lie inside the range) or
@@ -129,12 +132,12 @@ def quality(
     ------
     InvalidParameterError
         For ``sigma`` or ``x_t`` outside :mod:`underact.validation`'s ranges,
-        targets outside the swept offsets, or an unknown ``range_rule``.
+        targets outside the hand, or an unknown ``range_rule``.
     """
     if "x_c" not in ds.dims:
         raise InvalidParameterError("ds", "a Dataset without x_c", "a sweep over x_c")
     sigma = check_sigma(sigma)
-    x_t = check_targets(default_targets(ds["x_c"].values) if x_t is None else x_t, ds["x_c"].values)
+    x_t = check_targets(x_t, sweep_reach(ds))
     accepted = _accepted(ds, range_rule)
     x_c = ds["x_c"].values
     n_run = xr.apply_ufunc(cq.run_length, accepted, input_core_dims=[["x_c"]])

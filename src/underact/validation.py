@@ -42,8 +42,8 @@ anything, not where results look odd:
   ``force_limit`` or none is.
 * ``sigma`` in [0.001, 1000] l: the paper uses 0.1-1.5; at 1e300 the
   Gaussian weights underflow to 0/0.
-* ``x_t`` targets in [-4, 4] l, and within the offsets of the sweep (a target
-  outside the hand cannot be weighed against results that do not exist).
+* ``x_t`` targets in [-4, 4] l, and on the hand: ``|x_t|`` at most the hand's
+  reach at rest (1.248 l for the paper's hand; the paper's targets reach 0.85).
 * ``link_length`` l in [1e-4, 10] m, ``proximal_stiffness``/``distal_stiffness``
   in [1e-6, 1e4] N m/rad, SI ``skin_stiffness`` > 0 N/m: micro-grippers to
   industrial hands; zero is refused, never replaced by a default.
@@ -403,17 +403,22 @@ def check_sweep(choices: Mapping[str, str | Sequence[str]],
     check_grid_size(n)
 
 
-def check_targets(x_t: ArrayLike, x_c: NDArray[np.float64], name: str = "x_t") -> NDArray[np.float64]:
-    """Targets within the sweep's offsets: ``|x_t| <= max x_c``, distinct, finite."""
+def hand_reach(phi1: float, phi2: float) -> float:
+    """Largest ``x`` of any point of the hand at rest [l] (angles in deg)."""
+    joint, tip = geometry.finger_points(math.radians(phi1), math.radians(phi2))
+    return float(max(joint[0], tip[0], 0.0))
+
+
+def check_targets(x_t: ArrayLike, reach: float, name: str = "x_t") -> NDArray[np.float64]:
+    """Targets on the hand: ``|x_t| <= reach`` (:func:`hand_reach`), distinct, finite."""
     v = np.atleast_1d(LIMITS["x_t"].check_values(x_t, name))
     if np.unique(v).size != v.size:
         raise InvalidParameterError(name, x_t, "distinct values")
-    edge = float(np.max(x_c))
-    outside = np.abs(v) > edge * (1 + 1e-12)
+    outside = np.abs(v) > reach * (1 + 1e-12)
     if np.any(outside):
         raise InvalidParameterError(
             name, float(v[outside][0]),
-            f"|x_t| <= {edge:g} l, the largest swept offset (no results beyond it)")
+            f"|x_t| <= {reach:.4g} l, the reach of the hand at rest (a target outside the hand)")
     return v
 
 

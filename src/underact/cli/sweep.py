@@ -193,9 +193,9 @@ def _fmt(values: np.ndarray) -> str:
 
 Sigma = Annotated[str, typer.Option(metavar="GRID", help="Standard deviations sigma/l of the object "
                                                         "position [l], in [0.001, 1000].")]
-Targets = Annotated[str | None, typer.Option(metavar="GRID", help=f"Target positions x_t/l [l], within "
-                                                                 f"the swept offsets [default: {DEFAULT_TARGETS} "
-                                                                 "up to the largest offset].")]
+Targets = Annotated[str | None, typer.Option(metavar="GRID", help=f"Target positions x_t/l [l], on the "
+                                                                 "hand (|x_t| up to its reach at rest) "
+                                                                 f"[default: {DEFAULT_TARGETS}].")]
 Rule = Annotated[str | None, typer.Option(metavar="RULE", help=f"Grasps inside the range: {' or '.join(RANGE_RULES)} "
                                                "[default: envelope].")]
 ReadMechanics = Annotated[str | None, typer.Option(
@@ -214,7 +214,7 @@ def _quality(path: Path, sigma: str, targets: str | None, range_rule: str | None
     if rule not in RANGE_RULES:
         raise InvalidParameterError("--range-rule", rule, f"one of {', '.join(RANGE_RULES)}")
     return quality(ds, sigma=parse_grid(sigma, "--sigma"),
-                   x_t=None if targets is None else parse_grid(targets, "--targets"),
+                   x_t=parse_grid(targets or DEFAULT_TARGETS, "--targets"),
                    range_rule=cast(RangeRule, rule)), False
 
 
