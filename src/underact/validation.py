@@ -42,8 +42,9 @@ anything, not where results look odd:
   ``force_limit`` or none is.
 * ``sigma`` in [0.001, 1000] l: the paper uses 0.1-1.5; at 1e300 the
   Gaussian weights underflow to 0/0.
-* ``x_t`` targets in [-4, 4] l, and on the hand: ``|x_t|`` at most the hand's
-  reach at rest (1.248 l for the paper's hand; the paper's targets reach 0.85).
+* ``x_t`` targets on the hand: ``|x_t|`` at most the hand's reach at rest
+  (1.248 l for the paper's hand, never more than 2 l; the paper's targets
+  reach 0.85).
 * ``link_length`` l in [1e-4, 10] m, ``proximal_stiffness``/``distal_stiffness``
   in [1e-6, 1e4] N m/rad, SI ``skin_stiffness`` > 0 N/m: micro-grippers to
   industrial hands; zero is refused, never replaced by a default.
@@ -152,7 +153,7 @@ LIMITS: dict[str, Limit] = {lim.name: lim for lim in (
     _limit("friction", "--friction", "", 0.0, 10.0),
     _limit("force_limit", "--force-limit", "k1/l", 1e-6, 1e6),
     _limit("sigma", "--sigma", "l", 1e-3, 1e3),
-    _limit("x_t", "--targets", "l", -4.0, 4.0),
+    _limit("x_t", "--targets", "l", -2.0, 2.0),
     _limit("link_length", "--link-length", "m", 1e-4, 10.0),
     _limit("proximal_stiffness", "--proximal-stiffness", "N m/rad", 1e-6, 1e4),
     _limit("distal_stiffness", "--distal-stiffness", "N m/rad", 1e-6, 1e4),
@@ -254,8 +255,13 @@ def check_fits(radius: float, half_gap: float, name: str = "object_radius",
 
 
 def grid_points(start: float, stop: float, step: float) -> int:
-    """Number of points of the range ``start:stop:step`` (stop included within 1e-9 of a step)."""
-    return math.floor((stop - start) / step + 1e-9) + 1
+    """Number of points of the range ``start:stop:step`` (stop included within 1e-9 of a step).
+
+    A count too large for a float (``1:2:5e-324``) is returned as ``2**63``.
+    """
+    with np.errstate(over="ignore"):
+        q = (stop - start) / step + 1e-9
+    return math.floor(q) + 1 if math.isfinite(q) else 2**63
 
 
 def parse_grid(text: str, name: str = "grid") -> NDArray[np.float64]:
@@ -296,11 +302,16 @@ def parse_grid(text: str, name: str = "grid") -> NDArray[np.float64]:
     start, stop, step = numbers
     if step <= 0 or stop < start:
         raise InvalidParameterError(name, text, "a non-empty range start:stop:step with step > 0 and stop >= start")
-    n = grid_points(start, stop, step)
-    if n > MAX_GRASPS:
-        raise InvalidParameterError(name, text, f"a range of at most {MAX_GRASPS:,} points "
-                                    f"(this one has {n:.3g}; {estimate(n)})")
+    n = check_points(grid_points(start, stop, step), name, text)
     return np.round(start + np.arange(n) * step, 10)
+
+
+def check_points(n: int, name: str, text: object) -> int:
+    """Refuse a grid axis of more than :data:`MAX_GRASPS` points before it is allocated."""
+    if n > MAX_GRASPS:
+        raise InvalidParameterError(name, text, f"a grid of at most {MAX_GRASPS:,} points "
+                                    f"(this one has {n:.3g}; {estimate(n)})")
+    return n
 
 
 def _duration(seconds: float) -> str:
@@ -411,14 +422,14 @@ def hand_reach(phi1: float, phi2: float) -> float:
 
 def check_targets(x_t: ArrayLike, reach: float, name: str = "x_t") -> NDArray[np.float64]:
     """Targets on the hand: ``|x_t| <= reach`` (:func:`hand_reach`), distinct, finite."""
-    v = np.atleast_1d(LIMITS["x_t"].check_values(x_t, name))
+    on_hand = Limit(name, LIMITS["x_t"].flag, "l", -reach, reach)
+    try:
+        v = np.atleast_1d(on_hand.check_values(x_t, name))
+    except InvalidParameterError as exc:
+        raise InvalidParameterError(name, exc.value, f"{exc.allowed}, the reach of the hand at rest "
+                                    "(a target outside the hand)") from None
     if np.unique(v).size != v.size:
         raise InvalidParameterError(name, x_t, "distinct values")
-    outside = np.abs(v) > reach * (1 + 1e-12)
-    if np.any(outside):
-        raise InvalidParameterError(
-            name, float(v[outside][0]),
-            f"|x_t| <= {reach:.4g} l, the reach of the hand at rest (a target outside the hand)")
     return v
 
 

@@ -116,7 +116,7 @@ def cli_errors(flags: Mapping[str, str] | None = None) -> Iterator[None]:
         yield
     except InvalidParameterError as exc:
         fail(str(InvalidParameterError(flag_for(exc.name, flags), exc.value, exc.allowed)))
-    except (UnderactError, OSError, ImportError) as exc:
+    except (UnderactError, OSError, ImportError, NotImplementedError) as exc:
         fail(str(exc))
 
 

@@ -24,9 +24,8 @@ from ..sweep import BACKENDS, Backend, sweep
 from ..validation import (
     DEFAULT_MECHANICS,
     LIMITS,
-    MAX_GRASPS,
     check,
-    estimate,
+    check_points,
     grid_points,
     parse_grid,
     parse_rest_angles,
@@ -78,10 +77,7 @@ def _offsets(step_text: str, stop_text: str) -> np.ndarray:
         raise InvalidParameterError("--xc-step", step_text, "> 0, in l")
     if stop < 0:
         raise InvalidParameterError("--xc-stop", stop_text, ">= 0, in l")
-    n = grid_points(0.0, stop, step)
-    if n > MAX_GRASPS:
-        raise InvalidParameterError("--xc-step", step_text, f"a step giving at most {MAX_GRASPS:,} "
-                                    f"offsets (this one gives {n:.3g}; {estimate(n)})")
+    check_points(grid_points(0.0, stop, step), "--xc-step", step_text)
     return dh.offsets(step, stop)
 
 

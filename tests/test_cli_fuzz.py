@@ -1,0 +1,165 @@
+"""A fuzz test of the command line: random argument lists for grasp, sweep, quality and best.
+
+Hypothesis draws argument lists mixing valid values with numbers of every
+magnitude and sign, NaN, infinities, text, malformed ranges and odd option
+combinations. Whatever the input, a command must end with exit code 0 or 2,
+print no traceback, print exactly one non-empty error line on exit code 2,
+and print no NaN or infinity on exit code 0 (undefined values are said in
+words). The grid limit is lowered to 3,000 grasps so that every accepted
+sweep stays fast and every larger one exercises the refusal.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from unittest import mock
+
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+from underact import validation
+from underact.cli import app
+
+runner = CliRunner()
+#: Grid limit during the fuzz test [grasps].
+FUZZ_MAX_GRASPS = 3000
+NAN_OR_INF = re.compile(r"\b(nan|inf|infinity)\b", re.IGNORECASE)
+
+WEIRD = ["0", "-0", "1e-300", "-1e-300", "1e300", "1e308", "5e-324", "nan", "NaN", "inf", "-inf",
+         "abc", "", " ", "1e", "0x10", "--", "1;2", "1,,2", ",", ":", "::", "1:2", "1:2:3:4",
+         "0.1:0.9:1e-12", "0.1:0.9:0", "0.9:0.1:0.1", "0:1:-0.1", "0:1:nan", "-1:1:0.5",
+         "1e-3", "1e3", "1000.0001", "10", "2", "1.999", "-1", "4", "5", "1e6", "1e9"]
+
+
+def numbers() -> st.SearchStrategy[str]:
+    """Text of numbers of every magnitude and sign, special values and junk."""
+    return st.one_of(
+        st.floats(allow_nan=True, allow_infinity=True).map(repr),
+        st.integers(-10**30, 10**30).map(str),
+        st.sampled_from(WEIRD),
+        st.text(alphabet=st.characters(blacklist_categories=("Cs",)), max_size=6),
+    )
+
+
+def grids(valid: list[str]) -> st.SearchStrategy[str]:
+    """Valid grids of the option (often), or anything (a range, a list, a number)."""
+    ranges = st.builds(lambda a, b, c: f"{a}:{b}:{c}", numbers(), numbers(), numbers())
+    lists = st.lists(numbers(), min_size=1, max_size=3).map(",".join)
+    valid_values = st.sampled_from(valid)
+    return st.one_of(valid_values, valid_values, valid_values, valid_values, valid_values,
+                     numbers(), ranges, lists)
+
+
+HAND = {
+    "--torque-ratio": grids(["1", "0.5", "2", "0.5,1.5", "0.5:2:0.5", "1e-3", "1e3"]),
+    "--rest-angles": grids(["25,45", "30,30", "10,0", "60,20", "89,0.5", "100,0.5", "89,89", "25"]),
+    "--stiffness-ratio": grids(["1", "0.5", "3"]),
+    "--friction": grids(["2", "0", "0.5", "10"]),
+    "--skin-stiffness": grids(["1000", "10", "1e9"]),
+    "--force-limit": grids(["1", "0.1", "1e-6", "1e6"]),
+    "--scenario": st.sampled_from(["1", "1a", "2", "2b", "3", "1,2", "1,1a", "", "1,1"]),
+    "--mechanics": st.sampled_from(["paper", "contacts", "newton", ""]),
+    "--side-contact": st.sampled_from(["fail", "wrap", "both", "fail,wrap", "roll"]),
+    "--distal-force": st.sampled_from(["derived", "paper", "both", "derived,paper"]),
+    "--travel": grids(["0", "0.05", "0.09", "2"]),
+}
+GRASP = {
+    **HAND,
+    "--radius": grids(["0.5", "0.1", "0.9", "1.2", "1.3", "2"]),
+    "--xc": grids(["0", "0.1", "-0.2", "0.5", "1.7", "1.8"]),
+    "--link-length": grids(["0.075", "0", "0.2"]),
+    "--proximal-stiffness": grids(["0.1", "0", "1"]),
+    "--json": st.none(),
+    "--bogus": numbers(),
+}
+SWEEP = {
+    **HAND,
+    "--radius": grids(["0.5", "0.3,0.9", "0.1:0.9:0.4", "2", "1.3"]),
+    "--xc-step": grids(["0.25", "0.1", "0.05", "1e-6"]),
+    "--xc-stop": grids(["0.5", "1", "0", "3.9", "4"]),
+    "--jobs": st.sampled_from(["1", "2", "16", "0", "-1", "two", "1.5"]),
+    "--backend": st.sampled_from(["serial", "process", "gpu"]),
+    "--dask-address": st.sampled_from(["tcp://127.0.0.1:1", ""]),
+    "--quiet": st.none(),
+}
+READ = {
+    "--sigma": grids(["1.5", "0.1", "1.5,0.5,0.1", "1e300", "0"]),
+    "--targets": grids(["0:0.4:0.1", "0", "0,0.2", "5", "1.2", "-0.3"]),
+    "--range-rule": st.sampled_from(["envelope", "strict", "loose"]),
+    "--mechanics": st.sampled_from(["paper", "contacts", "x"]),
+}
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory) -> dict[str, Path]:
+    """Input files of quality and best: sweeps (normal, no success, one size), a quality file, junk."""
+    folder = tmp_path_factory.mktemp("fuzz")
+    grid = ["--xc-step", "0.05", "--xc-stop", "0.6", "--torque-ratio", "0.5:2:0.5", "-q"]
+    made = {"sweep": ["-r", "0.3,0.9", *grid], "nosuccess": ["-r", "0.5", *grid, "--force-limit", "1e-6"],
+            "norange": ["-r", "0.5", "--torque-ratio", "1000", "--xc-step", "0.1", "-q"]}
+    out = {}
+    for name, args in made.items():
+        out[name] = folder / f"{name}.nc"
+        assert runner.invoke(app, ["sweep", "-o", str(out[name]), *args]).exit_code == 0
+    out["quality"] = folder / "q.nc"
+    assert runner.invoke(app, ["quality", str(out["sweep"]), "-o", str(out["quality"])]).exit_code == 0
+    out["junk"] = folder / "junk.nc"
+    out["junk"].write_text("not a NetCDF file")
+    out["missing"] = folder / "missing.nc"
+    out["folder"] = folder
+    return out
+
+
+@st.composite
+def command_lines(draw: st.DrawFn, files: dict[str, Path]) -> list[str]:
+    command = draw(st.sampled_from(["grasp", "sweep", "quality", "best"]))
+    options = {"grasp": GRASP, "sweep": SWEEP, "quality": READ, "best": READ}[command]
+    args = [command]
+    if command in ("quality", "best"):
+        args.append(str(files[draw(st.sampled_from(["sweep", "nosuccess", "norange", "quality", "junk",
+                                                   "missing"]))]))
+    elif command == "sweep":  # a small grid first; drawn options override it
+        args += ["-r", "0.5", "--xc-step", "0.25", "--torque-ratio", "1", "-q", "--backend", "serial"]
+    if command in ("sweep", "quality"):
+        name = draw(st.sampled_from(["out.nc", "out.zarr", "out.txt", "nofolder/out.nc"]))
+        args += ["-o", str(files["folder"] / f"{draw(st.integers(0, 3))}-{name}")]
+    for flag in draw(st.lists(st.sampled_from(sorted(options)), max_size=4)):
+        value = draw(options[flag])
+        args += [flag] if value is None else [flag, value]
+    return args
+
+
+def check_command_line(args: list[str]) -> None:
+    with mock.patch.object(validation, "MAX_GRASPS", FUZZ_MAX_GRASPS):
+        result = runner.invoke(app, args)
+    event(f"{args[0]} exit {result.exit_code}")
+    context = f"underact {' '.join(args)!r}\nstdout: {result.stdout}\nstderr: {result.stderr}"
+    assert result.exit_code in (0, 2), f"exit {result.exit_code}: {result.exception!r}\n{context}"
+    assert result.exception is None or isinstance(result.exception, SystemExit), context
+    assert "Traceback" not in result.stdout + result.stderr, context
+    if result.exit_code == 2:
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("underact: error: ") and len(lines[0]) > 17, context
+    else:
+        assert not NAN_OR_INF.search(result.stdout), context
+
+
+FUZZ = settings(deadline=None, derandomize=True, database=None,
+                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
+                                       HealthCheck.data_too_large])
+
+
+@settings(FUZZ, max_examples=200)
+@given(data=st.data())
+def test_cli_fuzz(files, data):
+    check_command_line(data.draw(command_lines(files)))
+
+
+@pytest.mark.slow
+@settings(FUZZ, max_examples=2000)
+@given(data=st.data())
+def test_cli_fuzz_long(files, data):
+    check_command_line(data.draw(command_lines(files)))

@@ -1,0 +1,280 @@
+"""Issue 10, parts 4-6: inputs once accepted and ignored, results from nothing, and the help.
+
+Each test is a reproduction line of the issue; on 0.1.0 each one failed
+(the input was used, ignored or crashed; ``best`` recommended from no
+success; the help ate the units).
+"""
+
+from __future__ import annotations
+
+import re
+import shlex
+import time
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from underact import validation
+from underact.cli import app
+from underact.design import HandDesign
+from underact.errors import InvalidParameterError
+from underact.io import read_dataset
+from underact.sweep import sweep
+
+runner = CliRunner()
+SMALL = ["--xc-step", "0.05", "--xc-stop", "0.6", "--torque-ratio", "0.5:2:0.5", "-q"]
+
+
+def refused(args: list[str], flag: str) -> str:
+    """Run ``args``; assert exit code 2 and one error line naming ``flag``; return it."""
+    result = runner.invoke(app, args)
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code == 2, (result.exit_code, result.output)
+    assert len(lines) == 1 and lines[0].startswith("underact: error: ") and flag in lines[0], lines
+    assert "Traceback" not in result.output and "╭" not in result.output
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    return tmp_path_factory.mktemp("issue10")
+
+
+# --- part 5: one validation -----------------------------------------------------------
+
+def test_travel_ignored_by_scenario_is_refused(folder):
+    refused(["sweep", "-o", str(folder / "t.nc"), "--scenario", "1", "--travel", "0.1", *SMALL], "--travel")
+    refused(["grasp", "--scenario", "2", "--travel", "0.1"], "--travel")
+    with pytest.raises(InvalidParameterError, match="^travel"):
+        sweep(0.5, [0.0, 0.1], 1.0, scenario=["1", "1a"], travel=0.1)
+
+
+@pytest.mark.parametrize("args", [["grasp", "--link-length", "0"], ["grasp", "--proximal-stiffness", "0"],
+                                  ["grasp", "--link-length", "-0.1"]])
+def test_zero_hardware_is_refused_not_replaced(args):
+    refused(args, args[1])
+
+
+@pytest.mark.parametrize(("args", "flag"), [
+    (["grasp", "--radius", "1e-300"], "--radius"),
+    (["grasp", "--friction", "1e100"], "--friction"),
+    (["grasp", "--skin-stiffness", "1e-3"], "--skin-stiffness"),
+    (["grasp", "--torque-ratio", "1e-9"], "--torque-ratio"),
+    (["sweep", "-o", "x.nc", "--radius", "1e-300"], "--radius"),
+    (["sweep", "-o", "x.nc", "--friction", "1e100"], "--friction"),
+])
+def test_meaningless_extremes_are_refused_with_the_range(args, flag, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert "must be a finite number in [" in refused(args, flag)
+
+
+def test_huge_grid_is_refused_before_any_work(folder):
+    """0.1:0.9:1e-12 is 8e11 radii: refused with its cost, before any allocation."""
+    start = time.perf_counter()
+    line = refused(["sweep", "-o", str(folder / "h.nc"), "--radius", "0.1:0.9:1e-12"], "--radius")
+    assert time.perf_counter() - start < 5
+    assert re.search(r"about .* on 1 core and .* TiB of memory", line)
+    line = refused(["sweep", "-o", str(folder / "h.nc"), "--radius", "0.1:0.9:0.0001",
+                    "--torque-ratio", "0.1:3:0.001"], "grid")
+    assert "100,000,000 grasps" in line
+
+
+def test_targets_outside_the_hand_are_refused(folder):
+    path = folder / "s.nc"
+    assert runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.3,0.9", *SMALL]).exit_code == 0
+    assert "1.248" in refused(["best", str(path), "--targets", "5"], "--targets")
+    refused(["quality", str(path), "-o", str(folder / "q5.nc"), "--targets", "0,1.3"], "--targets")
+
+
+def test_dask_address_needs_the_dask_backend(folder):
+    start = time.perf_counter()
+    refused(["sweep", "-o", str(folder / "d.nc"), "--dask-address", "tcp://127.0.0.1:1", *SMALL],
+            "--dask-address")
+    refused(["sweep", "-o", str(folder / "d.nc"), "--backend", "dask", "--dask-address",
+             "tcp://127.0.0.1:1", "--jobs", "2", *SMALL], "--jobs")
+    assert time.perf_counter() - start < 5
+
+
+def test_jobs_above_the_cores_are_capped_with_a_note(folder):
+    cores = validation.available_cores()
+    result = runner.invoke(app, ["sweep", "-o", str(folder / "j.nc"), "-r", "0.5", *SMALL,
+                                 "--jobs", str(cores + 14)])
+    assert result.exit_code == 0, result.output
+    assert f"capped to the {cores} available core" in result.stderr
+    assert validation.check_jobs(cores + 14) == (cores, f"jobs = {cores + 14} capped to the {cores} "
+                                                 f"available core{'s' if cores > 1 else ''}")
+
+
+def test_one_radius_limit_in_grasp_and_sweep(folder):
+    """r = 2 cannot pass between the fingertips (half gap 1.248 l): refused by both."""
+    refused(["grasp", "--radius", "2"], "--radius")
+    refused(["sweep", "-o", str(folder / "r.nc"), "--radius", "2", *SMALL], "--radius")
+    line = refused(["sweep", "-o", str(folder / "r.nc"), "--radius", "1.3", *SMALL], "--radius")
+    assert "1.248" in line
+    with pytest.raises(InvalidParameterError, match="^r = "):
+        sweep([0.5, 1.3], [0.0, 0.1], 1.0)
+
+
+@pytest.mark.parametrize("angles", ["100,0.5", "0,45", "25,180", "89,89", "80,170"])
+def test_one_rest_angle_range_everywhere(angles, folder):
+    """(100, 0.5) leans past the centerline; 89/89 and 80/170 cross the fingers."""
+    refused(["grasp", "--rest-angles", angles], "--rest-angles")
+    refused(["sweep", "-o", str(folder / "a.nc"), "--rest-angles", angles, *SMALL], "--rest-angles")
+    phi = tuple(float(a) for a in angles.split(","))
+    with pytest.raises(InvalidParameterError, match="^rest_angles"):
+        HandDesign(rest_angles=phi)
+    with pytest.raises(InvalidParameterError, match="^rest_proximal|^rest_distal"):
+        sweep(0.3, [0.0, 0.1], 1.0, rest_proximal=phi[0], rest_distal=phi[1])
+
+
+def test_rest_angles_accepted_everywhere_alike(folder):
+    HandDesign(rest_angles=(60.0, 20.0))
+    assert runner.invoke(app, ["grasp", "--rest-angles", "60,20", "-r", "0.3"]).exit_code == 0
+    result = runner.invoke(app, ["sweep", "-o", str(folder / "ok.nc"), "--rest-angles", "60,20",
+                                 "-r", "0.3", *SMALL])
+    assert result.exit_code == 0, result.output
+
+
+@pytest.mark.parametrize(("args", "flag"), [
+    (["grasp", "--radius", "abc"], "--radius"),
+    (["grasp", "--xc", "1.8"], "--xc"),
+    (["grasp", "--rest-angles", "100,0.5"], "--rest-angles"),
+    (["grasp", "--jobs", "2"], "--jobs"),
+    (["sweep", "-o", "x.nc", "--jobs", "two"], "--jobs"),
+    (["sweep", "-o", "x.nc", "--side-contact", "both"], "--side-contact"),
+    (["sweep", "-o", "x.nc", "--distal-force", "both"], "--distal-force"),
+    (["grasp", "--mechanics", "contacts"], "--mechanics"),
+    (["sweep", "-o", "x.nc", "--mechanics", "contacts", "-r", "0.5", "--xc-step", "0.5", "-q"],
+     "contact engine"),
+])
+def test_errors_name_the_flag_on_one_line(args, flag, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    line = refused(args, flag)
+    assert "object_radius" not in line and "rest_angles[0]" not in line
+
+
+# --- part 4: empty or degenerate results -------------------------------------------
+
+@pytest.fixture(scope="module")
+def no_range_file(folder):
+    """tau_r/k_r = 1000: one success (at the centre), no grasp range from it."""
+    path = folder / "norange.nc"
+    result = runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.5,0.9", "--torque-ratio", "1000",
+                                 "--xc-step", "0.1", "-q"])
+    assert result.exit_code == 0, result.output
+    return path
+
+
+@pytest.mark.parametrize("extra", [[], ["--range-rule", "strict"], ["--sigma", "0.1"]])
+def test_best_recommends_nothing_from_nothing(no_range_file, extra):
+    result = runner.invoke(app, ["best", str(no_range_file), *extra])
+    assert result.exit_code == 0, result.output
+    out = result.stdout
+    assert "no recommendation" in out and "r/l = 0.5: no grasp range" in out
+    assert "1000" not in out  # the only torque ratio is not recommended
+
+
+def test_quality_file_flags_sizes_without_success(no_range_file, folder):
+    out = folder / "norange-q.nc"
+    result = runner.invoke(app, ["quality", str(no_range_file), "-o", str(out)])
+    assert result.exit_code == 0 and "have no grasp range (no_range)" in result.stdout
+    qds = read_dataset(out)
+    assert qds["no_range"].values.tolist() == [True, True]
+    assert qds["no_success"].dims == ("r",) and qds.attrs["grasps"] == 22
+    assert (qds["Q"] == 0).all()
+
+
+def test_force_limited_sizes_say_what_the_choice_rests_on(folder):
+    """--force-limit 1e-6: every grasp exceeds it; the envelope rule still ranks them, and says so,
+    the strict rule has nothing to rank."""
+    path = folder / "limited.nc"
+    assert runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.5", *SMALL,
+                               "--force-limit", "1e-6"]).exit_code == 0
+    envelope = runner.invoke(app, ["best", str(path)]).stdout
+    assert "every grasp exceeds the force limit" in envelope
+    strict = runner.invoke(app, ["best", str(path), "--range-rule", "strict"]).stdout
+    assert "no recommendation" in strict and "no successful grasp" in strict
+
+
+def test_quality_file_options_are_not_ignored(folder):
+    sweep_file, qfile = folder / "s2.nc", folder / "s2-q.nc"
+    assert runner.invoke(app, ["sweep", "-o", str(sweep_file), "-r", "0.3,0.9", *SMALL]).exit_code == 0
+    assert runner.invoke(app, ["quality", str(sweep_file), "-o", str(qfile), "--sigma", "1.5,0.1",
+                               "--targets", "0:0.4:0.1"]).exit_code == 0
+    refused(["best", str(qfile), "--range-rule", "strict", "--sigma", "1.5"], "--range-rule")
+    refused(["best", str(qfile), "--targets", "0,0.2", "--sigma", "1.5"], "--targets")
+    refused(["best", str(qfile), "--sigma", "0.5"], "--sigma")
+    refused(["quality", str(qfile), "-o", str(folder / "qq.nc")], "quality measures")
+    same = runner.invoke(app, ["best", str(qfile), "--sigma", "0.1", "--targets", "0:0.4:0.1",
+                               "--range-rule", "envelope"])
+    assert same.exit_code == 0, same.output
+
+
+# --- part 6: help ------------------------------------------------------------------
+
+def help_text(*command: str) -> str:
+    result = runner.invoke(app, [*command, "--help"])
+    assert result.exit_code == 0
+    return result.stdout
+
+
+def test_help_shows_units_and_no_bool_metavar():
+    for command in ("grasp", "sweep"):
+        text = help_text(command)
+        assert "[k1/l^2]" in text and "[k1/l]" in text and "[deg]" in text
+        assert "<bool>" not in text and "both" not in text
+    assert "<bool>" not in help_text("reproduce")
+
+
+def test_commands_listed_in_order():
+    text = help_text()
+    names = [ln.split()[0] for ln in text.split("Commands:")[1].strip().splitlines()]
+    assert names == ["grasp", "sweep", "quality", "best", "reproduce", "crosscheck"]
+
+
+@pytest.mark.parametrize(("command", "options"), [
+    ("grasp", ["-r, --radius", "--rest-angles PHI1,PHI2", "--mechanics", "-o, --out"]),
+    ("sweep", ["-r, --radius", "--rest-angles PHI1,PHI2", "--mechanics", "-o, --out",
+               "-q, --quiet", "-j, --jobs N"]),
+    ("quality", ["--mechanics", "-o, --out"]),
+    ("best", ["--mechanics"]),
+    ("reproduce", ["--mechanics", "-o, --out", "-q, --quiet", "-j, --jobs N"]),
+])
+def test_one_vocabulary_and_short_flags(command, options):
+    text = " ".join(help_text(command).split())
+    for option in options:
+        assert option in text, option
+
+
+def examples(command: str) -> list[list[str]]:
+    """Command lines listed under "Examples:" in a command's help."""
+    text = help_text(command).split("Examples:")[1]
+    return [shlex.split(line)[1:] for line in text.splitlines() if line.strip().startswith("underact ")]
+
+
+@pytest.mark.parametrize("command", ["grasp", "sweep", "quality", "best"])
+def test_help_examples_run(command, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    lines = examples(command)
+    assert lines
+    for args in lines:
+        result = runner.invoke(app, args)
+        assert result.exit_code == 0, (args, result.output)
+        assert not re.search(r"\bnan\b", result.stdout)
+
+
+@pytest.mark.slow
+def test_reproduce_help_example_runs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for args in examples("reproduce"):
+        result = runner.invoke(app, args)
+        assert result.exit_code == 0, (args, result.output)
+
+
+def test_mechanics_default_comes_from_the_options():
+    from underact.core.options import MECHANICS
+
+    for command in ("grasp", "sweep", "reproduce"):
+        assert f"[default: {MECHANICS[0]}]" in " ".join(help_text(command).split())
+    assert np.isin(validation.DEFAULT_MECHANICS, MECHANICS)
