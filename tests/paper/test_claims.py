@@ -206,3 +206,39 @@ def test_check_all_runs_every_check_in_order():
     assert [r.id for r in results] == ["1", "2", "3", "4a", "4b", "5", "6a", "6b", "6c", "6d",
                                        "7", "8", "9", "10"]
     assert all(isinstance(r.details["tolerance"], str) for r in results)
+
+
+def zero_quality() -> xr.Dataset:
+    """Q = 0 everywhere: no size has a grasp range, nothing to recommend from."""
+    q = quality_ds(lambda r, s: 1.0)
+    return q.copy(data={"Q": np.zeros_like(q["Q"].values)})
+
+
+def test_claim10_from_zero_over_zero_is_undefined():
+    """Both scenarios with Q = 0 everywhere: the ratios are 0/0, not 1 ("holds" on 0.1.0)."""
+    res = claims.one_actuator_enough(zero_quality(), zero_quality())
+    assert not res.defined and not res.holds and res.verdict == claims.UNDEFINED
+    assert "undefined" in res.measured and "1.00" not in res.measured
+
+
+def test_claims_without_data_are_undefined():
+    """No enveloped grasp at all: claim 1 has no pair of steps to compare, claim 9 no force."""
+    nothing = sweep_ds(np.full((RADII.size, TORQUE.size), -1.0), force_field(-0.3))
+    for check in (claims.force_falls_with_torque_ratio, claims.range_falls_with_torque_ratio,
+                  claims.range_within_proximal_reach):
+        res = check(nothing)
+        assert res.verdict == "undefined", (res.id, res.measured)
+    assert claims.two_actuator_forces(nothing, nothing).verdict == "undefined"
+    for check in (claims.poor_sensing_optimum, claims.small_object_optimum, claims.large_object_optimum,
+                  claims.best_worst_case, claims.average_good_above, claims.good_sensing_shift):
+        res = check(zero_quality())
+        assert res.verdict == "undefined" and "undefined" in res.measured, res.id
+
+
+def test_report_says_undefined():
+    from underact.paper.report import claims_table, tally
+
+    res = [claims.one_actuator_enough(zero_quality(), zero_quality()),
+           claims.one_actuator_enough(quality_ds(lambda r, s: 1.0), quality_ds(lambda r, s: 1.0))]
+    assert [row[-1] for row in claims_table(res).rows] == ["undefined", "holds"]
+    assert tally(res).startswith("1 of 2 claims hold, 1 undefined")

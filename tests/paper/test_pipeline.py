@@ -51,9 +51,10 @@ def test_report_has_a_claims_row_per_claim(quick_run):
     ids = [c.id for c in quick_run.claims]
     assert len(ids) == len(CHECKS)
     for claim in quick_run.claims:
-        row = re.search(rf"^\| {re.escape(claim.id)} \| .*\| (holds|does not hold) \|$", table, re.M)
+        row = re.search(rf"^\| {re.escape(claim.id)} \| .*\| (holds|does not hold|undefined) \|$",
+                        table, re.M)
         assert row, claim.id
-        assert row.group(1) == ("holds" if claim.holds else "does not hold")
+        assert row.group(1) == claim.verdict
         assert claim.measured in row.group(0)
 
 
