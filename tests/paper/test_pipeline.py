@@ -111,7 +111,7 @@ def test_cli_quiet_run_reuses_the_caches(quick_run):
     assert result.exit_code == 0, result.output
     assert f"reused cached sweeps: {', '.join(names)}" in result.output
     held = sum(c.holds for c in quick_run.claims)
-    assert f"claims: {held} of {len(quick_run.claims)} hold" in result.output
+    assert f"{held} of {len(quick_run.claims)} claims hold" in result.output
 
 
 def test_cli_rejects_zero_jobs(tmp_path):

@@ -32,4 +32,4 @@ def reproduce_command(
         typer.echo(f"reused cached sweeps: {', '.join(reused)}")
     typer.echo(f"{len(result.figures)} figures and the report written to {result.out} "
                f"in {result.seconds:.1f} s")
-    typer.echo(f"claims: {tally(result.claims)} (envelope rule); see {result.report_md}")
+    typer.echo(f"{tally(result.claims)} (envelope rule); see {result.report_md}")
