@@ -278,3 +278,13 @@ def test_mechanics_default_comes_from_the_options():
     for command in ("grasp", "sweep", "reproduce"):
         assert f"[default: {MECHANICS[0]}]" in " ".join(help_text(command).split())
     assert np.isin(validation.DEFAULT_MECHANICS, MECHANICS)
+
+
+def test_centre_only_sweep_recommends_nothing(folder):
+    """--xc-stop 0: one offset, so no range has a width (Q_xcmax = 0): nothing to recommend."""
+    path = folder / "centre.nc"
+    assert runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.5", "--xc-stop", "0",
+                               "--torque-ratio", "0.5,1", "-q"]).exit_code == 0
+    result = runner.invoke(app, ["best", str(path)])
+    assert result.exit_code == 0 and "no recommendation" in result.stdout
+    refused(["best", str(path), "--sigma", "1e300"], "--sigma")
