@@ -92,12 +92,17 @@ class Limit:
     high_open: bool = False
 
     @property
-    def allowed(self) -> str:
-        """The range in words, e.g. ``a finite number in [0.001, 2) l``."""
+    def interval(self) -> str:
+        """The range, e.g. ``[0.001, 2)``."""
         lo = "(" if self.low_open else "["
         hi = ")" if self.high_open else "]"
+        return f"{lo}{self.low:g}, {self.high:g}{hi}"
+
+    @property
+    def allowed(self) -> str:
+        """The range in words, e.g. ``a finite number in [0.001, 2) l``."""
         unit = f" {self.units}" if self.units else ""
-        return f"a finite number in {lo}{self.low:g}, {self.high:g}{hi}{unit}"
+        return f"a finite number in {self.interval}{unit}"
 
     def ok(self, v: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Element-wise: finite and inside the range."""

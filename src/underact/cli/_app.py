@@ -140,13 +140,13 @@ def check_mechanics(value: str) -> str:
 #: Help of every numeric model option, by key of :data:`underact.validation.LIMITS`:
 #: one text whatever the command.
 HELP = {
-    "object_radius": "Object radius r/l [l], in [0.001, 2) and below half the fingertip gap.",
-    "torque_ratio": "Torque ratio tau_r/k_r [-], in [0.001, 1000].",
-    "stiffness_ratio": "Stiffness ratio k_r = k2/k1 [-], in [0.001, 1000].",
-    "friction": "Coefficient of friction mu [-], in [0, 10].",
-    "skin_stiffness": "Skin stiffness k_s [k1/l^2], in [10, 1e9].",
-    "force_limit": "Limit on the unbalanced force F_Ru l/k1 [k1/l], in [1e-6, 1e6].",
-    "travel": "Forward travel y/l after first contact [l], in [0, 2]; scenario 1a only.",
+    "object_radius": "Object radius r/l [l], in {} and below half the fingertip gap.",
+    "torque_ratio": "Torque ratio tau_r/k_r [-], in {}.",
+    "stiffness_ratio": "Stiffness ratio k_r = k2/k1 [-], in {}.",
+    "friction": "Coefficient of friction mu [-], in {}.",
+    "skin_stiffness": "Skin stiffness k_s [k1/l^2], in {}.",
+    "force_limit": "Limit on the unbalanced force F_Ru l/k1 [k1/l], in {}.",
+    "travel": "Forward travel y/l after first contact [l], in {}; scenario 1a only.",
 }
 #: Short flags, the same in every command that has the option.
 SHORT = {"object_radius": "-r"}
@@ -158,7 +158,7 @@ def number(key: str, metavar: str = "NUMBER") -> Any:
     ``metavar`` is ``NUMBER`` for one value, ``GRID`` where a list or range is taken.
     """
     names = [LIMITS[key].flag] + ([SHORT[key]] if key in SHORT else [])
-    return typer.Option(*names, metavar=metavar, help=HELP[key])
+    return typer.Option(*names, metavar=metavar, help=HELP[key].format(LIMITS[key].interval))
 
 
 Out = Annotated[Path, typer.Option("--out", "-o", metavar="FILE", help="Output file, .nc or .zarr.")]
@@ -173,8 +173,8 @@ Scenario = Annotated[str, typer.Option(
     "--scenario", metavar="NAME", help=f"Grasp scenario (Section 2.2): {', '.join(SCENARIOS)}.")]
 RestAngles = Annotated[str, typer.Option(
     "--rest-angles", metavar="PHI1,PHI2",
-    help="Rest angles phi1,phi2 [deg]: proximal link from the palm line in (0, 90), distal "
-         "relative to it in [0, 180), fingertips apart.")]
+    help=f"Rest angles phi1,phi2 [deg]: proximal link from the palm line in {LIMITS['phi1'].interval}, "
+         f"distal relative to it in {LIMITS['phi2'].interval}, fingertips apart.")]
 SideContact = Annotated[str, typer.Option(
     "--side-contact", metavar="RULE", help="Link 4 touching along its side before link 3: fail or "
                                            "wrap (OPEN-QUESTIONS 4).")]
