@@ -19,9 +19,10 @@ from .core.analytic import chain as sc
 from .core.batch import CHAIN_ONLY
 from .core.options import DEFAULT_MECHANICS, check_option
 from .core.outcomes import Outcome
-from .design import GraspObject, HandDesign, check_number
+from .design import GraspObject, HandDesign
 from .errors import InvalidParameterError
 from .parameters.dollar_howe_2011 import CITATION
+from .validation import check
 
 
 @dataclass(frozen=True)
@@ -120,6 +121,7 @@ class GraspResult:
                 "travel": self.travel,
                 "side_contact": self.side_contact,
                 "distal_force": self.distal_force,
+                "mechanics": self.mechanics,
             },
             "units": "lengths in l, torques in k1, forces in k1/l, angles in rad",
             "object_center": list(self.object_center),
@@ -193,7 +195,7 @@ def simulate(
     hand : the hand design.
     obj : the object; it must fit the hand (:meth:`GraspObject.check_fits`).
     scenario : "1", "1a", "2" or "2b" (see :mod:`underact.core.analytic.chain`).
-    travel : forward travel ``y`` after first contact [l], scenario 1a only, >= 0.
+    travel : forward travel ``y`` after first contact [l], scenario 1a only, in [0, 2].
     samples : number of trace samples over the actuation (>= 2).
     side_contact, distal_force : options of the paper's chain, see
         :func:`underact.core.analytic.chain.plan` and ``docs/model.md``.
@@ -203,14 +205,14 @@ def simulate(
     Raises
     ------
     InvalidParameterError
-        For a negative travel, travel outside scenario 1a, an object that
-        cannot be grasped by this hand at all, or (from the core) an unknown
-        scenario or model option.
+        For a travel outside its range or outside scenario 1a, an object that
+        cannot be grasped by this hand at all, a chain option with the
+        contact engine, or (from the core) an unknown scenario or model option.
     """
-    travel = check_number("travel", travel, low=0.0)
+    travel = check("travel", travel)
     if travel > 0 and scenario != "1a":
-        raise InvalidParameterError("travel", travel, "0 unless scenario is 1a")
-    if samples < 2:
+        raise InvalidParameterError("travel", travel, "0 unless scenario is 1a (the others ignore travel)")
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
         raise InvalidParameterError("samples", samples, "an integer >= 2")
     obj.check_fits(hand)
     check_option("mechanics", mechanics)
@@ -245,6 +247,7 @@ def simulate(
         trace=trace,
         side_contact=side_contact,
         distal_force=distal_force,
+        mechanics=mechanics,
     )
 
 

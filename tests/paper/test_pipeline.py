@@ -53,9 +53,10 @@ def test_report_has_a_claims_row_per_claim(quick_run):
     ids = [c.id for c in quick_run.claims]
     assert len(ids) == len(CHECKS)
     for claim in quick_run.claims:
-        row = re.search(rf"^\| {re.escape(claim.id)} \| .*\| (holds|does not hold) \|$", table, re.M)
+        row = re.search(rf"^\| {re.escape(claim.id)} \| .*\| (holds|does not hold|undefined) \|$",
+                        table, re.M)
         assert row, claim.id
-        assert row.group(1) == ("holds" if claim.holds else "does not hold")
+        assert row.group(1) == claim.verdict
         assert claim.measured in row.group(0)
 
 
@@ -112,7 +113,7 @@ def test_cli_quiet_run_reuses_the_caches(quick_run):
     assert result.exit_code == 0, result.output
     assert f"reused cached sweeps: {', '.join(names)}" in result.output
     held = sum(c.holds for c in quick_run.claims)
-    assert f"claims: {held} of {len(quick_run.claims)} hold" in result.output
+    assert f"{held} of {len(quick_run.claims)} claims hold" in result.output
 
 
 def test_cli_rejects_zero_jobs(tmp_path):

@@ -26,6 +26,7 @@ import xarray as xr
 from tqdm.auto import tqdm
 
 from .. import __version__
+from ..core.options import DEFAULT_MECHANICS, check_option
 from ..core.outcomes import Outcome
 from ..design import GraspObject, HandDesign
 from ..io import read_dataset, write_dataset
@@ -399,7 +400,8 @@ class ReproduceOutput:
 
 
 def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None = None,
-              progress: bool = False, options: Mapping[str, Any] | None = None) -> ReproduceOutput:
+              progress: bool = False, options: Mapping[str, Any] | None = None,
+              mechanics: str = DEFAULT_MECHANICS) -> ReproduceOutput:
     """Run the sweeps, draw Figures 9-14 and the gallery, write the report.
 
     Parameters
@@ -409,6 +411,8 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     jobs : worker processes of the sweeps; default all cores.
     progress : show progress bars on stderr.
     options : extra model options passed to every :func:`underact.sweep.sweep`.
+    mechanics : one of :data:`underact.core.options.MECHANICS`, passed to every
+        sweep and gallery grasp (it enters the cache keys).
 
     Returns
     -------
@@ -416,6 +420,7 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     """
     from .report import write_report
 
+    options = {"mechanics": check_option("mechanics", mechanics), **dict(options or {})}
     start = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
