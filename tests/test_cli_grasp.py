@@ -45,7 +45,7 @@ def test_grasp_summary_and_plot(tmp_path):
         (["--scenario", "7"], "scenario"),
         (["--rest-angles", "25"], "--rest-angles"),
         (["--friction", "-1"], "--friction"),
-        (["--mechanics", "contacts"], "--mechanics"),
+        (["--mechanics", "newton"], "--mechanics"),
         (["--bogus"], "--bogus"),
     ],
 )

@@ -11,7 +11,6 @@ import re
 import shlex
 import time
 
-import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -144,9 +143,9 @@ def test_rest_angles_accepted_everywhere_alike(folder):
     (["sweep", "-o", "x.nc", "--jobs", "two"], "--jobs"),
     (["sweep", "-o", "x.nc", "--side-contact", "both"], "--side-contact"),
     (["sweep", "-o", "x.nc", "--distal-force", "both"], "--distal-force"),
-    (["grasp", "--mechanics", "contacts"], "--mechanics"),
-    (["sweep", "-o", "x.nc", "--mechanics", "contacts", "-r", "0.5", "--xc-step", "0.5", "-q"],
-     "contact engine"),
+    (["grasp", "--mechanics", "newton"], "--mechanics"),
+    (["sweep", "-o", "x.nc", "--mechanics", "contacts", "--side-contact", "wrap", "-r", "0.5",
+      "--xc-step", "0.5", "-q"], "--side-contact"),
 ])
 def test_errors_name_the_flag_on_one_line(args, flag, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -273,11 +272,10 @@ def test_reproduce_help_example_runs(tmp_path, monkeypatch):
 
 
 def test_mechanics_default_comes_from_the_options():
-    from underact.core.options import MECHANICS
+    from underact.core.options import DEFAULT_MECHANICS
 
     for command in ("grasp", "sweep", "reproduce"):
-        assert f"[default: {MECHANICS[0]}]" in " ".join(help_text(command).split())
-    assert np.isin(validation.DEFAULT_MECHANICS, MECHANICS)
+        assert f"[default: {DEFAULT_MECHANICS}]" in " ".join(help_text(command).split())
 
 
 def test_centre_only_sweep_recommends_nothing(folder):

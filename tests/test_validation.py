@@ -87,9 +87,11 @@ def test_jobs_are_capped_to_the_cores():
         sweep(0.5, [0.0, 0.1], 1.0, jobs=cores + 1, progress=False)
 
 
-def test_simulate_refuses_the_missing_contact_engine():
-    with pytest.raises(InvalidParameterError, match="^mechanics = 'contacts'"):
-        simulate(HandDesign(), GraspObject(0.5), mechanics="contacts")
+def test_simulate_refuses_unknown_mechanics_and_chain_options_under_the_engine():
+    with pytest.raises(InvalidParameterError, match="^mechanics = 'newton'"):
+        simulate(HandDesign(), GraspObject(0.5), mechanics="newton")
+    with pytest.raises(InvalidParameterError, match="^side_contact = 'wrap'"):
+        simulate(HandDesign(), GraspObject(0.5), mechanics="contacts", side_contact="wrap")
     assert simulate(HandDesign(), GraspObject(0.5), mechanics="paper").to_dict()["parameters"]["mechanics"] == "paper"
 
 
