@@ -23,6 +23,7 @@ MuJoCo is an optional dependency (``pip install "underact[physics]"``).
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 from collections.abc import Callable, Iterable, Sequence
@@ -233,6 +234,8 @@ class _Sampler:
         self.mujoco, self.model, self.centre, self.radius, self.ramp = mujoco, model, centre, radius, ramp
         self.links = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in LINKS]
         self.target = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "object")
+        self.bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"finger{n}_{part}")
+                       for n in (1, 2) for part in ("proximal", "distal")]
         self.wrench = np.zeros(6)
 
     def read(self, data: Any) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], bool,
@@ -255,9 +258,10 @@ class _Sampler:
             pos = np.asarray(con.pos[:2])
             d = pos - self.centre
             dirs.append(d / np.linalg.norm(d))
-            if link % 2:  # distal link: where along it, from its joint [l]
-                axis = np.asarray(data.geom_xmat[geom]).reshape(3, 3)[:2, 2]
-                along = 0.5 + float((pos - data.geom_xpos[geom][:2]) @ axis)
+            if link % 2:  # distal link: where along it, from its joint [l] (body frame: x along the link)
+                body = self.bodies[link]
+                axis = np.asarray(data.xmat[body]).reshape(3, 3)[:2, 0]
+                along = float((pos - data.xpos[body][:2]) @ axis)
                 tip |= along > 1.0 - self.ramp.tip_tolerance
         return normal, total, np.array(dirs).reshape(-1, 2), tip, self.near(data)
 
@@ -377,8 +381,12 @@ def compare(hand: HandDesign, obj: GraspObject, **kwargs: Any) -> Comparison:
 
     The object must be enveloped by the model's scenario 1 (proximal first
     contact, no early link-4 contact), so that both events exist. ``kwargs``
-    go to :func:`run_engine`.
+    go to :func:`run_engine`; the default ramp keeps the slow rate
+    throughout (the switch from the fast rate leaves a transient of a few
+    percent in the early proximal force, which this comparison samples).
     """
+    slow = RampSettings().rate
+    kwargs.setdefault("ramp", RampSettings(rate=slow, fast_rate=slow))
     obj.check_fits(hand)
     p = sc.plan("1", obj.radius, obj.offset, hand.torque_ratio, **hand.core_parameters())
     if int(p.outcome) != Outcome.SUCCESS or not np.isfinite(float(p.td)):
@@ -421,6 +429,13 @@ def _model_outcomes(scenario: str, cells: Sequence[Cell], hand: HandDesign,
     return batch.grasp_batch(scenario, r, x_c, ratio, mechanics=mechanics, **hand.core_parameters())
 
 
+@functools.lru_cache(maxsize=8)
+def _grid_outcomes(scenario: str, hand: HandDesign) -> NDArray[np.int8]:
+    """The paper chain's outcome on every cell of :func:`paper_grid`."""
+    r, x_c, ratio = paper_grid()
+    return batch.grasp_batch(scenario, r, x_c, ratio, mechanics="paper", **hand.core_parameters()).outcome
+
+
 @dataclass(frozen=True)
 class Stratum:
     """Cells of the grid that the paper's chain ends in ``outcome``: grid count, drawn count."""
@@ -449,9 +464,8 @@ def stratified_cells(count: int, seed: int, scenario: str = "1", hand: HandDesig
     """
     if count < 1:
         raise InvalidParameterError("sample", count, "an integer >= 1")
-    hand = hand or HandDesign()
     r, x_c, ratio = paper_grid()
-    code = batch.grasp_batch(scenario, r, x_c, ratio, mechanics="paper", **hand.core_parameters()).outcome
+    code = _grid_outcomes(scenario, hand or HandDesign())
     wanted = [o for o in Outcome if o not in NOT_SIMULATED] if outcomes is None else list(outcomes)
     pools = {o: np.flatnonzero(code == o) for o in wanted}
     pools = {o: ix for o, ix in pools.items() if ix.size}
