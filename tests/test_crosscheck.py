@@ -73,8 +73,10 @@ def test_ramp_is_slow_enough(r, x_c, ratio):
     The engine's contacts are rigid, so the reference is the chain with a
     rigid skin (k_s = 1e7): with the paper's k_s = 1000 the chain's force
     differs by about k1/(a^2 k_s), a model difference, not a ramp error.
-    A faster ramp (10 x) fails this check on these cells (measured: up to
-    +4.5 % at 0.15 -> 1.5 k1/s)."""
+    The check can fail: with the ramp at 0.5 k1/s throughout the same cells
+    give +3.0 % (lag) and +225 % (an impact spike at link-3 contact that
+    outlasts the hold window); the default (0.15 k1/s near contact, 0.6 k1/s
+    elsewhere) gives at most +1.5 %, and 0.05 k1/s at most +0.5 %."""
     hand = HandDesign(torque_ratio=ratio)
     params = hand.core_parameters() | {"skin_stiffness": 1e7}
     chain = sc.grasp_batch("1", r, x_c, ratio, **params)

@@ -70,12 +70,12 @@ def test_one_tendon_gives_equal_proximal_torques():
 def test_si_file_is_the_scaled_unit_file():
     """Lengths scale by l, torques by k1, masses by k1/l^2, time is unchanged:
     the same scaled tension gives the same joint angles at every instant."""
-    l, k1 = 0.05, 0.2
+    length, k1 = 0.05, 0.2
     unit = mujoco.MjModel.from_xml_string(hand_mjcf(HAND, GraspObject(0.4, 0.1), "1"))
-    si = mujoco.MjModel.from_xml_string(hand_mjcf(HAND, GraspObject(0.4, 0.1), "1", link_length=l,
+    si = mujoco.MjModel.from_xml_string(hand_mjcf(HAND, GraspObject(0.4, 0.1), "1", link_length=length,
                                                   proximal_stiffness=k1))
     r1_unit, _ = pulley_radii(HAND, hardware_of(HAND))
-    r1_si, _ = pulley_radii(HAND, hardware_of(HAND, l, k1))
+    r1_si, _ = pulley_radii(HAND, hardware_of(HAND, length, k1))
     a = _settle(unit, [0.6 / r1_unit], steps=1500)
     b = _settle(si, [0.6 * k1 / r1_si], steps=1500)
     np.testing.assert_allclose(a.qpos, b.qpos, atol=1e-6)

@@ -26,7 +26,7 @@ from __future__ import annotations
 import functools
 import math
 import sys
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
@@ -303,6 +303,7 @@ def run_engine(hand: HandDesign, obj: GraspObject, scenario: str = "1", *,
     centre = np.array([obj.offset, float(p.y_c)])
     model = mujoco.MjModel.from_xml_string(hand_mjcf(hand, obj, scenario, centre=(centre[0], centre[1]),
                                                      settings=settings))
+    model.actuator_ctrllimited[:] = 0  # the ramp's end bounds the tension, not the file's range
     data = mujoco.MjData(model)
     sampler = _Sampler(mujoco, model, centre, obj.radius, ramp)
     r1, _ = pulley_radii(hand, hardware_of(hand), settings)

@@ -190,9 +190,10 @@ def hand_mjcf(hand: HandDesign, obj: GraspObject | None, scenario: str = "1", *,
     </body>"""
 
     tendons, motors = [], []
-    # Tension for tau1 = 10 k1, beyond any grasp of the model (a proximal
-    # joint closes by 10 rad against its spring).
-    tension_max = 10.0 * k1 / r1
+    # Tendons only pull. Upper bound: the tension for tau1 = 100 k1, far
+    # beyond any grasp of the paper's grid (the chain's largest distal-contact
+    # torque there is about 12 k1).
+    tension_max = 100.0 * k1 / r1
     for name, fingers in TENDONS[scenario]:
         # Coefficients -r: the tendon shortens as the finger closes; a motor of
         # gear -1 pulls it with tension ctrl, so tau = (-r)(-ctrl) = r ctrl.
