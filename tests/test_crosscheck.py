@@ -151,3 +151,32 @@ def test_side_contacts_envelop_in_the_engine_at_first_envelopment():
     assert 3 <= len(enveloped) <= 21
     assert all(row["engine"]["links"] in ([1, 2, 4], [1, 2, 3, 4], [1, 3, 4]) for row in enveloped)
     assert np.all([row["model"]["paper"]["outcome"] == "side_contact" for row in result.rows])
+
+
+def test_cli_sample_prints_the_matrix_and_saves_rows(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from underact import __version__
+    from underact.cli import app
+
+    out = tmp_path / "cc.json"
+    result = CliRunner().invoke(app, ["crosscheck", "--sample", "1", "--seed", "1", "--jobs", "1", "-q",
+                                      "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "mechanics paper, success" in result.output and "agreement" in result.output
+    saved = json.loads(out.read_text())
+    assert saved["underact_version"] == __version__ and len(saved["rows"]) == 1
+    assert {"radius", "offset", "torque_ratio", "model", "engine"} <= set(saved["rows"][0])
+
+
+@pytest.mark.parametrize(("flag", "value"), [("--mechanics", "foo"), ("--scenario", "1a"), ("--jobs", "0")])
+def test_cli_bad_flag_is_one_line(flag, value):
+    from typer.testing import CliRunner
+
+    from underact.cli import app
+
+    result = CliRunner().invoke(app, ["crosscheck", "--sample", "2", flag, value])
+    assert result.exit_code == 2
+    assert flag in result.output and "Traceback" not in result.output

@@ -231,9 +231,11 @@ def hand_mjcf(hand: HandDesign, obj: GraspObject | None, scenario: str = "1", *,
 """
 
 
-def write_mjcf(path: str | Path, hand: HandDesign, obj: GraspObject | None, scenario: str = "1",
-               **kwargs: object) -> Path:
+def write_mjcf(path: str | Path, hand: HandDesign, obj: GraspObject | None, scenario: str = "1", *,
+               link_length: float | None = None, proximal_stiffness: float | None = None,
+               settings: MujocoSettings | None = None) -> Path:
     """Write :func:`hand_mjcf` to ``path`` and return the path."""
     path = Path(path)
-    path.write_text(hand_mjcf(hand, obj, scenario, **kwargs))  # type: ignore[arg-type]
+    path.write_text(hand_mjcf(hand, obj, scenario, link_length=link_length,
+                              proximal_stiffness=proximal_stiffness, settings=settings))
     return path

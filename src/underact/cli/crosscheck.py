@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -12,6 +12,9 @@ from ..core.options import MECHANICS, check_option
 from ..design import GraspObject, HandDesign
 from ..errors import InvalidParameterError, UnderactError
 from ._app import app, fail
+
+if TYPE_CHECKING:
+    from ..crosscheck import CrosscheckResult
 
 
 def _mechanics(text: str) -> tuple[str, ...]:
@@ -26,7 +29,7 @@ def _mechanics(text: str) -> tuple[str, ...]:
     return names
 
 
-def _print_sample(result) -> None:  # type: ignore[no-untyped-def]
+def _print_sample(result: CrosscheckResult) -> None:
     """Confusion matrices, agreement and disagreements of a :class:`CrosscheckResult`."""
     n = len(result.rows)
     typer.echo(f"scenario {result.scenario}: {n} cells of the paper's grid, stratified by the paper chain's outcome "
@@ -90,6 +93,8 @@ def crosscheck(
     try:
         if jobs < 1:
             raise InvalidParameterError("--jobs", jobs, "an integer >= 1")
+        if scenario not in cc.ENGINE_SCENARIOS:
+            raise InvalidParameterError("--scenario", scenario, f"one of {', '.join(cc.ENGINE_SCENARIOS)}")
         ramp = cc.RampSettings(end_factor=end_factor)
         progress = False if quiet else None
         if sample > 0 or side_contact_survey > 0:
