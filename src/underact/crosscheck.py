@@ -279,10 +279,11 @@ def run_engine(hand: HandDesign, obj: GraspObject, scenario: str = "1", *,
                reference: float | None = None) -> EngineRun:
     """Pull the tendons along the scenario's schedule in MuJoCo until the grasp ends.
 
-    The progress ``s`` [k1] rises linearly from 0 to ``end_factor`` times the
+    The progress ``s`` [k1] rises from 0 to ``end_factor`` times the
     reference progress (default :func:`reference_progress` of the paper's
-    chain) at ``rate``; the proximal torques follow
-    the scenario's schedule and each tendon's tension is ``tau / r1``. At
+    chain), at ``rate`` while an unloaded link is near the object and at
+    ``fast_rate`` otherwise (:class:`RampSettings`); the proximal torques
+    follow the scenario's schedule and each tendon's tension is ``tau / r1``. At
     every sample the contacts carrying more than ``load_threshold`` are read;
     the run ends at the first of: their directions from the object centre
     envelop it (largest angular gap below pi, Section 2.2.1), a fingertip is
