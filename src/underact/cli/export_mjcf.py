@@ -11,8 +11,8 @@ from ..core.options import SCENARIOS
 from ..design import GraspObject, HandDesign
 from ..errors import UnderactError
 from ..parameters import dollar_howe_2011 as paper
+from ..validation import parse_rest_angles
 from ._app import app, fail
-from .grasp import parse_pair
 
 
 @app.command("export-mjcf")
@@ -37,7 +37,7 @@ def export_mjcf(
     if scenario not in SCENARIOS:
         fail(f"--scenario = {scenario!r} is invalid: must be one of {', '.join(SCENARIOS)}")
     try:
-        hand = HandDesign(rest_angles=parse_pair(rest_angles, "--rest-angles"), torque_ratio=torque_ratio,
+        hand = HandDesign(rest_angles=parse_rest_angles(rest_angles, "--rest-angles"), torque_ratio=torque_ratio,
                           stiffness_ratio=stiffness_ratio, friction=friction)
         obj = None if radius is None else GraspObject(radius, xc)
         path = write_mjcf(out, hand, obj, scenario, link_length=link_length,
