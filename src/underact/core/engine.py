@@ -900,7 +900,7 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
                 if record:
                     ne = _log(events, ne, EV_TIP, -1, -1, phase, p)
                 break
-            ds = min(ds * 2.0, ds_max) if event < 0 else ds_max * 0.125
+            ds = min(ds * 2.0, ds_max) if event < 0 else ds_max * 0.5
         p_end = p
     if outcome < 0:
         outcome = Outcome.NO_ENVELOPE

@@ -258,6 +258,8 @@ class Results:
     variants: dict[str, list[ClaimResult]] = field(default_factory=dict)
     #: variant name -> its sweeps, for the variants of :data:`VARIANT_FIGURES`
     variant_sweeps: dict[str, dict[str, xr.Dataset]] = field(default_factory=dict)
+    #: variant name -> scenario -> quality (envelope rule), for the same variants
+    variant_quality: dict[str, dict[str, xr.Dataset]] = field(default_factory=dict)
 
 
 def analyse(sweeps: Mapping[str, xr.Dataset], rules: Sequence[str] = RANGE_RULES,
@@ -452,19 +454,22 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
             figures = queue.collect()
         variants = {}
         variant_sweeps = {}
+        variant_quality = {}
         for name, variant in VARIANTS.items():
             varied_options = {**opts, **variant}
             varied = load(requests(quick, varied_options, suffix=f"-{name}"))
             with _step(bar, f"claims, {name}"):
-                variants[name] = analyse(varied, rules=("envelope",))[1]["envelope"]
+                varied_quality, varied_claims = analyse(varied, rules=("envelope",))
+                variants[name] = varied_claims["envelope"]
             if name in VARIANT_FIGURES:
                 variant_sweeps[name] = varied
+                variant_quality[name] = varied_quality["envelope"]
             for stem in VARIANT_FIGURES.get(name, ()):
                 with _step(bar, f"{stem}-{name}"):
                     figures[f"{stem}-{name}"] = render_figure(
                         f"{stem}-{name}", FigureInputs(varied, None, varied_options), out)
         results = Results(sweeps, qualities, verdicts, reused, quick, opts, variants,
-                          variant_sweeps)
+                          variant_sweeps, variant_quality)
         with _step(bar, "report"):
             md, html = write_report(results, figures, out)
     return ReproduceOutput(out, figures, md, html, verdicts["envelope"], reused,

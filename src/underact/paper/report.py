@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import base64
 import html
+import json
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -399,4 +400,37 @@ def write_report(results: Results, figures: Mapping[str, Sequence[Path]],
     md, page = out / "report.md", out / "report.html"
     md.write_text(to_markdown(content))
     page.write_text(to_html(content, out))
+    (out / HEADLINE_FILE).write_text(json.dumps(headline(results), indent=1, sort_keys=True) + "\n")
     return md, page
+
+
+#: The headline results of a run, pinned by the golden tests (docs/results/).
+HEADLINE_FILE = "headline.json"
+
+
+def _mechanics_headline(claims: Sequence[ClaimResult], sweeps: Mapping[str, xr.Dataset],
+                        quality: Mapping[str, xr.Dataset]) -> dict[str, object]:
+    """Claim verdicts, the r/l = 0.9 range and the best torque ratios of one mechanics."""
+    largest = float(sweeps["1"]["r"].values[-1])
+    x_cmax = sweeps["1"]["x_cmax"].sel(r=largest).values
+    recs = {f"{s:g}": best(quality["1"], s) for s in dh.SIGMAS}
+    return {
+        "claims": {c.id: c.verdict for c in claims},
+        "claims_hold": sum(c.verdict == "holds" for c in claims),
+        f"x_cmax_r{largest:g}": [None if not np.isfinite(v) else round(float(v), 4) for v in x_cmax],
+        "best_torque_ratio": {s: r.fixed_target_torque_ratio for s, r in recs.items()},
+    }
+
+
+def headline(results: Results) -> dict[str, object]:
+    """The headline results under each mechanics (paper chain; contact engine when run)."""
+    out: dict[str, object] = {
+        "underact_version": __version__, "quick": results.quick,
+        "paper": _mechanics_headline(results.claims["envelope"], results.sweeps,
+                                     results.quality["envelope"]),
+    }
+    if "contacts" in results.variant_sweeps:
+        out["contacts"] = _mechanics_headline(results.variants["contacts"],
+                                              results.variant_sweeps["contacts"],
+                                              results.variant_quality["contacts"])
+    return out
