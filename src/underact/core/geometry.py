@@ -16,6 +16,9 @@ radians. Functions broadcast over any batch shape.
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -28,6 +31,22 @@ FIRST_DISTAL = 2  # interior of link 2
 FIRST_TIP = 3  # fingertip of link 2
 FIRST_NONE = 4  # no contact: the object passes beside the hand
 FIRST_CONTACT_NAMES = ("proximal", "knuckle", "distal", "tip", "none")
+
+
+# NumPy's SIMD arcsin and arctan2 differ from the C library's by an ulp on
+# some CPUs; the compiled kernels call the C library, so the array code does
+# too: results do not depend on the CPU, and the compiled event chain
+# (core.analytic.fused) agrees with the array one bit for bit.
+@numba.vectorize(["float64(float64)"], cache=True)
+def arcsin(x: float) -> float:  # pragma: no cover - compiled
+    """``np.arcsin`` computed by the C library [rad]."""
+    return math.asin(x)
+
+
+@numba.vectorize(["float64(float64, float64)"], cache=True)
+def arctan2(y: float, x: float) -> float:  # pragma: no cover - compiled
+    """``np.arctan2`` computed by the C library [rad]."""
+    return math.atan2(y, x)
 
 
 def unit(theta: ArrayLike) -> Array:
@@ -79,7 +98,7 @@ def tangent_angle(x: ArrayLike, y: ArrayLike, r: ArrayLike) -> tuple[Array, Arra
     r = np.asarray(r, dtype=float)
     d = np.hypot(x, y)
     with np.errstate(invalid="ignore"):
-        psi = np.arctan2(y, x) - np.arcsin(r / d)
+        psi = arctan2(y, x) - arcsin(r / d)
         a = np.sqrt(d**2 - r**2)
     return psi, a
 
@@ -91,7 +110,7 @@ def distal_contact_angle(a: ArrayLike, r: ArrayLike) -> Array:
     tangents from joint 2 have equal length ``l - a``, so the distal link
     touches at ``a2 = l - a`` when ``psi2cont = pi - 2 atan(r / (l - a))``.
     """
-    return np.pi - 2.0 * np.arctan2(np.asarray(r, dtype=float), 1.0 - np.asarray(a, dtype=float))
+    return np.pi - 2.0 * arctan2(np.asarray(r, dtype=float), 1.0 - np.asarray(a, dtype=float))
 
 
 def finger_points(psi_p: ArrayLike, psi_d: ArrayLike) -> tuple[Array, Array]:
@@ -196,7 +215,7 @@ def max_angular_gap(directions: Array) -> Array:
     holds all contacts, so the frictionless contact normals positively span the
     plane and the object cannot translate.
     """
-    ang = np.sort(np.arctan2(directions[..., 1], directions[..., 0]), axis=-1)
+    ang = np.sort(arctan2(directions[..., 1], directions[..., 0]), axis=-1)
     gaps = np.diff(ang, axis=-1)
     wrap = 2.0 * np.pi - (ang[..., -1] - ang[..., 0])
     return np.maximum(np.max(gaps, axis=-1), wrap)

@@ -117,42 +117,49 @@ def _link4_gap(x: float, y: float, r: float, psi3: float, psi4: float) -> tuple[
 
 
 @numba.njit(cache=True)
-def _closing_contact(x_c: Array, y_c: Array, r: Array, phi1: Array, phi2: Array,
-                     rho: Array, t_max: Array) -> tuple[Array, NDArray[np.bool_]]:
+def _link4_contact(x: float, y: float, r: float, phi1: float, phi2: float, rho: float,
+                   t_max: float) -> tuple[float, bool]:
     """First torque in ``(0, t_max]`` at which finger 2's link 4 meets the object.
 
     Finger 2 closes freely, ``psi3 = phi1 + T``, ``psi4 = phi2 + rho T``; in
-    its finger frame the object is at ``(-x_c, y_c)``. No point of link 4
-    moves faster than ``2 + rho`` [l per unit torque], so a clearance ``g``
-    cannot close within a torque step ``g / (2 + rho)``: the search advances
-    by that certified step (never less than ``t_max / CLOSING_SAMPLES``) and
-    bisects the first step that ends inside the object. Returns ``(T_hit,
-    at_tip)`` for 1-D inputs, ``T_hit = inf`` where link 4 stays clear.
+    its finger frame the object is at ``(x, y) = (-x_c, y_c)``. No point of
+    link 4 moves faster than ``2 + rho`` [l per unit torque], so a clearance
+    ``g`` cannot close within a torque step ``g / (2 + rho)``: the search
+    advances by that certified step (never less than ``t_max /
+    CLOSING_SAMPLES``) and bisects the first step that ends inside the
+    object. Returns ``(T_hit, at_tip)``, ``T_hit = inf`` where link 4 stays clear.
     """
+    speed = 2.0 + rho
+    min_step = t_max / CLOSING_SAMPLES
+    lo = 0.0
+    gap, _ = _link4_gap(x, y, r, phi1, phi2)
+    while lo < t_max:
+        hi = min(lo + max(gap / speed, min_step), t_max)
+        gap, _ = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
+        if gap < 0.0:
+            for _ in range(BISECTION_STEPS):
+                mid = 0.5 * (lo + hi)
+                g, _ = _link4_gap(x, y, r, phi1 + mid, phi2 + rho * mid)
+                if g < 0.0:
+                    hi = mid
+                else:
+                    lo = mid
+            _, s = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
+            return hi, s > 1.0 - 1e-6
+        lo = hi
+    return np.inf, False
+
+
+@numba.njit(cache=True)
+def _closing_contact(x_c: Array, y_c: Array, r: Array, phi1: Array, phi2: Array,
+                     rho: Array, t_max: Array) -> tuple[Array, NDArray[np.bool_]]:
+    """:func:`_link4_contact` of each grasp of 1-D inputs: ``(T_hit, at_tip)``."""
     n = x_c.shape[0]
-    t_hit = np.full(n, np.inf)
-    at_tip = np.zeros(n, dtype=np.bool_)
+    t_hit = np.empty(n)
+    at_tip = np.empty(n, dtype=np.bool_)
     for i in range(n):
-        speed = 2.0 + rho[i]
-        min_step = t_max[i] / CLOSING_SAMPLES
-        lo = 0.0
-        gap, _ = _link4_gap(-x_c[i], y_c[i], r[i], phi1[i], phi2[i])
-        while lo < t_max[i]:
-            hi = min(lo + max(gap / speed, min_step), t_max[i])
-            gap, _ = _link4_gap(-x_c[i], y_c[i], r[i], phi1[i] + hi, phi2[i] + rho[i] * hi)
-            if gap < 0.0:
-                for _ in range(BISECTION_STEPS):
-                    mid = 0.5 * (lo + hi)
-                    g, _ = _link4_gap(-x_c[i], y_c[i], r[i], phi1[i] + mid, phi2[i] + rho[i] * mid)
-                    if g < 0.0:
-                        hi = mid
-                    else:
-                        lo = mid
-                _, s = _link4_gap(-x_c[i], y_c[i], r[i], phi1[i] + hi, phi2[i] + rho[i] * hi)
-                t_hit[i] = hi
-                at_tip[i] = s > 1.0 - 1e-6
-                break
-            lo = hi
+        t_hit[i], at_tip[i] = _link4_contact(-x_c[i], y_c[i], r[i], phi1[i], phi2[i], rho[i],
+                                             t_max[i])
     return t_hit, at_tip
 
 

@@ -18,7 +18,14 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .. import geometry as geo
+
 Array = NDArray[np.float64]
+
+#: Convergence tolerance of the two-link solve, relative to the torque scale,
+#: and its iteration limit.
+TWO_LINK_TOL = 1e-10
+TWO_LINK_MAX_ITER = 40
 
 
 def skin_single(
@@ -41,9 +48,16 @@ def skin_single(
     ks = np.asarray(skin_stiffness, dtype=float)
     ratio = fn / (a * ks)
     saturated = ratio > 1.0
-    dpsi = np.arcsin(np.clip(ratio, 0.0, 1.0))
+    dpsi = geo.arcsin(np.clip(ratio, 0.0, 1.0))
     ft = np.minimum(a * ks * (1.0 - np.cos(dpsi)), np.asarray(friction) * fn)
     return ft, dpsi, saturated
+
+
+@numba.njit(cache=True)
+def skin_tangential(fn: float, a: float, ks: float, mu: float) -> float:
+    """Tangential skin force ``F_T`` [k1/l] of :func:`skin_single` at one contact (compiled)."""
+    dpsi = np.arcsin(min(max(fn / (a * ks), 0.0), 1.0))
+    return min(a * ks * (1.0 - np.cos(dpsi)), mu * fn)
 
 
 @numba.njit(cache=True)
@@ -138,6 +152,51 @@ def two_link_residual(
 
 
 @numba.njit(cache=True)
+def _solve_point(psi_p: float, psi_d: float, a: float, tp: float, td: float, kr: float,
+                 ks: float, mu: float, tol: float, max_iter: int) -> tuple[float, ...]:
+    """Two-link contact of one finger: ``(F_N1, F_T1, F_N2, F_T2, d1, d2, converged)``.
+
+    See :func:`two_link_contact`.
+    """
+    args = (psi_p, psi_d, a, tp, td, kr, ks, mu)
+    a_d = 1.0 - a
+    # rigid statics start: a2 F_N2 = distal torque, then joint 1
+    fn2 = td / a_d
+    fn1 = (tp - fn2 * (a_d + np.cos(psi_d))) / a
+    d1 = fn1 / (a * ks)
+    d2 = (fn2 / ks - d1 * (a_d + np.cos(psi_d))) / a_d
+    scale = max(abs(tp) + abs(td), 1e-12)
+    converged = False
+    out = _two_link_point(d1, d2, *args)
+    for _ in range(max_iter):
+        norm = max(abs(out[0]), abs(out[1]))
+        if norm <= tol * scale:
+            converged = True
+            break
+        h1, h2 = max(abs(d1), 1e-6) * 1e-7, max(abs(d2), 1e-6) * 1e-7
+        o1 = _two_link_point(d1 + h1, d2, *args)
+        o2 = _two_link_point(d1, d2 + h2, *args)
+        j11, j21 = (o1[0] - out[0]) / h1, (o1[1] - out[1]) / h1
+        j12, j22 = (o2[0] - out[0]) / h2, (o2[1] - out[1]) / h2
+        det = j11 * j22 - j12 * j21
+        if abs(det) < 1e-300:
+            break
+        s1 = (j22 * out[0] - j12 * out[1]) / det
+        s2 = (-j21 * out[0] + j11 * out[1]) / det
+        lam = 1.0
+        for _ in range(8):  # backtracking while the residual does not drop
+            trial = _two_link_point(d1 - lam * s1, d2 - lam * s2, *args)
+            if max(abs(trial[0]), abs(trial[1])) < norm:
+                break
+            lam /= 2.0
+        d1, d2 = d1 - lam * s1, d2 - lam * s2
+        out = _two_link_point(d1, d2, *args)
+    if not converged:
+        converged = max(abs(out[0]), abs(out[1])) <= tol * scale
+    return out[2], out[3], out[4], out[5], d1, d2, converged
+
+
+@numba.njit(cache=True)
 def _solve(psi_p: Array, psi_d: Array, a: Array, tp: Array, td: Array, kr: Array, ks: Array,
            mu: Array, tol: float, max_iter: int) -> tuple[Array, Array, NDArray[np.bool_]]:
     n = a.shape[0]
@@ -145,42 +204,10 @@ def _solve(psi_p: Array, psi_d: Array, a: Array, tp: Array, td: Array, kr: Array
     forces = np.empty((n, 4))
     converged = np.zeros(n, dtype=np.bool_)
     for i in range(n):
-        args = (psi_p[i], psi_d[i], a[i], tp[i], td[i], kr[i], ks[i], mu[i])
-        a_d = 1.0 - a[i]
-        # rigid statics start: a2 F_N2 = distal torque, then joint 1
-        fn2 = td[i] / a_d
-        fn1 = (tp[i] - fn2 * (a_d + np.cos(psi_d[i]))) / a[i]
-        d1 = fn1 / (a[i] * ks[i])
-        d2 = (fn2 / ks[i] - d1 * (a_d + np.cos(psi_d[i]))) / a_d
-        scale = max(abs(tp[i]) + abs(td[i]), 1e-12)
-        out = _two_link_point(d1, d2, *args)
-        for _ in range(max_iter):
-            norm = max(abs(out[0]), abs(out[1]))
-            if norm <= tol * scale:
-                converged[i] = True
-                break
-            h1, h2 = max(abs(d1), 1e-6) * 1e-7, max(abs(d2), 1e-6) * 1e-7
-            o1 = _two_link_point(d1 + h1, d2, *args)
-            o2 = _two_link_point(d1, d2 + h2, *args)
-            j11, j21 = (o1[0] - out[0]) / h1, (o1[1] - out[1]) / h1
-            j12, j22 = (o2[0] - out[0]) / h2, (o2[1] - out[1]) / h2
-            det = j11 * j22 - j12 * j21
-            if abs(det) < 1e-300:
-                break
-            s1 = (j22 * out[0] - j12 * out[1]) / det
-            s2 = (-j21 * out[0] + j11 * out[1]) / det
-            lam = 1.0
-            for _ in range(8):  # backtracking while the residual does not drop
-                trial = _two_link_point(d1 - lam * s1, d2 - lam * s2, *args)
-                if max(abs(trial[0]), abs(trial[1])) < norm:
-                    break
-                lam /= 2.0
-            d1, d2 = d1 - lam * s1, d2 - lam * s2
-            out = _two_link_point(d1, d2, *args)
-        if not converged[i]:
-            converged[i] = max(abs(out[0]), abs(out[1])) <= tol * scale
-        x[i, 0], x[i, 1] = d1, d2
-        forces[i, 0], forces[i, 1], forces[i, 2], forces[i, 3] = out[2], out[3], out[4], out[5]
+        out = _solve_point(psi_p[i], psi_d[i], a[i], tp[i], td[i], kr[i], ks[i], mu[i], tol,
+                           max_iter)
+        forces[i, 0], forces[i, 1], forces[i, 2], forces[i, 3] = out[0], out[1], out[2], out[3]
+        x[i, 0], x[i, 1], converged[i] = out[4], out[5], out[6]
     return forces, x, converged
 
 
@@ -194,8 +221,8 @@ def two_link_contact(
     skin_stiffness: ArrayLike,
     friction: ArrayLike,
     *,
-    tol: float = 1e-10,
-    max_iter: int = 40,
+    tol: float = TWO_LINK_TOL,
+    max_iter: int = TWO_LINK_MAX_ITER,
 ) -> tuple[Array, Array, NDArray[np.bool_]]:
     """Contact forces of a finger with both links on the object, Section 2.1.2.
 
