@@ -27,23 +27,19 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import geometry as geo
 from ..options import check_option
 from ..outcomes import NOT_SIMULATED, Outcome, is_enveloped
+from . import fused
+from .closing import closing_contact
 from .skin import skin_single, two_link_contact
 
 Array = NDArray[np.float64]
 
 
-#: Finest torque step of the search for an early link-4 contact, as a
-#: fraction of finger 2's free closing (OPEN-QUESTIONS 4); steps are larger
-#: wherever the clearance certifies it.
-CLOSING_SAMPLES = 512
-BISECTION_STEPS = 40
 #: Default rest angles phi1, phi2 [rad] (Dollar & Howe 2011, 25 and 45 deg).
 REST1, REST2 = float(np.radians(25.0)), float(np.radians(45.0))
 
@@ -107,60 +103,10 @@ def _broadcast(*values: ArrayLike) -> list[Array]:
     return [np.array(v, dtype=float) for v in np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in values))]
 
 
-@numba.njit(cache=True)
-def _link4_gap(x: float, y: float, r: float, psi3: float, psi4: float) -> tuple[float, float]:
-    """Clearance of finger 2's link 4 from the object and the closest-point parameter."""
-    jx, jy = np.cos(psi3), np.sin(psi3)
-    dx, dy = np.cos(psi3 + psi4), np.sin(psi3 + psi4)
-    s = min(max((x - jx) * dx + (y - jy) * dy, 0.0), 1.0)
-    return np.hypot(x - jx - s * dx, y - jy - s * dy) - r, s
-
-
-@numba.njit(cache=True)
-def _link4_contact(x: float, y: float, r: float, phi1: float, phi2: float, rho: float,
-                   t_max: float) -> tuple[float, bool]:
-    """First torque in ``(0, t_max]`` at which finger 2's link 4 meets the object.
-
-    Finger 2 closes freely, ``psi3 = phi1 + T``, ``psi4 = phi2 + rho T``; in
-    its finger frame the object is at ``(x, y) = (-x_c, y_c)``. No point of
-    link 4 moves faster than ``2 + rho`` [l per unit torque], so a clearance
-    ``g`` cannot close within a torque step ``g / (2 + rho)``: the search
-    advances by that certified step (never less than ``t_max /
-    CLOSING_SAMPLES``) and bisects the first step that ends inside the
-    object. Returns ``(T_hit, at_tip)``, ``T_hit = inf`` where link 4 stays clear.
-    """
-    speed = 2.0 + rho
-    min_step = t_max / CLOSING_SAMPLES
-    lo = 0.0
-    gap, _ = _link4_gap(x, y, r, phi1, phi2)
-    while lo < t_max:
-        hi = min(lo + max(gap / speed, min_step), t_max)
-        gap, _ = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
-        if gap < 0.0:
-            for _ in range(BISECTION_STEPS):
-                mid = 0.5 * (lo + hi)
-                g, _ = _link4_gap(x, y, r, phi1 + mid, phi2 + rho * mid)
-                if g < 0.0:
-                    hi = mid
-                else:
-                    lo = mid
-            _, s = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
-            return hi, s > 1.0 - 1e-6
-        lo = hi
-    return np.inf, False
-
-
-@numba.njit(cache=True)
-def _closing_contact(x_c: Array, y_c: Array, r: Array, phi1: Array, phi2: Array,
-                     rho: Array, t_max: Array) -> tuple[Array, NDArray[np.bool_]]:
-    """:func:`_link4_contact` of each grasp of 1-D inputs: ``(T_hit, at_tip)``."""
-    n = x_c.shape[0]
-    t_hit = np.empty(n)
-    at_tip = np.empty(n, dtype=np.bool_)
-    for i in range(n):
-        t_hit[i], at_tip[i] = _link4_contact(-x_c[i], y_c[i], r[i], phi1[i], phi2[i], rho[i],
-                                             t_max[i])
-    return t_hit, at_tip
+def _check_options(scenario: str, side_contact: str, distal_force: str) -> None:
+    for name, value in (("scenario", scenario), ("side_contact", side_contact),
+                        ("distal_force", distal_force)):
+        check_option(name, value)
 
 
 def plan(
@@ -205,9 +151,7 @@ def plan(
         ``tau = J^T F``. "paper": the printed ``F_N2 = tau2/a2`` and joint-1
         balance without the ``a2 F_N2`` moment (Section 2.1.2).
     """
-    for name, value in (("scenario", scenario), ("side_contact", side_contact),
-                        ("distal_force", distal_force)):
-        check_option(name, value)
+    _check_options(scenario, side_contact, distal_force)
     r, x_c, rho, k_r, k_s, mu, phi1, phi2, limit, travel = _broadcast(
         r, x_c, torque_ratio, stiffness_ratio, skin_stiffness, friction, rest1, rest2,
         force_limit, travel,
@@ -247,7 +191,7 @@ def plan(
     at_tip = np.zeros(r.shape, dtype=bool)
     closing = alive & (tc3 > 0)
     if np.any(closing):
-        t_hit[closing], at_tip[closing] = _closing_contact(
+        t_hit[closing], at_tip[closing] = closing_contact(
             xc[closing], y_c[closing], r[closing], phi1[closing], phi2[closing],
             rho[closing], tc3[closing])
     t_fold = (np.pi - phi2) / rho
@@ -461,7 +405,32 @@ def evaluate(p: GraspPlan) -> BatchResult:
                        end_progress=p.s_end, lever_arm=p.a)
 
 
-def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike,
-                **params: Any) -> BatchResult:
-    """Plan and evaluate a batch of grasps; see :func:`plan` for the parameters."""
-    return evaluate(plan(scenario, r, x_c, torque_ratio, **params))
+def grasp_batch(
+    scenario: str,
+    r: ArrayLike,
+    x_c: ArrayLike,
+    torque_ratio: ArrayLike,
+    *,
+    rest1: ArrayLike = REST1,
+    rest2: ArrayLike = REST2,
+    stiffness_ratio: ArrayLike = 1.0,
+    skin_stiffness: ArrayLike = 1000.0,
+    friction: ArrayLike = 2.0,
+    force_limit: ArrayLike = 1.0,
+    travel: ArrayLike = 0.0,
+    side_contact: str = "fail",
+    distal_force: str = "derived",
+    parallel: bool = False,
+) -> BatchResult:
+    """Outcome and maximum unbalanced force of a batch of grasps, compiled.
+
+    The result of ``evaluate(plan(...))`` (parameters and units in
+    :func:`plan`) computed grasp by grasp by :func:`.fused.evaluate`, without
+    intermediate arrays. ``parallel=True`` shares the grasps among Numba's
+    threads; the default uses the calling thread only (sweep workers already
+    run one per core).
+    """
+    _check_options(scenario, side_contact, distal_force)
+    values = (r, x_c, torque_ratio, stiffness_ratio, skin_stiffness, friction, rest1, rest2,
+              force_limit, travel)
+    return BatchResult(*fused.evaluate(scenario, side_contact, distal_force, values, parallel))

@@ -1,10 +1,11 @@
 """The paper's event chain (Section 2.2) as one compiled loop over grasps.
 
-:func:`grasp_batch` computes, grasp by grasp and without intermediate
+:func:`evaluate` computes, grasp by grasp and without intermediate
 arrays, what :func:`~underact.core.analytic.chain.evaluate` computes from
 :func:`~underact.core.analytic.chain.plan`: first contact, forward travel
 (scenario 1a), the event torques, the certified link-4 search, the outcome,
-the forces at each contact event and the maximum unbalanced force. The
+the forces at each contact event and the maximum unbalanced force
+(:func:`underact.core.analytic.chain.grasp_batch` wraps it). The
 formulas are those of :mod:`underact.core.geometry`, :mod:`.chain` and
 :mod:`.skin`, written per grasp in the same floating-point order; the
 compiled pieces (the link-4 search, the two-link solve, the skin) are called,
@@ -16,6 +17,8 @@ Units as in :mod:`.chain`: lengths [l], angles [rad], torques [k1], forces [k1/l
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from typing import Any
 
 import numba
@@ -23,10 +26,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import geometry as geo
-from ..options import SCENARIOS, check_option
+from ..options import SCENARIOS
 from ..outcomes import Outcome
-from .chain import REST1, REST2, BatchResult, _link4_contact
-from .skin import TWO_LINK_MAX_ITER, TWO_LINK_TOL, _solve_point, skin_tangential
+from .closing import link4_contact
+from .skin import TWO_LINK_MAX_ITER, TWO_LINK_TOL, skin_tangential, solve_two_link
 
 Array = NDArray[np.float64]
 
@@ -126,40 +129,68 @@ def _direction_angle(theta: float, finger: int) -> float:
 
 
 @_jit
-def _max_angular_gap(psi_t1: float, psi_t3: float, psi_dc: float, links: int) -> float:
-    """``geometry.max_angular_gap`` of the final contacts (``chain._contact_directions``)."""
-    ang = np.empty(4)
-    ang[0] = _direction_angle(psi_t1, 1)
-    ang[1] = _direction_angle(psi_t3, 2)
-    ang[2] = _direction_angle(psi_t3 + psi_dc, 2)
-    if links == 4:
-        ang[3] = _direction_angle(psi_t1 + psi_dc, 1)
-    for k in range(1, links):  # insertion sort of at most 4 angles
-        v = ang[k]
-        j = k - 1
-        while j >= 0 and ang[j] > v:
-            ang[j + 1] = ang[j]
-            j -= 1
-        ang[j + 1] = v
-    gap = ang[1] - ang[0]
-    for k in range(2, links):
-        gap = _nanmax(gap, ang[k] - ang[k - 1])
-    return _nanmax(gap, 2.0 * np.pi - (ang[links - 1] - ang[0]))
+def _sorted_gap(a0: float, a1: float, a2: float, a3: float, links: int) -> float:
+    """Largest gap between angularly consecutive angles ``a0..a{links-1}`` (``max_angular_gap``)."""
+    lo, hi = min(a0, a1), max(a0, a1)  # sort the first three ...
+    lo, mid, hi = (a2, lo, hi) if a2 < lo else ((lo, a2, hi) if a2 < hi else (lo, hi, a2))
+    if links == 3:
+        return _nanmax(_nanmax(mid - lo, hi - mid), 2.0 * np.pi - (hi - lo))
+    if a3 < lo:  # ... then insert the fourth
+        b0, b1, b2, b3 = a3, lo, mid, hi
+    elif a3 < mid:
+        b0, b1, b2, b3 = lo, a3, mid, hi
+    elif a3 < hi:
+        b0, b1, b2, b3 = lo, mid, a3, hi
+    else:
+        b0, b1, b2, b3 = lo, mid, hi, a3
+    gap = _nanmax(_nanmax(b1 - b0, b2 - b1), b3 - b2)
+    return _nanmax(gap, 2.0 * np.pi - (b3 - b0))
 
 
 @_jit
-def _finger_force(tau: float, tc: float, psi_t: float, finger: int, phi1: float, phi2: float,
-                  rho: float, td: float, psi_dc: float, a: float, k_r: float, k_s: float,
-                  mu: float, paper: bool) -> tuple[float, float, bool, bool]:
+def _max_angular_gap(psi_t1: float, psi_t3: float, psi_dc: float, links: int) -> float:
+    """``geometry.max_angular_gap`` of the final contacts (``chain._contact_directions``)."""
+    a3 = _direction_angle(psi_t1 + psi_dc, 1) if links == 4 else 0.0
+    return _sorted_gap(_direction_angle(psi_t1, 1), _direction_angle(psi_t3, 2),
+                       _direction_angle(psi_t3 + psi_dc, 2), a3, links)
+
+
+@_jit
+def _wrapped(angle: float) -> float:
+    """``angle`` [rad] reduced to ``[-pi, pi)``."""
+    return angle - 2.0 * np.pi * np.floor((angle + np.pi) / (2.0 * np.pi))
+
+
+@_jit
+def _enveloped(psi_t1: float, psi_t3: float, psi_dc: float, links: int) -> bool:
+    """``_max_angular_gap(...) < pi``, decided without arctangents where it is clear.
+
+    The contact directions of a finger-1 link at ``theta`` and a finger-2
+    link at ``theta`` lie at the polar angles ``theta - pi/2`` and ``-theta -
+    pi/2``; the largest gap does not change when all turn by ``pi/2``. These
+    closed-form angles are within ``1e-13`` of those of the arctangents, so a
+    gap further than ``1e-10`` from ``pi`` decides as ``_max_angular_gap``
+    does; closer gaps are computed as it does.
+    """
+    b3 = _wrapped(psi_t1 + psi_dc) if links == 4 else 0.0
+    gap = _sorted_gap(_wrapped(psi_t1), _wrapped(-psi_t3), _wrapped(-psi_t3 - psi_dc), b3, links)
+    if abs(gap - np.pi) > 1e-10:
+        return gap < np.pi
+    return _max_angular_gap(psi_t1, psi_t3, psi_dc, links) < np.pi
+
+
+@_jit
+def _finger_force(tau: float, tc: float, psi_t: float, cos_t: float, sin_t: float, finger: int,
+                  phi1: float, phi2: float, rho: float, td: float, psi_dc: float, a: float,
+                  k_r: float, k_s: float, mu: float, paper: bool) -> tuple[float, float, bool, bool]:
     """Force vector of one finger on the object at proximal torque ``tau``.
 
     ``chain._finger_state`` of one simulated grasp: returns ``(F_x, F_y,
     converged, liftoff)`` with ``F`` in the hand frame's finger-1 orientation.
+    ``cos_t, sin_t`` are those of the proximal link's contact angle ``psi_t``.
     """
     in_contact = tau >= tc
-    psi_p = psi_t if in_contact else phi1 + tau
     two_link = in_contact and tau > td * (1 + 1e-9) + 1e-12
-    psi_d = psi_dc if in_contact and tau >= td else phi2 + rho * tau
     fn_p = (tau - tc) / a if in_contact else 0.0
     fn_d = ft_d = 0.0
     converged = True
@@ -168,19 +199,25 @@ def _finger_force(tau: float, tc: float, psi_t: float, finger: int, phi1: float,
         fn_p = (tau - tc - fn_d * np.cos(psi_dc)) / a
         ft_p = skin_tangential(max(fn_p, 0.0), a, k_s, mu)
     elif two_link:
-        fn_p, ft_p, fn_d, ft_d, _, _, converged = _solve_point(
+        fn_p, ft_p, fn_d, ft_d, _, _, converged = solve_two_link(
             psi_t, psi_dc, a, tau - tc, k_r * rho * (tau - td), k_r, k_s, mu, TWO_LINK_TOL,
             TWO_LINK_MAX_ITER)
     else:
         fn_0 = _nanmax(-tc, 0.0) / a  # preload left by forward travel (1a)
         ft_skin = skin_tangential(_nanmax(fn_p - fn_0, 0.0), a, k_s, mu)
         ft_p = min(_nanmax(ft_skin - mu * fn_0, -mu * fn_p), mu * fn_p)
+        if fn_p == 0.0 and ft_p == 0.0:
+            return 0.0, 0.0, True, False  # no force on the object (before contact)
     liftoff = two_link and fn_p < 0
-    cp, sp = np.cos(psi_p), np.sin(psi_p)
+    if in_contact:
+        cp, sp = cos_t, sin_t
+    else:
+        cp, sp = np.cos(phi1 + tau), np.sin(phi1 + tau)
     fx = fn_p * -sp - ft_p * cp
     fy = fn_p * cp - ft_p * sp
     if two_link:
-        cd, sd = np.cos(psi_p + psi_d), np.sin(psi_p + psi_d)
+        psi_d = psi_dc if tau >= td else phi2 + rho * tau
+        cd, sd = np.cos(psi_t + psi_d), np.sin(psi_t + psi_d)
         fx = fx + fn_d * -sd - ft_d * cd
         fy = fy + fn_d * cd - ft_d * sd
     return (-fx if finger == 2 else fx), fy, converged, liftoff
@@ -257,7 +294,7 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     # finger 2 closes freely until link 3 touches; link 4 may reach first
     t_hit, at_tip = np.inf, False
     if alive and tc3 > 0:
-        t_hit, at_tip = _link4_contact(-xc, y_c, r, phi1, phi2, rho, tc3)
+        t_hit, at_tip = link4_contact(-xc, y_c, r, phi1, phi2, rho, tc3)
     t_fold = (np.pi - phi2) / rho
     t_fail = np.inf
     if alive:
@@ -276,10 +313,10 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     else:
         s_end = t3 + td
         if scenario == 2:
-            three = alive and _max_angular_gap(psi_t1, psi_t3, psi_dc, 3) < np.pi
+            three = alive and _enveloped(psi_t1, psi_t3, psi_dc, 3)
             if three:
                 s_end = t4
-    if alive and not three and _max_angular_gap(psi_t1, psi_t3, psi_dc, 4) >= np.pi:
+    if alive and not three and not _enveloped(psi_t1, psi_t3, psi_dc, 4):
         outcome = _NO_ENVELOPE
     if np.isfinite(t_fail):
         s_end = t_fail
@@ -292,6 +329,7 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     if simulated:
         events = (0.0, t3, td, t4, s_end)
         liftoff, converged = False, True
+        c1, s1, c3, s3 = np.cos(psi_t1), np.sin(psi_t1), np.cos(psi_t3), np.sin(psi_t3)
         for k in range(5):
             ev = _event(events[k], s_end)
             repeated = False  # an event repeated in a row is evaluated once
@@ -305,10 +343,10 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
             else:
                 tau1 = _nanmax(s - t3, 0.0)
                 tau3 = s if scenario == 2 else min(s, t4)
-            f1 = _finger_force(tau1, tc1, psi_t1, 1, phi1, phi2, rho, td, psi_dc, a, k_r, k_s,
-                               mu, paper)
-            f3 = _finger_force(tau3, tc3, psi_t3, 2, phi1, phi2, rho, td, psi_dc, a, k_r, k_s,
-                               mu, paper)
+            f1 = _finger_force(tau1, tc1, psi_t1, c1, s1, 1, phi1, phi2, rho, td, psi_dc, a,
+                               k_r, k_s, mu, paper)
+            f3 = _finger_force(tau3, tc3, psi_t3, c3, s3, 2, phi1, phi2, rho, td, psi_dc, a,
+                               k_r, k_s, mu, paper)
             fx, fy = (f1[0] + f3[0]) * side, f1[1] + f3[1]
             mag = np.sqrt(fx * fx + fy * fy)
             max_force = mag if k == 0 else _nanmax(max_force, mag)
@@ -339,47 +377,27 @@ def _loop_parallel(scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
         _grasp(i, scenario, wrap, paper, inputs, out)
 
 
-def grasp_batch(
-    scenario: str,
-    r: ArrayLike,
-    x_c: ArrayLike,
-    torque_ratio: ArrayLike,
-    *,
-    rest1: ArrayLike = REST1,
-    rest2: ArrayLike = REST2,
-    stiffness_ratio: ArrayLike = 1.0,
-    skin_stiffness: ArrayLike = 1000.0,
-    friction: ArrayLike = 2.0,
-    force_limit: ArrayLike = 1.0,
-    travel: ArrayLike = 0.0,
-    side_contact: str = "fail",
-    distal_force: str = "derived",
-    parallel: bool = False,
-) -> BatchResult:
-    """Outcome and maximum unbalanced force of a batch of grasps, compiled.
+def evaluate(scenario: str, side_contact: str, distal_force: str, values: Sequence[ArrayLike],
+             parallel: bool = False) -> tuple[NDArray[Any], ...]:
+    """Per-grasp results of a batch: the arrays of ``chain.BatchResult``, in its field order.
 
-    Same parameters and result as ``chain.evaluate(chain.plan(...))`` (see
-    :func:`~underact.core.analytic.chain.plan`); inputs broadcast. With
-    ``parallel=True`` the grasps are shared among Numba's threads
-    (``numba.set_num_threads``); the default runs on the calling thread, as
-    sweep workers that already run one per core need.
+    ``values`` are the numeric parameters of
+    :func:`~underact.core.analytic.chain.plan` in the order of
+    :data:`PARAMETERS` (units there); they broadcast. With ``parallel=True``
+    the grasps are shared among Numba's threads (``numba.set_num_threads``);
+    by default they run on the calling thread, as sweep workers that already
+    run one per core need. Options are taken as valid (``chain.grasp_batch``
+    checks them).
     """
-    for name, value in (("scenario", scenario), ("side_contact", side_contact),
-                        ("distal_force", distal_force)):
-        check_option(name, value)
-    values = dict(zip(PARAMETERS, (r, x_c, torque_ratio, stiffness_ratio, skin_stiffness,
-                                   friction, rest1, rest2, force_limit, travel), strict=True))
-    arrays = [np.asarray(v, dtype=float) for v in values.values()]
+    arrays = [np.asarray(v, dtype=float) for v in values]
     shape = np.broadcast_shapes(*(v.shape for v in arrays))
     inputs = tuple(v.reshape(1) if v.size == 1 else
                    np.ascontiguousarray(np.broadcast_to(v, shape)).reshape(-1) for v in arrays)
-    n = int(np.prod(shape))
+    n = math.prod(shape)
     out = (np.empty(n, np.int8), np.empty(n), np.empty(n, np.int8), np.empty(n), np.empty(n),
            np.empty(n), np.empty(n))
     if n:
         loop = _loop_parallel if parallel else _loop
         loop(SCENARIOS.index(scenario), side_contact == "wrap", distal_force == "paper", inputs,
              out)
-    outcome, max_force, first, t3, td, s_end, a = (v.reshape(shape) for v in out)
-    return BatchResult(outcome=outcome, max_force=max_force, first_contact=first,
-                       link3_torque=t3, distal_torque=td, end_progress=s_end, lever_arm=a)
+    return tuple(v.reshape(shape) for v in out)

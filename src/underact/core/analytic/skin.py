@@ -152,7 +152,7 @@ def two_link_residual(
 
 
 @numba.njit(cache=True)
-def _solve_point(psi_p: float, psi_d: float, a: float, tp: float, td: float, kr: float,
+def solve_two_link(psi_p: float, psi_d: float, a: float, tp: float, td: float, kr: float,
                  ks: float, mu: float, tol: float, max_iter: int) -> tuple[float, ...]:
     """Two-link contact of one finger: ``(F_N1, F_T1, F_N2, F_T2, d1, d2, converged)``.
 
@@ -204,7 +204,7 @@ def _solve(psi_p: Array, psi_d: Array, a: Array, tp: Array, td: Array, kr: Array
     forces = np.empty((n, 4))
     converged = np.zeros(n, dtype=np.bool_)
     for i in range(n):
-        out = _solve_point(psi_p[i], psi_d[i], a[i], tp[i], td[i], kr[i], ks[i], mu[i], tol,
+        out = solve_two_link(psi_p[i], psi_d[i], a[i], tp[i], td[i], kr[i], ks[i], mu[i], tol,
                            max_iter)
         forces[i, 0], forces[i, 1], forces[i, 2], forces[i, 3] = out[0], out[1], out[2], out[3]
         x[i, 0], x[i, 1], converged[i] = out[4], out[5], out[6]

@@ -1,0 +1,161 @@
+"""Finger 2's free closing and the certified search for an early link-4 contact.
+
+Before link 3 touches, finger 2 closes freely, ``psi3 = phi1 + T``, ``psi4 =
+phi2 + rho T`` (Section 2.2); its distal link may meet the object first, at
+its tip or along its length (Section 2.1.2, OPEN-QUESTIONS 4). Compiled per
+grasp, for :mod:`.chain` and :mod:`.fused`. Lengths [l], angles [rad],
+torques [k1].
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+#: Finest torque step of the search for an early link-4 contact, as a
+#: fraction of finger 2's free closing (OPEN-QUESTIONS 4); steps are larger
+#: wherever the clearance certifies it.
+CLOSING_SAMPLES = 512
+BISECTION_STEPS = 40
+#: Bound on the round-off of a computed link-4 clearance, relative to the
+#: size of the coordinates (a few ulp, with a 100-fold margin).
+GAP_ROUNDOFF = 2e-14
+#: Secant steps that locate the clearance's root for the certified bisection.
+SECANT_STEPS = 8
+
+
+@numba.njit(cache=True)
+def _link4_gap(x: float, y: float, r: float, psi3: float, psi4: float) -> tuple[float, float]:
+    """Clearance of finger 2's link 4 from the object and the closest-point parameter."""
+    jx, jy = np.cos(psi3), np.sin(psi3)
+    dx, dy = np.cos(psi3 + psi4), np.sin(psi3 + psi4)
+    s = min(max((x - jx) * dx + (y - jy) * dy, 0.0), 1.0)
+    return np.hypot(x - jx - s * dx, y - jy - s * dy) - r, s
+
+
+@numba.njit(cache=True)
+def link4_contact(x: float, y: float, r: float, phi1: float, phi2: float, rho: float,
+                   t_max: float) -> tuple[float, bool]:
+    """First torque in ``(0, t_max]`` at which finger 2's link 4 meets the object.
+
+    Finger 2 closes freely, ``psi3 = phi1 + T``, ``psi4 = phi2 + rho T``; in
+    its finger frame the object is at ``(x, y) = (-x_c, y_c)``. No point of
+    link 4 moves faster than ``2 + rho`` [l per unit torque], so a clearance
+    ``g`` cannot close within a torque step ``g / (2 + rho)``: the search
+    advances by that certified step (never less than ``t_max /
+    CLOSING_SAMPLES``) and bisects the first step that ends inside the
+    object (:func:`_bisect`). Returns ``(T_hit, at_tip)``, ``T_hit = inf`` where link 4 stays clear.
+    """
+    speed = 2.0 + rho
+    min_step = t_max / CLOSING_SAMPLES
+    lo = 0.0
+    gap, _ = _link4_gap(x, y, r, phi1, phi2)
+    g_lo = gap
+    while lo < t_max:
+        hi = min(lo + max(gap / speed, min_step), t_max)
+        gap, _ = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
+        if gap < 0.0:
+            hi = _bisect(x, y, r, phi1, phi2, rho, lo, hi, g_lo, gap)
+            _, s = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
+            return hi, s > 1.0 - 1e-6
+        lo, g_lo = hi, gap
+    return np.inf, False
+
+
+@numba.njit(cache=True)
+def _closing_gap(x: float, y: float, r: float, phi1: float, phi2: float, rho: float,
+                 t: float) -> float:
+    """Clearance of link 4 at torque ``t`` of finger 2's free closing (:func:`link4_contact`)."""
+    return _link4_gap(x, y, r, phi1 + t, phi2 + rho * t)[0]
+
+
+@numba.njit(cache=True)
+def _bisect(x: float, y: float, r: float, phi1: float, phi2: float, rho: float, lo: float,
+            hi: float, g_lo: float, g_hi: float) -> float:
+    """``BISECTION_STEPS`` bisections of a torque step with ``g(lo) >= 0 > g(hi)``; the last ``hi``.
+
+    Each step needs only the sign of the computed clearance ``g`` at the
+    midpoint. It is evaluated until ``g`` is certified strictly decreasing
+    on the bracket; from then on the sign is known from the midpoint's
+    position relative to the root (found by secant steps), and ``g`` is
+    evaluated only within round-off of the root. The result is that of plain
+    bisection, at about a third of the evaluations.
+
+    Certificate: in link 4's frame the object centre is ``q = R(-theta)(C -
+    J)`` with ``J`` joint 3 (``|J| = 1``, rate 1) and ``theta`` turning at
+    ``w = 1 + rho``, so ``|q'| <= V = 1 + w (|C| + 1)`` and ``|q''| <= A = 1 +
+    2 w + w**2 (|C| + 1)``. ``g + r`` is the distance of ``q`` from a fixed
+    segment, whose gradient is ``2/f``-Lipschitz at distances ``>= f``, so
+    ``g'`` is ``M = 2 V**2 / f + A``-Lipschitz on the bracket and, by the mean
+    value theorem, ``-g' >= (g(lo) - g(hi)) / dT - M dT``. A computed ``g``
+    is within ``eps`` of the exact one (a few ulp; ``GAP_ROUNDOFF`` has a
+    100-fold margin).
+    """
+    eps = GAP_ROUNDOFF * (2.0 + abs(x) + abs(y) + r)
+    omega = 1.0 + rho
+    reach = np.hypot(x, y) + 1.0
+    v = 1.0 + omega * reach
+    acc = 1.0 + 2.0 * omega + omega * omega * reach
+    root, delta = np.nan, 0.0  # root estimate and its zone of doubt, once certified
+    for _ in range(BISECTION_STEPS):
+        mid = 0.5 * (lo + hi)
+        if root == root and mid < root - delta:
+            lo = mid
+            continue
+        if root == root and mid > root + delta:
+            hi = mid
+            continue
+        g = _closing_gap(x, y, r, phi1, phi2, rho, mid)
+        if g < 0.0:
+            hi, g_hi = mid, g
+        else:
+            lo, g_lo = mid, g
+        if root != root:
+            width = (hi - lo) * (1.0 + 1e-12)
+            f_min = r + g_lo - (2.0 + rho) * width - eps
+            if f_min > 0.0:
+                slope = (g_lo - g_hi - 2.0 * eps) / width - (2.0 * v * v / f_min + acc) * width
+                if slope > 0.0:
+                    t, g_t = _secant_root(x, y, r, phi1, phi2, rho, lo, hi, g_lo, g_hi, eps)
+                    root, delta = t, (abs(g_t) + 2.0 * eps) / slope * (1.0 + 1e-9)
+    return hi
+
+
+@numba.njit(cache=True)
+def _secant_root(x: float, y: float, r: float, phi1: float, phi2: float, rho: float,
+                 lo: float, hi: float, g_lo: float, g_hi: float,
+                 eps: float) -> tuple[float, float]:
+    """A point near the clearance's root in ``[lo, hi]`` and its computed clearance."""
+    a, b, g_a, g_b = lo, hi, g_lo, g_hi
+    t, g_t = b, g_b
+    for _ in range(SECANT_STEPS):
+        t_new = b - g_b * (b - a) / (g_b - g_a) if g_b != g_a else np.nan
+        if not lo < t_new < hi:  # keep inside the bracket
+            t_new = 0.5 * (lo + hi)
+        g_new = _closing_gap(x, y, r, phi1, phi2, rho, t_new)
+        if abs(g_new) < abs(g_t):
+            t, g_t = t_new, g_new
+        if abs(g_new) <= eps or g_new == g_b:
+            break
+        if g_new < 0.0:
+            hi = t_new
+        else:
+            lo = t_new
+        a, b, g_a, g_b = b, t_new, g_b, g_new
+    return t, g_t
+
+
+@numba.njit(cache=True)
+def closing_contact(x_c: Array, y_c: Array, r: Array, phi1: Array, phi2: Array,
+                     rho: Array, t_max: Array) -> tuple[Array, NDArray[np.bool_]]:
+    """:func:`link4_contact` of each grasp of 1-D inputs: ``(T_hit, at_tip)``."""
+    n = x_c.shape[0]
+    t_hit = np.empty(n)
+    at_tip = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        t_hit[i], at_tip[i] = link4_contact(-x_c[i], y_c[i], r[i], phi1[i], phi2[i], rho[i],
+                                             t_max[i])
+    return t_hit, at_tip
