@@ -21,7 +21,8 @@ Array = NDArray[np.float64]
 CLOSING_SAMPLES = 512
 BISECTION_STEPS = 40
 #: Bound on the round-off of a computed link-4 clearance, relative to the
-#: size of the coordinates (a few ulp, with a 100-fold margin).
+#: size of the coordinates (a few ulp: at most 4e-16 measured against
+#: 120-bit arithmetic, so a 50-fold margin).
 GAP_ROUNDOFF = 2e-14
 #: Secant steps that locate the clearance's root for the certified bisection.
 SECANT_STEPS = 8
@@ -91,8 +92,7 @@ def _bisect(x: float, y: float, r: float, phi1: float, phi2: float, rho: float, 
     segment, whose gradient is ``2/f``-Lipschitz at distances ``>= f``, so
     ``g'`` is ``M = 2 V**2 / f + A``-Lipschitz on the bracket and, by the mean
     value theorem, ``-g' >= (g(lo) - g(hi)) / dT - M dT``. A computed ``g``
-    is within ``eps`` of the exact one (a few ulp; ``GAP_ROUNDOFF`` has a
-    100-fold margin).
+    is within ``eps`` of the exact one (``GAP_ROUNDOFF``).
     """
     eps = GAP_ROUNDOFF * (2.0 + abs(x) + abs(y) + r)
     omega = 1.0 + rho

@@ -153,7 +153,8 @@ def two_link_residual(
 
 @numba.njit(cache=True)
 def solve_two_link(psi_p: float, psi_d: float, a: float, tp: float, td: float, kr: float,
-                 ks: float, mu: float, tol: float, max_iter: int) -> tuple[float, ...]:
+                 ks: float, mu: float, tol: float,
+                 max_iter: int) -> tuple[float, float, float, float, float, float, bool]:
     """Two-link contact of one finger: ``(F_N1, F_T1, F_N2, F_T2, d1, d2, converged)``.
 
     See :func:`two_link_contact`.
