@@ -57,10 +57,11 @@ def link4_contact(x: float, y: float, r: float, phi1: float, phi2: float, rho: f
     g_lo = gap
     while lo < t_max:
         hi = min(lo + max(gap / speed, min_step), t_max)
-        gap, _ = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
+        gap, s = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
         if gap < 0.0:
-            hi = _bisect(x, y, r, phi1, phi2, rho, lo, hi, g_lo, gap)
-            _, s = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
+            hi, s = _bisect(x, y, r, phi1, phi2, rho, lo, hi, g_lo, gap, s)
+            if s != s:  # the last bisection step was decided without evaluating there
+                _, s = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
             return hi, s > 1.0 - 1e-6
         lo, g_lo = hi, gap
     return np.inf, False
@@ -75,8 +76,11 @@ def _closing_gap(x: float, y: float, r: float, phi1: float, phi2: float, rho: fl
 
 @numba.njit(cache=True)
 def _bisect(x: float, y: float, r: float, phi1: float, phi2: float, rho: float, lo: float,
-            hi: float, g_lo: float, g_hi: float) -> float:
-    """``BISECTION_STEPS`` bisections of a torque step with ``g(lo) >= 0 > g(hi)``; the last ``hi``.
+            hi: float, g_lo: float, g_hi: float, s_hi: float) -> tuple[float, float]:
+    """``BISECTION_STEPS`` bisections of a torque step with ``g(lo) >= 0 > g(hi)``.
+
+    Returns the last ``hi`` and link 4's closest-point parameter there
+    (``s_hi`` is that of the first ``hi``), NaN if it was not evaluated.
 
     Each step needs only the sign of the computed clearance ``g`` at the
     midpoint. It is evaluated until ``g`` is certified strictly decreasing
@@ -99,29 +103,43 @@ def _bisect(x: float, y: float, r: float, phi1: float, phi2: float, rho: float, 
     reach = np.hypot(x, y) + 1.0
     v = 1.0 + omega * reach
     acc = 1.0 + 2.0 * omega + omega * omega * reach
-    root, delta = np.nan, 0.0  # root estimate and its zone of doubt, once certified
+    root, delta = _certified_root(x, y, r, phi1, phi2, rho, lo, hi, g_lo, g_hi, eps, v, acc)
     for _ in range(BISECTION_STEPS):
         mid = 0.5 * (lo + hi)
-        if root == root and mid < root - delta:
-            lo = mid
+        if root == root and abs(mid - root) > delta:
+            if mid < root:
+                lo = mid
+            else:
+                hi, s_hi = mid, np.nan
             continue
-        if root == root and mid > root + delta:
-            hi = mid
-            continue
-        g = _closing_gap(x, y, r, phi1, phi2, rho, mid)
+        g, s = _link4_gap(x, y, r, phi1 + mid, phi2 + rho * mid)
         if g < 0.0:
-            hi, g_hi = mid, g
+            hi, g_hi, s_hi = mid, g, s
         else:
             lo, g_lo = mid, g
         if root != root:
-            width = (hi - lo) * (1.0 + 1e-12)
-            f_min = r + g_lo - (2.0 + rho) * width - eps
-            if f_min > 0.0:
-                slope = (g_lo - g_hi - 2.0 * eps) / width - (2.0 * v * v / f_min + acc) * width
-                if slope > 0.0:
-                    t, g_t = _secant_root(x, y, r, phi1, phi2, rho, lo, hi, g_lo, g_hi, eps)
-                    root, delta = t, (abs(g_t) + 2.0 * eps) / slope * (1.0 + 1e-9)
-    return hi
+            root, delta = _certified_root(x, y, r, phi1, phi2, rho, lo, hi, g_lo, g_hi, eps, v,
+                                          acc)
+    return hi, s_hi
+
+
+@numba.njit(cache=True)
+def _certified_root(x: float, y: float, r: float, phi1: float, phi2: float, rho: float,
+                    lo: float, hi: float, g_lo: float, g_hi: float, eps: float, v: float,
+                    acc: float) -> tuple[float, float]:
+    """Root of the clearance in ``[lo, hi]`` and its zone of doubt; NaN if not certified.
+
+    See :func:`_bisect` for the certificate (``v`` and ``acc`` are its ``V`` and ``A``).
+    """
+    width = (hi - lo) * (1.0 + 1e-12)
+    f_min = r + g_lo - (2.0 + rho) * width - eps
+    if not f_min > 0.0:
+        return np.nan, 0.0
+    slope = (g_lo - g_hi - 2.0 * eps) / width - (2.0 * v * v / f_min + acc) * width
+    if not slope > 0.0:
+        return np.nan, 0.0
+    t, g_t = _secant_root(x, y, r, phi1, phi2, rho, lo, hi, g_lo, g_hi, eps)
+    return t, (abs(g_t) + 2.0 * eps) / slope * (1.0 + 1e-9)
 
 
 @numba.njit(cache=True)
