@@ -51,6 +51,10 @@ _NOT_CONVERGED = np.int8(Outcome.NOT_CONVERGED)
 _FIRST_PROXIMAL = np.int8(geo.FIRST_PROXIMAL)
 _FIRST_NONE = np.int8(geo.FIRST_NONE)
 
+#: Grasps per work item of the threaded loop: grasps cost from ~0.1 to ~10 us
+#: and neighbours alike, so small chunks keep the threads balanced.
+PARALLEL_CHUNK = 2048
+
 _jit = numba.njit(cache=True, error_model="numpy")
 
 
@@ -94,10 +98,17 @@ def _point_height(px: float, py: float, x_c: float, r: float) -> float:
 
 
 @_jit
-def _first_contact(x_c: float, r: float, phi1: float, phi2: float) -> tuple[np.int8, float]:
-    """``geometry.first_contact`` of one grasp: ``(feature, y_c)``."""
+def _rest_points(phi1: float, phi2: float) -> tuple[float, float, float, float]:
+    """Joint 2 and the fingertip in the rest shape (``geometry.finger_points``) [l]."""
     jx, jy = np.cos(phi1), np.sin(phi1)
-    tx, ty = jx + np.cos(phi1 + phi2), jy + np.sin(phi1 + phi2)
+    return jx, jy, jx + np.cos(phi1 + phi2), jy + np.sin(phi1 + phi2)
+
+
+@_jit
+def _first_contact(x_c: float, r: float, rest: tuple[float, float, float, float]
+                   ) -> tuple[np.int8, float]:
+    """``geometry.first_contact`` of one grasp: ``(feature, y_c)``; ``rest`` from :func:`_rest_points`."""
+    jx, jy, tx, ty = rest
     best = _segment_height(0.0, 0.0, jx, jy, x_c, r)
     feature = 0
     for k in range(1, 4):
@@ -253,8 +264,12 @@ def _classify(outcome: np.int8, max_force: float, force_limit: float, liftoff: b
 
 @_jit
 def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
-           out: tuple[Any, ...]) -> None:
-    """Plan and evaluate grasp ``i``; writes element ``i`` of each output array."""
+           rest: tuple[float, float, float, float], out: tuple[Any, ...]) -> None:
+    """Plan and evaluate grasp ``i``; writes element ``i`` of each output array.
+
+    ``rest`` holds the rest-shape points shared by all grasps, NaN where the
+    rest angles vary by grasp.
+    """
     r, x_signed, rho = _pick(inputs[0], i), _pick(inputs[1], i), _pick(inputs[2], i)
     k_r, k_s, mu = _pick(inputs[3], i), _pick(inputs[4], i), _pick(inputs[5], i)
     phi1, phi2 = _pick(inputs[6], i), _pick(inputs[7], i)
@@ -264,7 +279,7 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     xc = abs(x_signed)
 
     # chain.plan: first contact, travel, tangent angles (Section 2.1.1)
-    first, y0 = _first_contact(xc, r, phi1, phi2)
+    first, y0 = _first_contact(xc, r, rest if rest[0] == rest[0] else _rest_points(phi1, phi2))
     outcome = _SUCCESS
     if first == _FIRST_NONE:
         outcome = _MISS
@@ -363,18 +378,28 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     out[6][i] = a
 
 
+@_jit
+def _shared_rest_points(inputs: tuple[Array, ...]) -> tuple[float, float, float, float]:
+    """:func:`_rest_points` if all grasps share the rest angles, else NaN."""
+    if inputs[6].shape[0] == 1 and inputs[7].shape[0] == 1:
+        return _rest_points(inputs[6][0], inputs[7][0])
+    return np.nan, np.nan, np.nan, np.nan
+
+
 @numba.njit(cache=True)
 def _loop(scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
           out: tuple[Any, ...]) -> None:
+    rest = _shared_rest_points(inputs)
     for i in range(out[0].shape[0]):
-        _grasp(i, scenario, wrap, paper, inputs, out)
+        _grasp(i, scenario, wrap, paper, inputs, rest, out)
 
 
 @numba.njit(cache=True, parallel=True)
 def _loop_parallel(scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
                    out: tuple[Any, ...]) -> None:
+    rest = _shared_rest_points(inputs)
     for i in numba.prange(out[0].shape[0]):
-        _grasp(i, scenario, wrap, paper, inputs, out)
+        _grasp(i, scenario, wrap, paper, inputs, rest, out)
 
 
 def evaluate(scenario: str, side_contact: str, distal_force: str, values: Sequence[ArrayLike],
@@ -396,8 +421,14 @@ def evaluate(scenario: str, side_contact: str, distal_force: str, values: Sequen
     n = math.prod(shape)
     out = (np.empty(n, np.int8), np.empty(n), np.empty(n, np.int8), np.empty(n), np.empty(n),
            np.empty(n), np.empty(n))
-    if n:
-        loop = _loop_parallel if parallel else _loop
-        loop(SCENARIOS.index(scenario), side_contact == "wrap", distal_force == "paper", inputs,
-             out)
+    options = (SCENARIOS.index(scenario), side_contact == "wrap", distal_force == "paper")
+    if n and parallel:
+        chunk = numba.get_parallel_chunksize()
+        numba.set_parallel_chunksize(PARALLEL_CHUNK)
+        try:
+            _loop_parallel(*options, inputs, out)
+        finally:
+            numba.set_parallel_chunksize(chunk)
+    elif n:
+        _loop(*options, inputs, out)
     return tuple(v.reshape(shape) for v in out)
