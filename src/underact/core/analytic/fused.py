@@ -49,6 +49,8 @@ _BASE = np.int8(Outcome.BASE_CONTACT)
 _LIFTOFF = np.int8(Outcome.LIFTOFF)
 _NOT_CONVERGED = np.int8(Outcome.NOT_CONVERGED)
 _FIRST_PROXIMAL = np.int8(geo.FIRST_PROXIMAL)
+#: Scenario codes of the kernel: positions in ``SCENARIOS``.
+_S1, _S1A, _S2, _S2B = (SCENARIOS.index(name) for name in ("1", "1a", "2", "2b"))
 _FIRST_NONE = np.int8(geo.FIRST_NONE)
 
 #: Grasps per work item of the threaded loop: grasps cost from ~0.1 to ~10 us
@@ -274,7 +276,8 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     k_r, k_s, mu = _pick(inputs[3], i), _pick(inputs[4], i), _pick(inputs[5], i)
     phi1, phi2 = _pick(inputs[6], i), _pick(inputs[7], i)
     limit = _pick(inputs[8], i)
-    travel = _pick(inputs[9], i) if scenario == 1 else 0.0
+    travel = _pick(inputs[9], i) if scenario == _S1A else 0.0
+    one_actuator = scenario == _S1 or scenario == _S1A
     side = -1.0 if x_signed < 0 else 1.0
     xc = abs(x_signed)
 
@@ -288,7 +291,7 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     alive = outcome == _SUCCESS
     if alive:
         y_c = y0 - travel
-    else:
+    else:  # chain.plan's placeholders for grasps that never reach actuation
         y_c = y0 if np.isfinite(y0) else 2.0 + r
     base = alive and np.hypot(xc, y_c) <= r * (1 + 1e-12)
     y_safe = y_c if alive and not base else 1.0 + r
@@ -323,11 +326,11 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     t3 = _nanmax(tc3, 0.0)
     t4 = _nanmax(td, t3)
     three = False
-    if scenario <= 1:
+    if one_actuator:
         s_end = t4
     else:
         s_end = t3 + td
-        if scenario == 2:
+        if scenario == _S2:
             three = alive and _enveloped(psi_t1, psi_t3, psi_dc, 3)
             if three:
                 s_end = t4
@@ -353,11 +356,11 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
             if repeated:
                 continue
             s = min(_nanmax(ev, 0.0), s_end)
-            if scenario <= 1:
+            if one_actuator:
                 tau1 = tau3 = s
             else:
                 tau1 = _nanmax(s - t3, 0.0)
-                tau3 = s if scenario == 2 else min(s, t4)
+                tau3 = s if scenario == _S2 else min(s, t4)  # 2b: finger 2 held from t4
             f1 = _finger_force(tau1, tc1, psi_t1, c1, s1, 1, phi1, phi2, rho, td, psi_dc, a,
                                k_r, k_s, mu, paper)
             f3 = _finger_force(tau3, tc3, psi_t3, c3, s3, 2, phi1, phi2, rho, td, psi_dc, a,
