@@ -37,13 +37,13 @@ FIRST_CONTACT_NAMES = ("proximal", "knuckle", "distal", "tip", "none")
 # some CPUs; the compiled kernels call the C library, so the array code does
 # too: results do not depend on the CPU, and the compiled event chain
 # (core.analytic.fused) agrees with the array one bit for bit.
-@numba.vectorize(["float64(float64)"], cache=True)
+@numba.vectorize(cache=True)
 def arcsin(x: float) -> float:  # pragma: no cover - compiled
     """``np.arcsin`` computed by the C library [rad]."""
     return math.asin(x)
 
 
-@numba.vectorize(["float64(float64, float64)"], cache=True)
+@numba.vectorize(cache=True)
 def arctan2(y: float, x: float) -> float:  # pragma: no cover - compiled
     """``np.arctan2`` computed by the C library [rad]."""
     return math.atan2(y, x)
