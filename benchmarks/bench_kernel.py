@@ -11,6 +11,8 @@ Columns:
 * ``numpy 1c``: ``chain.evaluate(chain.plan(...))``, the array chain (before).
 * ``fused 1c``: ``chain.grasp_batch(...)``, the compiled kernel, one thread (after).
 * ``fused 2t``: the same with ``parallel=True`` on 2 Numba threads.
+* ``cpu numpy/fused``: the one-thread columns per second of this process's
+  CPU time, less sensitive than wall time to other load on a shared machine.
 * ``sweep jN numpy/fused``: :func:`underact.sweep.sweep` with ``jobs=N``
   (process backend for N > 1) in a fresh interpreter, with the kernel
   replaced by the array chain (before) or as it is (after); the time covers
@@ -35,13 +37,13 @@ import numpy as np
 CASES = {"1": 0.0, "1a": 0.09, "2": 0.0, "2b": 0.0}
 
 
-def _best(call: Any, repeat: int) -> float:
-    """Fastest wall time of ``repeat`` calls [s]."""
+def _best(call: Any, repeat: int, clock: Any = time.perf_counter) -> float:
+    """Fastest time of ``repeat`` calls [s] (wall time by default)."""
     walls = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = clock()
         call()
-        walls.append(time.perf_counter() - start)
+        walls.append(clock() - start)
     return min(walls)
 
 
@@ -62,9 +64,17 @@ def kernel_rates(scenario: str, repeat: int) -> dict[str, float]:
             raise AssertionError(f"scenario {scenario}: fused kernel differs from the array chain")
     threads = min(2, numba.config.NUMBA_NUM_THREADS)
     numba.set_num_threads(threads)
+    def numpy() -> Any:
+        return chain.evaluate(chain.plan(scenario, r, x_c, rho, **kw))
+
+    def fused() -> Any:
+        return chain.grasp_batch(scenario, r, x_c, rho, **kw)
+
     walls = {
-        "numpy": _best(lambda: chain.evaluate(chain.plan(scenario, r, x_c, rho, **kw)), repeat),
-        "fused": _best(lambda: chain.grasp_batch(scenario, r, x_c, rho, **kw), repeat),
+        "numpy": _best(numpy, repeat),
+        "fused": _best(fused, repeat),
+        "numpy_cpu": _best(numpy, repeat, time.process_time),
+        "fused_cpu": _best(fused, repeat, time.process_time),
         "fused_threads": _best(lambda: chain.grasp_batch(scenario, r, x_c, rho, parallel=True,
                                                          **kw), repeat),
     }
@@ -110,12 +120,13 @@ def main() -> None:
         return
     sweeps = [] if args.no_sweep else [(j, k) for j in (1, 2) for k in ("numpy", "fused")]
     header = (f"{'scenario':>8} {'grasps':>7} {'numpy 1c':>9} {'fused 1c':>9} {'fused 2t':>9}"
+              f" {'cpu numpy':>9} {'cpu fused':>9}"
               + "".join(f" {f'sweep j{j} {k}':>15}" for j, k in sweeps) + f" {'speed-up':>8}")
     print(header)
     for scenario in args.scenarios.split(","):
         k = kernel_rates(scenario, args.repeat)
         row = (f"{scenario:>8} {k['grasps']:>7} {k['numpy']:>9.0f} {k['fused']:>9.0f} "
-               f"{k['fused_threads']:>9.0f}")
+               f"{k['fused_threads']:>9.0f} {k['numpy_cpu']:>9.0f} {k['fused_cpu']:>9.0f}")
         for jobs, kernel in sweeps:
             row += f" {measure_sweep(scenario, jobs, kernel, args.repeat):>15.0f}"
         print(row + f" {k['fused'] / k['numpy']:>7.1f}x", flush=True)
