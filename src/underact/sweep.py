@@ -15,7 +15,7 @@ import sys
 import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import xarray as xr
@@ -111,7 +111,7 @@ def run_chunk(choices: Mapping[str, str], axes: Mapping[str, NDArray[np.float64]
     shape = tuple(a.size for a in axes.values())
     index = np.unravel_index(np.arange(*part.indices(math.prod(shape))), shape)
     values = {name: a[i] for (name, a), i in zip(axes.items(), index, strict=True)}
-    kw = _kernel_parameters({**fixed, **values})
+    kw: dict[str, Any] = dict(_kernel_parameters({**fixed, **values}))
     options = {k: v for k, v in choices.items() if k != "scenario"}
     res = grasp_batch(choices["scenario"], kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"),
                       **options, **kw)

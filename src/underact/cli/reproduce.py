@@ -7,7 +7,6 @@ from typing import Annotated
 
 import typer
 
-from ..core.options import DEFAULT_MECHANICS
 from ..paper.pipeline import DEFAULT_OUT, reproduce, show_progress
 from ..paper.report import tally
 from ._app import Jobs, Mechanics, Quiet, app, check_mechanics, cli_errors, jobs_option
@@ -19,7 +18,7 @@ def reproduce_command(
     quick: Annotated[bool, typer.Option("--quick", help="Coarse grids (x_c step 0.01, every second torque ratio).")] = False,
     quiet: Quiet = False,
     jobs: Jobs = None,
-    mechanics: Mechanics = DEFAULT_MECHANICS,
+    mechanics: Mechanics = "paper",
 ) -> None:
     """Reproduce the paper: sweeps, Figures 9-14, a grasp gallery, the claims, report.md/html."""
     with cli_errors():

@@ -11,11 +11,13 @@ from ..errors import InvalidParameterError
 #: Grasp scenarios (Section 2.2): one actuator, one actuator with forward
 #: travel, one actuator per finger, and the alternative two-actuator sequence.
 SCENARIOS = ("1", "1a", "2", "2b")
-#: Mechanics: the paper's closed-form event chain, or the quasi-static contact
-#: engine that follows a grasp through any sequence of contacts.
-MECHANICS = ("paper", "contacts")
-#: The mechanics a simulation uses when none is named.
-DEFAULT_MECHANICS = MECHANICS[0]
+#: Mechanics: the quasi-static contact engine that follows a grasp through any
+#: sequence of contacts, or the paper's closed-form event chain.
+MECHANICS = ("contacts", "paper")
+#: The mechanics a simulation uses when none is named: the engine, which a hand
+#: designer should get (docs/model.md, "The default mechanics"); the paper's
+#: figures and claims are computed with "paper" (underact.paper.pipeline).
+DEFAULT_MECHANICS = "contacts"
 #: Paper chain: how a side contact of link 4 before link 3 is treated (OPEN-QUESTIONS 4).
 SIDE_CONTACT_RULES = ("fail", "wrap")
 #: Paper chain: the distal normal force with two links in contact (OPEN-QUESTIONS 9).

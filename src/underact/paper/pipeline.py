@@ -26,7 +26,7 @@ import xarray as xr
 from tqdm.auto import tqdm
 
 from .. import __version__
-from ..core.options import DEFAULT_MECHANICS, check_option
+from ..core.options import check_option
 from ..core.outcomes import Outcome
 from ..design import GraspObject, HandDesign
 from ..io import read_dataset, write_dataset
@@ -403,7 +403,7 @@ class ReproduceOutput:
 
 def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None = None,
               progress: bool = False, options: Mapping[str, Any] | None = None,
-              mechanics: str = DEFAULT_MECHANICS) -> ReproduceOutput:
+              mechanics: str = PAPER_OPTIONS["mechanics"]) -> ReproduceOutput:
     """Run the sweeps, draw Figures 9-14 and the gallery, write the report.
 
     Parameters
@@ -413,8 +413,9 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     jobs : worker processes of the sweeps; default all cores.
     progress : show progress bars on stderr.
     options : extra model options passed to every :func:`underact.sweep.sweep`.
-    mechanics : one of :data:`underact.core.options.MECHANICS`, passed to every
-        sweep and gallery grasp (it enters the cache keys).
+    mechanics : the mechanics of the paper's figures and claims (default the
+        paper's chain), passed to every sweep and gallery grasp (it enters the
+        cache keys); the other readings of :data:`VARIANTS` are added beside.
 
     Returns
     -------
@@ -456,6 +457,8 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
         variant_sweeps = {}
         variant_quality = {}
         for name, variant in VARIANTS.items():
+            if all(opts.get(k) == v for k, v in variant.items()):
+                continue  # the main run is this reading already
             varied_options = {**opts, **variant}
             varied = load(requests(quick, varied_options, suffix=f"-{name}"))
             with _step(bar, f"claims, {name}"):
