@@ -14,7 +14,8 @@ def run(*args: str) -> subprocess.CompletedProcess[str]:
 
 
 def test_grasp_json_keys():
-    out = run("grasp", "--radius", "0.5", "--xc", "0.2", "--torque-ratio", "1.0", "--json")
+    out = run("grasp", "--radius", "0.5", "--xc", "0.2", "--torque-ratio", "1.0", "--json",
+              "--mechanics", "paper")
     assert out.returncode == 0, out.stderr
     d = json.loads(out.stdout)
     assert {"outcome", "success", "max_force"} <= set(d)

@@ -229,7 +229,7 @@ def test_help_shows_units_and_no_bool_metavar():
 def test_commands_listed_in_order():
     text = help_text()
     names = [ln.split()[0] for ln in text.split("Commands:")[1].strip().splitlines()]
-    assert names == ["grasp", "sweep", "quality", "best", "reproduce", "crosscheck"]
+    assert names == ["grasp", "sweep", "quality", "best", "reproduce", "crosscheck", "export-mjcf"]
 
 
 @pytest.mark.parametrize(("command", "options"), [
@@ -274,8 +274,10 @@ def test_reproduce_help_example_runs(tmp_path, monkeypatch):
 def test_mechanics_default_comes_from_the_options():
     from underact.core.options import DEFAULT_MECHANICS
 
-    for command in ("grasp", "sweep", "reproduce"):
+    for command in ("grasp", "sweep"):
         assert f"[default: {DEFAULT_MECHANICS}]" in " ".join(help_text(command).split())
+    # the paper's figures are the paper's chain; the engine is drawn beside them
+    assert "[default: paper]" in " ".join(help_text("reproduce").split())
 
 
 def test_centre_only_sweep_recommends_nothing(folder):

@@ -34,7 +34,7 @@ def test_sweep_writes_the_grid(sweep_file):
 def test_sweep_multiple_scenarios_options_and_friction(tmp_path):
     out = tmp_path / "s.zarr"
     result = runner.invoke(app, ["sweep", "--out", str(out), *SMALL, "--scenario", "1,2",
-                                 "--side-contact", "fail,wrap", "--distal-force", "paper",
+                                 "--side-contact", "fail,wrap", "--distal-force", "paper", "--mechanics", "paper",
                                  "--friction", "0.5,2", "--backend", "serial"])
     assert result.exit_code == 0, result.output
     ds = read_dataset(out)

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from underact.core import engine
 from underact.core.analytic import chain as sc
 from underact.core.options import SCENARIOS
 from underact.core.outcomes import Outcome
@@ -22,12 +23,28 @@ def test_simulate_matches_batch(scenario):
     r, x, rho = rng.uniform(0.1, 0.9, 30), rng.uniform(-0.6, 0.6, 30), rng.uniform(0.1, 3, 30)
     batch = sc.grasp_batch(scenario, r, x, rho, travel=travel)
     for i in range(30):
-        res = simulate(HandDesign(torque_ratio=rho[i]), GraspObject(r[i], x[i]), scenario, travel)
+        res = simulate(HandDesign(torque_ratio=rho[i]), GraspObject(r[i], x[i]), scenario, travel,
+                       mechanics="paper")
         assert res.outcome == batch.outcome[i]
         if np.isfinite(batch.max_force[i]):
             assert res.max_force == batch.max_force[i]
         else:
             assert res.max_force is None
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_simulate_with_the_engine_matches_its_batch(scenario):
+    """A single grasp under the contact engine ends as the same cell of a batch does."""
+    rng = np.random.default_rng(7)
+    travel = 0.05 if scenario == "1a" else 0.0
+    r, x, rho = rng.uniform(0.1, 0.9, 12), rng.uniform(-0.6, 0.6, 12), rng.uniform(0.1, 3, 12)
+    batch = engine.grasp_batch(scenario, r, x, rho, travel=travel)
+    for i in range(12):
+        res = simulate(HandDesign(torque_ratio=rho[i]), GraspObject(r[i], x[i]), scenario, travel)
+        assert res.mechanics == "contacts" and res.outcome == batch.outcome[i]
+        if np.isfinite(batch.max_force[i]):
+            assert res.max_force == pytest.approx(batch.max_force[i], rel=1e-12)
+            assert res.trace.force_magnitude.max() == pytest.approx(res.max_force, rel=1e-12)
 
 
 def test_result_contents_and_json():
@@ -36,7 +53,7 @@ def test_result_contents_and_json():
     td = psi2cont - phi2 = 95.0540 - 45 deg = 0.873607 rad; the force then is
     the sum of F_N1 = td/a1 = 1.924967 and F_N3 = (td - t3)/a1 = 0.599808 along
     the two inner normals (plus tiny skin shear): |F| = 2.0693."""
-    res = simulate(HandDesign(torque_ratio=1.0), GraspObject(0.5, 0.2))
+    res = simulate(HandDesign(torque_ratio=1.0), GraspObject(0.5, 0.2), mechanics="paper")
     assert res.outcome == Outcome.FORCE_LIMIT and not res.success
     names = [e.name for e in res.events]
     assert names == ["actuation starts", "link 3 contact", "links 2 and 4 contact"]

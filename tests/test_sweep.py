@@ -22,7 +22,8 @@ TAU = [0.3, 1.0, 2.5]
 @pytest.fixture(scope="module")
 def two_scenarios():
     """A sweep over scenario, a model option, size, offset, torque ratio and friction."""
-    return sweep(R, XC, TAU, scenario=["1", "2"], side_contact=["fail", "wrap"], friction=[0.5, 2.0],
+    return sweep(R, XC, TAU, scenario=["1", "2"], side_contact=["fail", "wrap"], mechanics="paper",
+                 friction=[0.5, 2.0],
                  chunk_size=37, backend="serial")
 
 
@@ -42,7 +43,8 @@ def test_matches_grasp_batch_on_random_points(two_scenarios):
 
 
 def test_process_backend_equals_serial(two_scenarios):
-    ds = sweep(R, XC, TAU, scenario=["1", "2"], side_contact=["fail", "wrap"], friction=[0.5, 2.0],
+    ds = sweep(R, XC, TAU, scenario=["1", "2"], side_contact=["fail", "wrap"], mechanics="paper",
+                 friction=[0.5, 2.0],
                chunk_size=37, jobs=2, backend="process")
     assert ds.identical(two_scenarios)
 
@@ -105,7 +107,7 @@ def test_x_cmax_falls_as_torque_ratio_rises():
     artifact of the torque ratio and object location step size".
     """
     tau = np.round(np.arange(0.1, 3.0001, 0.1), 10)
-    ds = sweep(0.5, dh.offsets(), tau, scenario="1")
+    ds = sweep(0.5, dh.offsets(), tau, scenario="1", mechanics="paper")
     x_cmax = ds["x_cmax"].values
     assert np.isfinite(x_cmax).all()
     assert np.all(np.diff(x_cmax) <= dh.XC_STEP + 1e-12)

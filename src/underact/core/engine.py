@@ -756,6 +756,9 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
         ne = _log(events, ne, EV_START, -1, -1, 0, 0.0)
     if _tip_loaded(cs, hand) and not _envelops(kind, sp, q, hand, cs, base, xc, yc0, w.joints):
         outcome = Outcome.TIP_CONTACT
+        if record:  # the path is the rest shape where the approach stopped
+            nt = _record(trace, nt, 1, 0.0, tau, q, forces, base, 0.0, 0.0, yc0)
+            ne = _log(events, ne, EV_TIP, -1, -1, 1, 0.0)
     for phase in range(0 if travel > 0.0 else 1, 2):
         if outcome >= 0:
             break
