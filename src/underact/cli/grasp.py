@@ -73,6 +73,8 @@ def grasp(
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Write the result (with trace) to a JSON file.")] = None,
     plot: Annotated[Path | None, typer.Option("--plot", help="Draw the grasp and its force history (PNG/SVG).")] = None,
+    animate: Annotated[Path | None, typer.Option("--animate", help="Animate the closing sequence (GIF, or MP4 with ffmpeg).")] = None,
+    frames: Annotated[int, typer.Option("--frames", help="Number of frames of --animate.")] = 30,
     link_length: Annotated[float | None, typer.Option("--link-length", help="Link length l [m], to report in SI units.")] = None,
     proximal_stiffness: Annotated[float | None, typer.Option("--proximal-stiffness", help="k1 [N m/rad], with --link-length.")] = None,
 ) -> None:
@@ -85,6 +87,10 @@ def grasp(
         )
         result = simulate(hand, GraspObject(radius, xc), scenario=scenario, travel=travel,
                           side_contact=side_contact, distal_force=distal_force)
+        if animate is not None:
+            from ..figures.animation import check_output
+
+            check_output(animate, frames)
         hardware = None
         if link_length is not None or proximal_stiffness is not None:
             hardware = HandHardware(link_length=link_length or 0.075,
@@ -111,3 +117,9 @@ def grasp(
         fig.savefig(plot, metadata=metadata(plot.suffix.lstrip(".").lower(), title))
         if not as_json:
             typer.echo(f"  plot written to {plot}")
+    if animate is not None:
+        from ..figures.animation import animate_grasp
+
+        animate_grasp(result, animate, frames=frames)
+        if not as_json:
+            typer.echo(f"  animation written to {animate}")

@@ -1,7 +1,17 @@
-"""Drawings of one grasp: the hand, the object, contact forces and the force history."""
+"""Drawings of one grasp: the hand, the object, contact forces and the force history.
+
+A grasp is drawn at one instant of its quasi-static trace
+(:attr:`underact.simulate.GraspResult.trace`). :func:`grasp_scene` reduces
+that instant to numbers (link end points, contact points and forces), which
+the matplotlib drawings here, the animation (:mod:`underact.figures.animation`)
+and the browser explorer (:mod:`underact.explore`) all draw from.
+:func:`draw_summary` draws the grasp and its force history up to an instant:
+the still ``--plot`` is its last instant, each animation frame one instant.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import matplotlib
@@ -13,92 +23,188 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
+from ..core import geometry  # noqa: E402
+
 if TYPE_CHECKING:
     from ..simulate import GraspResult
 
 FINGER_COLOURS = ("#1f4e79", "#7a2e8c")
+LINK_COLOURS = ("#1f4e79", "#5b9bd5", "#7a2e8c", "#c39bd3")
 FORCE_COLOUR = "#c0392b"
+#: Length of the largest force arrow of a grasp [l].
+ARROW_LENGTH = 0.4
+#: Size of the summary figure (grasp beside force history) [in].
+SUMMARY_SIZE = (10.0, 4.5)
 
 
 def hand_points(angles: np.ndarray, side: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Joint and tip positions of both fingers [l] for joint angles (psi1..psi4) [rad].
 
     Returns two (3, 2) arrays (base, joint, tip) for finger 1 and finger 2;
-    ``side = -1`` mirrors the drawing (object offset towards ``-x``).
+    ``side = -1`` mirrors the drawing (object offset towards ``-x``). Finger 2
+    is finger 1's mirror image (:func:`underact.core.geometry.finger_points`
+    gives each in its own finger frame).
     """
     psi1, psi2, psi3, psi4 = angles
-    def finger(p: float, d: float, sign: float) -> np.ndarray:
-        j = np.array([np.cos(p), np.sin(p)])
-        t = j + np.array([np.cos(p + d), np.sin(p + d)])
-        pts = np.stack([np.zeros(2), j, t])
+
+    def finger(proximal: float, distal: float, sign: float) -> np.ndarray:
+        joint, tip = geometry.finger_points(proximal, distal)
+        pts = np.stack([np.zeros(2), joint, tip])
         pts[:, 0] *= sign
         return pts
+
     return finger(psi1, psi2, side), finger(psi3, psi4, -side)
 
 
-def _contact_points(result: GraspResult, angles: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Contact point and force vector of each loaded link at the final state."""
+@dataclass(frozen=True)
+class GraspScene:
+    """One instant of a grasp, as numbers to draw (lengths [l], forces [k1/l]).
+
+    ``contacts`` holds, for each loaded link, its number (1-4), the contact
+    point on the object and the link's force on the object; ``force`` is the
+    unbalanced force ``F_Ru`` on the object; ``event`` the latest contact
+    event reached at ``progress`` [k1].
+    """
+
+    finger1: np.ndarray  #: (3, 2) base, joint 2, tip of finger 1
+    finger2: np.ndarray  #: (3, 2) base, joint 4, tip of finger 2
+    centre: np.ndarray  #: (2,) object centre
+    radius: float
+    contacts: tuple[tuple[int, np.ndarray, np.ndarray], ...]
+    force: np.ndarray  #: (2,)
+    progress: float
+    event: str
+
+
+def _index(result: GraspResult, index: int) -> int:
+    n = result.trace.progress.size
+    if not -n <= index < n:
+        raise IndexError(f"trace index {index} outside a trace of {n} samples")
+    return index % n
+
+
+def latest_event(result: GraspResult, progress: float) -> str:
+    """Name of the last event of ``result`` reached at ``progress`` [k1] ("" if none)."""
+    reached = [e.name for e in result.events if e.progress <= progress]
+    return reached[-1] if reached else ""
+
+
+def grasp_scene(result: GraspResult, index: int = -1) -> GraspScene:
+    """The hand, object and forces of ``result`` at trace sample ``index`` (default: final state).
+
+    A contact point is the object point nearest to the link's centre line;
+    the force is ``F_N n - F_T e`` with ``n`` the link's inner normal towards
+    the object and ``e`` the link direction (tangential force positive
+    towards the joint, :class:`underact.core.analytic.chain.GraspState`).
+    """
+    i = _index(result, index)
+    t = result.trace
     side = 1.0 if result.obj.offset >= 0 else -1.0
-    centre = np.array(result.object_center)
+    centre = np.array(result.object_center, dtype=float)
     r = result.obj.radius
-    f1, f2 = hand_points(angles, side)
-    out = []
-    normal = result.trace.normal[-1]
-    tangential = result.trace.tangential[-1]
+    f1, f2 = hand_points(t.angles[i], side)
     segments = [(f1[0], f1[1]), (f1[1], f1[2]), (f2[0], f2[1]), (f2[1], f2[2])]
+    contacts = []
     for k, (p0, p1) in enumerate(segments):
-        if normal[k] <= 0:
+        if t.normal[i, k] <= 0:
             continue
         e = (p1 - p0) / np.linalg.norm(p1 - p0)
-        s = float(np.clip(np.dot(centre - p0, e), 0.0, 1.0))
-        point = p0 + s * e
-        n = (centre - point) / max(np.linalg.norm(centre - point), 1e-12)
-        out.append((centre - r * n, normal[k] * n - tangential[k] * e))
-    return out
+        point = p0 + float(np.clip(np.dot(centre - p0, e), 0.0, 1.0)) * e
+        n = (centre - point) / max(float(np.linalg.norm(centre - point)), 1e-12)
+        contacts.append((k + 1, centre - r * n, t.normal[i, k] * n - t.tangential[i, k] * e))
+    progress = float(t.progress[i])
+    return GraspScene(f1, f2, centre, r, tuple(contacts), np.array(t.force[i], dtype=float),
+                      progress, latest_event(result, progress))
+
+
+def force_scale(result: GraspResult) -> float:
+    """Arrow scale [l per k1/l]: the largest force of the whole trace is :data:`ARROW_LENGTH` long.
+
+    One scale for every instant, so arrows grow as the forces do.
+    """
+    t = result.trace
+    contact = np.hypot(t.normal, t.tangential)
+    biggest = max(float(np.max(contact, initial=0.0)), float(np.max(t.force_magnitude, initial=0.0)))
+    return ARROW_LENGTH / max(biggest, 1e-12)
+
+
+def _title(result: GraspResult) -> str:
+    peak = "n/a" if result.max_force is None else f"{result.max_force:.3g}"
+    return (f"r/l={result.obj.radius:g}, x_c/l={result.obj.offset:g}, τr/kr={result.hand.torque_ratio:g}, "
+            f"scenario {result.scenario}\n{result.outcome.name.lower()}, max F_Ru l/k1 = {peak}")
+
+
+def draw_grasp(ax: Axes, result: GraspResult, index: int = -1, scale: float | None = None) -> Axes:
+    """Draw the hand, the object and the forces of ``result`` at trace sample ``index`` on ``ax``.
+
+    Links are lines (finger 1, the first touched, dark blue), the object a
+    circle, each contact's force on the object a red arrow and the unbalanced
+    force ``F_Ru`` a black arrow from the object's centre; ``scale`` [l per
+    k1/l] defaults to :func:`force_scale`. The latest event is written in the
+    top left corner. Returns ``ax``.
+    """
+    scene = grasp_scene(result, index)
+    scale = force_scale(result) if scale is None else scale
+    ax.axhline(0.0, color="0.6", lw=1, zorder=0)
+    ax.fill_between([-2.2, 2.2], -0.12, 0.0, color="0.9", zorder=0)
+    for pts, colour, label in ((scene.finger1, FINGER_COLOURS[0], "finger 1"),
+                               (scene.finger2, FINGER_COLOURS[1], "finger 2")):
+        ax.plot(pts[:, 0], pts[:, 1], "-", color=colour, lw=4, solid_capstyle="round", label=label)
+        ax.plot(pts[:2, 0], pts[:2, 1], "o", color="white", mec=colour, ms=7, mew=2)
+    ax.add_patch(Circle(tuple(scene.centre), scene.radius, fc="#f2d7a6", ec="#8a6d3b", lw=1.5, alpha=0.9))
+    for _, point, force in scene.contacts:
+        ax.annotate("", xy=tuple(point + scale * force), xytext=tuple(point),
+                    arrowprops={"arrowstyle": "-|>", "color": FORCE_COLOUR, "lw": 1.5})
+    if np.linalg.norm(scene.force) > 0:
+        ax.annotate("", xy=tuple(scene.centre + scale * scene.force), xytext=tuple(scene.centre),
+                    arrowprops={"arrowstyle": "-|>", "color": "black", "lw": 2})
+    ax.text(0.02, 0.98, f"τ/k1 = {scene.progress:.3f}\n{scene.event}", transform=ax.transAxes,
+            va="top", ha="left", fontsize=8, color="0.25")
+    ax.set_title(_title(result), fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlim(-2.1, 2.1)
+    ax.set_ylim(-0.15, max(2.1, scene.centre[1] + scene.radius + 0.1))
+    ax.set_xlabel("x / l")
+    ax.set_ylabel("y / l")
+    return ax
 
 
 def plot_grasp(result: GraspResult, ax: Axes | None = None, force_scale: float | None = None) -> Axes:
-    """Draw the hand and the object at the end of the grasp sequence.
+    """Draw the hand and the object at the end of the grasp sequence (see :func:`draw_grasp`).
 
-    Links are drawn as lines (finger 1, the first touched, dark blue), the
-    object as a circle, each contact's force on the object as a red arrow and
-    the unbalanced force ``F_Ru`` from the object's centre. Arrows are scaled
-    so the largest is 0.4 l unless ``force_scale`` [l per k1/l] is given.
     Returns the axes.
     """
     if ax is None:
         _, ax = plt.subplots(figsize=(5, 4.5))
-    angles = result.final_angles
-    side = 1.0 if result.obj.offset >= 0 else -1.0
-    f1, f2 = hand_points(angles, side)
-    ax.axhline(0.0, color="0.6", lw=1, zorder=0)
-    ax.fill_between([-2.2, 2.2], -0.12, 0.0, color="0.9", zorder=0)
-    for pts, colour, label in ((f1, FINGER_COLOURS[0], "finger 1"), (f2, FINGER_COLOURS[1], "finger 2")):
-        ax.plot(pts[:, 0], pts[:, 1], "-", color=colour, lw=4, solid_capstyle="round", label=label)
-        ax.plot(pts[:2, 0], pts[:2, 1], "o", color="white", mec=colour, ms=7, mew=2)
-    centre = np.array(result.object_center)
-    ax.add_patch(Circle(tuple(centre), result.obj.radius, fc="#f2d7a6", ec="#8a6d3b", lw=1.5, alpha=0.9))
-    contacts = _contact_points(result, angles)
-    total = np.array(result.trace.force[-1])
-    biggest = max([float(np.linalg.norm(f)) for _, f in contacts] + [float(np.linalg.norm(total)), 1e-12])
-    scale = force_scale if force_scale is not None else 0.4 / biggest
-    for point, force in contacts:
-        ax.annotate("", xy=tuple(point + scale * force), xytext=tuple(point),
-                    arrowprops={"arrowstyle": "-|>", "color": FORCE_COLOUR, "lw": 1.5})
-    if np.linalg.norm(total) > 0:
-        ax.annotate("", xy=tuple(centre + scale * total), xytext=tuple(centre),
-                    arrowprops={"arrowstyle": "-|>", "color": "black", "lw": 2})
-    peak = "n/a" if result.max_force is None else f"{result.max_force:.3g}"
-    ax.set_title(
-        f"r/l={result.obj.radius:g}, x_c/l={result.obj.offset:g}, τr/kr={result.hand.torque_ratio:g}, "
-        f"scenario {result.scenario}\n{result.outcome.name.lower()}, max F_Ru l/k1 = {peak}",
-        fontsize=9,
-    )
-    ax.set_aspect("equal")
-    ax.set_xlim(-2.1, 2.1)
-    ax.set_ylim(-0.15, max(2.1, centre[1] + result.obj.radius + 0.1))
-    ax.set_xlabel("x / l")
-    ax.set_ylabel("y / l")
+    return draw_grasp(ax, result, -1, force_scale)
+
+
+def draw_force_history(ax: Axes, result: GraspResult, index: int = -1) -> Axes:
+    """Draw ``|F_Ru| l/k1`` and the normal forces against actuator torque up to trace sample ``index``.
+
+    The axes limits are those of the whole grasp, and only the events reached
+    by ``index`` are marked, so successive instants draw a growing history
+    on fixed axes. Returns ``ax``.
+    """
+    i = _index(result, index)
+    t = result.trace
+    upto = slice(0, i + 1)
+    ax.plot(t.progress[upto], t.force_magnitude[upto], color="black", lw=2, label="|F_Ru| l/k1")
+    for k, colour in enumerate(LINK_COLOURS):
+        if np.any(t.normal[:, k] > 0):
+            ax.plot(t.progress[upto], t.normal[upto, k], lw=1, color=colour, label=f"F_N link {k + 1}")
+    ax.axhline(result.hand.force_limit, color=FORCE_COLOUR, ls="--", lw=1, label="force limit")
+    end = float(t.progress[-1])
+    top = max(float(np.max(t.force_magnitude)), float(np.max(t.normal)), result.hand.force_limit)
+    ax.set_xlim(-0.02 * max(end, 1e-3), max(end, 1e-3) * 1.02)
+    ax.set_ylim(-0.03 * top, 1.08 * top)
+    for e in result.events:
+        if e.progress <= t.progress[i]:
+            ax.axvline(e.progress, color="0.7", lw=0.8)
+            ax.text(e.progress, 1.08 * top, " " + e.name, rotation=90, va="top", fontsize=7, color="0.4")
+    ax.set_xlabel("actuator torque τ/k1 (finger 2 proximal) [rad]")
+    ax.set_ylabel("force [k1/l]")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.03, 0.92))
     return ax
 
 
@@ -106,27 +212,27 @@ def plot_force_history(result: GraspResult, ax: Axes | None = None) -> Axes:
     """Unbalanced force ``|F_Ru| l/k1`` against the actuator torque, with events and the limit."""
     if ax is None:
         _, ax = plt.subplots(figsize=(5, 3.5))
-    t = result.trace
-    ax.plot(t.progress, t.force_magnitude, color="black", lw=2, label="|F_Ru| l/k1")
-    for k, colour in zip(range(4), ("#1f4e79", "#5b9bd5", "#7a2e8c", "#c39bd3"), strict=True):
-        if np.any(t.normal[:, k] > 0):
-            ax.plot(t.progress, t.normal[:, k], lw=1, color=colour, label=f"F_N link {k + 1}")
-    ax.axhline(result.hand.force_limit, color=FORCE_COLOUR, ls="--", lw=1, label="force limit")
-    for e in result.events:
-        ax.axvline(e.progress, color="0.7", lw=0.8)
-        ax.text(e.progress, ax.get_ylim()[1], " " + e.name, rotation=90, va="top", fontsize=7, color="0.4")
-    ax.set_xlabel("actuator torque τ/k1 (finger 2 proximal) [rad]")
-    ax.set_ylabel("force [k1/l]")
-    ax.legend(fontsize=7, loc="upper left")
-    return ax
+    return draw_force_history(ax, result)
+
+
+def draw_summary(fig: Figure, result: GraspResult, index: int = -1, scale: float | None = None) -> Figure:
+    """Draw the grasp at trace sample ``index`` beside its force history up to it, on ``fig``.
+
+    The layout is fixed (no layout engine), so every instant of a grasp is
+    drawn on the same axes positions. Returns ``fig``.
+    """
+    ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.1, 1]})
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.12, top=0.88, wspace=0.2)
+    draw_grasp(ax1, result, index, scale)
+    draw_force_history(ax2, result, index)
+    return fig
 
 
 def plot_grasp_summary(result: GraspResult, fig: Figure | None = None, **kwargs: Any) -> Figure:
-    """The grasp drawing beside its force history, in one figure."""
+    """The grasp drawing at its final state beside its force history, in one figure.
+
+    ``kwargs`` go to :func:`draw_summary` (``scale``).
+    """
     if fig is None:
-        fig = plt.figure(figsize=(10, 4.5))
-    ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.1, 1]})
-    plot_grasp(result, ax=ax1, **kwargs)
-    plot_force_history(result, ax=ax2)
-    fig.tight_layout()
-    return fig
+        fig = plt.figure(figsize=SUMMARY_SIZE)
+    return draw_summary(fig, result, -1, **kwargs)
