@@ -6,7 +6,7 @@ when imported.
 
 from __future__ import annotations
 
-from . import crosscheck, grasp, reproduce, sweep  # noqa: F401
+from . import crosscheck, explore, grasp, reproduce, sweep  # noqa: F401
 from ._app import app, main
 
 __all__ = ["app", "main"]
