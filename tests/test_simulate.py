@@ -60,3 +60,12 @@ def test_simulate_errors():
         simulate(HandDesign(), GraspObject(0.5), scenario="1a", travel=-0.1)
     with pytest.raises(InvalidParameterError, match="object_offset"):
         simulate(HandDesign(), GraspObject(0.5, 5.0))
+
+
+@pytest.mark.parametrize(("radius", "offset", "torque_ratio"), [(0.5, 0.2, 1.0), (0.5, 0.2, 2.0), (0.3, 0.1, 0.5)])
+def test_trace_reaches_the_maximum_force(radius, offset, torque_ratio):
+    """The trace samples every kernel event, so its peak is ``max_force``, failed grasps included
+    (r/l = 0.5, x_c/l = 0.2, tau_r/k_r = 2 fails by side contact after finger 1's peak at link 2 contact)."""
+    res = simulate(HandDesign(torque_ratio=torque_ratio), GraspObject(radius, offset))
+    assert res.max_force is not None
+    assert float(res.trace.force_magnitude.max()) == pytest.approx(res.max_force, rel=1e-12)

@@ -210,7 +210,9 @@ def simulate(
     outcome = Outcome(int(batch.outcome))
     events = _events(p, outcome) if math.isfinite(float(batch.max_force)) else []
     grid = np.linspace(0.0, float(p.s_end), samples)
-    grid = np.unique(np.concatenate([grid, [s for _, s in events]]))
+    # The force peaks at an event of the kernel (chain.event_progress), some of
+    # which are not named events of a failed grasp: sample them all.
+    grid = np.unique(np.concatenate([grid, [s for _, s in events], sc.event_progress(p).ravel()]))
     st = sc.state(p, grid)
     ev_state = sc.state(p, np.array([s for _, s in events])) if events else None
     side = float(p.side)
