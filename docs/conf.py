@@ -1,0 +1,75 @@
+"""Sphinx configuration of the underact site: README, model, results, API reference, gallery.
+
+Build with ``python -m sphinx -W -b html docs docs/_build/html`` (the ``docs``
+extra); every script of ``examples/`` is run by sphinx-gallery, and a failing
+example or any warning fails the build.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from underact import __version__
+
+project = "underact"
+author = "underact developers"
+release = version = __version__
+copyright = "underact developers (MIT licence)"
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.napoleon",
+    "sphinx.ext.mathjax",
+    "myst_parser",
+    "sphinx_gallery.gen_gallery",
+]
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+exclude_patterns = ["_build", "auto_examples/*.ipynb", "auto_examples/*.py", "auto_examples/*.zip",
+                    "auto_examples/*.json", "auto_examples/*.md5", "sg_execution_times.rst"]
+myst_heading_anchors = 3
+
+autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
+autodoc_typehints = "description"
+autodoc_member_order = "bysource"
+napoleon_google_docstring = False
+napoleon_numpy_docstring = True
+
+sphinx_gallery_conf = {
+    "examples_dirs": "../examples",
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": r"/plot_",
+    "download_all_examples": False,
+    "within_subsection_order": "FileNameSortKey",
+    "image_scrapers": ("matplotlib",),
+    "reset_modules": ("matplotlib",),
+    "show_memory": False,
+    "plot_gallery": "True",
+}
+
+html_theme = "furo"
+html_title = f"underact {__version__}"
+
+# The kernels' docstrings write absolute values as |x_c| and |F_Ru|, which
+# reStructuredText reads as substitutions: define them as their own text.
+rst_prolog = """
+.. |x_c| replace:: \\|x_c\\|
+.. |F_Ru| replace:: \\|F_Ru\\|
+"""
+
+#: docs/results keeps the report's PNG figures only; its links to the SVG
+#: copies (written by ``underact reproduce`` beside the PNGs) are shown as text.
+_REPORT = "results/report"
+
+
+def _unlink_missing_svgs(app: object, docname: str, source: list[str]) -> None:
+    if docname != _REPORT:
+        return
+    here = Path(__file__).parent / "results"
+    source[0] = re.sub(r"\[([^\]]*)\]\(([^)]+\.svg)\)",
+                       lambda m: m.group(0) if (here / m.group(2)).exists() else f"{m.group(1)} ({m.group(2)})",
+                       source[0])
+
+
+def setup(app: object) -> None:
+    app.connect("source-read", _unlink_missing_svgs)  # type: ignore[attr-defined]
