@@ -1,0 +1,100 @@
+"""Grasp animations: as many frames as asked, the last one the still drawing of the final state."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from underact.design import GraspObject, HandDesign
+from underact.figures.animation import animate_grasp, frame_indices
+from underact.simulate import simulate
+
+ARGS = ["--radius", "0.5", "--xc", "0.2", "--torque-ratio", "1.0"]
+
+
+def run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "underact", "grasp", *args], capture_output=True, text=True)
+
+
+def rgb(image: Image.Image) -> np.ndarray:
+    return np.asarray(image.convert("RGB"), dtype=float)
+
+
+def difference(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """Mean absolute difference [0-255] and fraction of pixels off by more than 32 in a channel."""
+    d = np.abs(a - b)
+    return float(d.mean()), float(np.mean(d.max(axis=-1) > 32))
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("anim")
+    out = run(*ARGS, "--plot", str(tmp / "still.png"), "--animate", str(tmp / "grasp.gif"), "--frames", "7")
+    assert out.returncode == 0, out.stderr
+    assert "animation written" in out.stdout
+    return tmp
+
+
+def test_gif_has_the_frames_asked_for(rendered):
+    with Image.open(rendered / "grasp.gif") as gif:
+        assert gif.n_frames == 7
+        assert b"underact" in gif.info.get("comment", b"")
+
+
+def test_last_frame_is_the_still_plot(rendered):
+    """GIF palettes round colours a little: the last frame matches the PNG to within that, the first does not."""
+    still = rgb(Image.open(rendered / "still.png"))
+    with Image.open(rendered / "grasp.gif") as gif:
+        gif.seek(0)
+        first = rgb(gif)
+        gif.seek(gif.n_frames - 1)
+        last = rgb(gif)
+    assert last.shape == still.shape
+    mean, off = difference(last, still)
+    assert mean < 0.5 and off < 0.001  # measured: 0.04 and 0.0001
+    mean0, off0 = difference(first, still)
+    assert off0 > 0.01  # the open hand at the start is another picture (measured: 0.019)
+
+
+def test_frames_sample_the_whole_closing():
+    res = simulate(HandDesign(), GraspObject(0.5, 0.2))
+    index = frame_indices(res, 10)
+    assert index[0] == 0 and index[-1] == res.trace.progress.size - 1
+    assert np.all(np.diff(index) > 0)
+    # Evenly spaced in progress, to within one trace sample.
+    step = float(res.trace.progress[-1]) / 9
+    gaps = np.diff(res.trace.progress[index])
+    assert np.allclose(gaps, step, atol=2 * np.max(np.diff(res.trace.progress)))
+
+
+@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg not installed")
+def test_mp4_with_ffmpeg(tmp_path):
+    res = simulate(HandDesign(), GraspObject(0.5, 0.2))
+    path = animate_grasp(res, tmp_path / "grasp.mp4", frames=5, dpi=40)
+    assert path.stat().st_size > 1000
+    if shutil.which("ffprobe"):
+        count = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                                "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", str(path)],
+                               capture_output=True, text=True, check=True).stdout
+        assert int(count) == 5
+
+
+@pytest.mark.parametrize(("args", "name"), [
+    (["--animate", "grasp.avi"], "animation file"),
+    (["--animate", "grasp.gif", "--frames", "0"], "frames"),
+])
+def test_bad_animation_options_are_one_line(args, name):
+    from typer.testing import CliRunner
+
+    from underact.cli import app
+
+    out = CliRunner().invoke(app, ["grasp", *ARGS, *args])
+    assert out.exit_code == 2 and out.exception is None or isinstance(out.exception, SystemExit)
+    lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and name in lines[0]
+    assert out.stdout == ""  # refused before anything is computed or printed
