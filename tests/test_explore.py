@@ -11,7 +11,14 @@ import pytest
 from underact.core.outcomes import Outcome
 from underact.design import GraspObject, HandDesign
 from underact.errors import InvalidParameterError
-from underact.explore.model import MAP_OFFSETS, MAP_TORQUE_RATIOS, Controls, describe, force_map, run_grasp
+from underact.explore.model import (
+    MAP_OFFSETS,
+    MAP_TORQUE_RATIOS,
+    Controls,
+    describe,
+    force_map,
+    run_grasp,
+)
 from underact.simulate import simulate
 
 bokeh = pytest.importorskip("bokeh")

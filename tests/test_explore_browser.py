@@ -122,8 +122,8 @@ def check_matches_cli(driver: Any, args: list[str]) -> None:
     """The outcome text and the drawn force equal ``underact grasp --json`` for the same inputs."""
     ref = json.loads(cli("grasp", *args, "--json").stdout)
     text = outcome_text(driver)
-    assert text.lower().startswith(("success" if ref["success"] else "failure") + " ("
-                                   + ref["outcome"].replace("_", " ") + ")"), text
+    head = "success" if ref["success"] else f"failure ({ref['outcome'].replace('_', ' ')})"
+    assert text.lower().startswith(head + ":"), text
     assert page_force(driver) == pytest.approx(ref["max_force"], rel=5e-4)  # printed to 4 digits
     assert driver.execute_script(HISTORY_PEAK) == pytest.approx(ref["max_force"], rel=1e-9)
 

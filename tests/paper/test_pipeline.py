@@ -136,3 +136,19 @@ def test_report_compares_the_model_options(quick_run):
     rows = [ln for ln in section.splitlines() if ln.startswith("| ") and not ln.startswith("| claim")]
     assert len(rows) == len(quick_run.claims)
     assert all(ln.count("|") == 2 + len(VARIANTS) + 1 for ln in rows)
+
+
+def test_gallery_animations_are_written_and_linked(quick_run):
+    """One GIF per gallery outcome, with the gallery's frame count, linked from the report."""
+    from PIL import Image
+
+    from underact.paper.pipeline import ANIMATION_FRAMES, GALLERY_OUTCOMES
+
+    names = [p.name for p in quick_run.animations]
+    allowed = {f"grasp-{o.name.lower().replace('_', '-')}.gif" for o in GALLERY_OUTCOMES}
+    assert names and len(set(names)) == len(names) and set(names) <= allowed
+    md = quick_run.report_md.read_text()
+    for path in quick_run.animations:
+        with Image.open(path) as gif:
+            assert gif.n_frames == ANIMATION_FRAMES
+        assert f"]({path.name})" in md

@@ -17,22 +17,21 @@ from typing import Any
 
 import numpy as np
 from bokeh.document import Document
-from bokeh.events import Tap
+from bokeh.events import Event, Tap
 from bokeh.layouts import column, row
-from bokeh.models import (
-    Arrow,
-    Button,
-    ColorBar,
-    ColumnDataSource,
-    Div,
-    Label,
-    LinearColorMapper,
-    NormalHead,
-    Select,
-    Slider,
-    Span,
-    Spinner,
-)
+
+# Bokeh's models from their own modules: its package-level re-exports are invisible to mypy.
+from bokeh.models.annotations.arrows import Arrow, NormalHead
+from bokeh.models.annotations.geometry import Span
+from bokeh.models.annotations.labels import Label, Title
+from bokeh.models.annotations.legends import ColorBar
+from bokeh.models.mappers import LinearColorMapper
+from bokeh.models.ranges import Range1d
+from bokeh.models.sources import ColumnDataSource
+from bokeh.models.widgets.buttons import Button
+from bokeh.models.widgets.inputs import Select, Spinner
+from bokeh.models.widgets.markups import Div
+from bokeh.models.widgets.sliders import Slider
 from bokeh.palettes import YlOrRd9
 from bokeh.plotting import figure
 
@@ -59,6 +58,8 @@ NUMBERS = (
     ("travel", "forward travel y/l (scenario 1a)", 0.01),
 )
 PLAY_PERIOD_MS = 60
+#: Headroom of the map above the largest enveloped offset [fraction], as in Fig. 9.
+MAP_HEADROOM = 0.15
 PLAY_STEPS = 40
 _EMPTY_ARROWS: dict[str, list[float]] = {"x0": [], "y0": [], "x1": [], "y1": []}
 
@@ -105,10 +106,12 @@ class Explorer:
                   "stiffness_ratio": c.stiffness_ratio, "friction": c.friction, "travel": c.travel}
         self.inputs = {name: Spinner(title=label, value=values[name], step=step, name=name, width=150)
                        for name, label, step in NUMBERS}
+        scenarios: list[str | tuple[Any, str]] = [(s, SCENARIO_LABELS[s]) for s in SCENARIOS]
+        mechanics: list[str | tuple[Any, str]] = [(m, MECHANICS_LABELS.get(m, m)) for m in MECHANICS]
         self.scenario = Select(title="scenario", name="scenario", value=c.scenario, width=310,
-                               options=[(s, SCENARIO_LABELS[s]) for s in SCENARIOS])
+                               options=scenarios)
         self.mechanics = Select(title="mechanics", name="mechanics", value=c.mechanics, width=310,
-                                options=[(m, MECHANICS_LABELS.get(m, m)) for m in MECHANICS])
+                                options=mechanics)
         for w in self.inputs.values():
             w.on_change("value", self._on_control)
         self.scenario.on_change("value", self._on_control)
@@ -118,8 +121,10 @@ class Explorer:
         self.timing = Div(name="timing", width=310, styles={"color": "#777", "font-size": "11px"})
 
     def _build_grasp_plot(self) -> None:
-        p = figure(name="grasp_plot", width=440, height=420, x_range=(-2.1, 2.1), y_range=(-0.15, 2.3),
-                   match_aspect=True, tools="pan,wheel_zoom,reset,save", title="grasp",
+        self.grasp_title = Title(text="grasp")
+        p = figure(name="grasp_plot", width=440, height=420, x_range=Range1d(start=-2.1, end=2.1),
+                   y_range=Range1d(start=-0.15, end=2.3), match_aspect=True, tools="pan,wheel_zoom,reset,save",
+                   title=self.grasp_title,
                    x_axis_label="x / l", y_axis_label="y / l")
         p.quad(left=-2.2, right=2.2, bottom=-0.12, top=0.0, color="#e6e6e6")
         self.fingers = ColumnDataSource({"xs": [[], []], "ys": [[], []], "colour": list(FINGER_COLOURS)},
@@ -135,7 +140,8 @@ class Explorer:
         p.scatter(x="x", y="y", size=9, fill_color="white", line_color="colour", line_width=2,
                   source=self.joints)
         for src, colour, width in ((self.contact_arrows, FORCE_COLOUR, 2), (self.total_arrow, "black", 3)):
-            p.add_layout(Arrow(source=src, x_start="x0", y_start="y0", x_end="x1", y_end="y1",
+            # Arrow has the line properties (Bokeh's type stubs name them body_*).
+            p.add_layout(Arrow(source=src, x_start="x0", y_start="y0", x_end="x1", y_end="y1",  # type: ignore[call-arg]
                                line_color=colour, line_width=width,
                                end=NormalHead(size=10, fill_color=colour, line_color=colour)))
         self.instant_label = Label(x=8, y=8, x_units="screen", y_units="screen", text="",
@@ -173,8 +179,10 @@ class Explorer:
         self.history_plot = h
 
     def _build_map(self) -> None:
-        m = figure(name="map_plot", width=620, height=380, tools="tap,reset",
-                   title="max unbalanced force F_Ru l/k1 over torque ratio and x_c (click to select)",
+        self.map_y = Range1d(start=0.0, end=1.0)
+        self.map_title = Title(text="max unbalanced force F_Ru l/k1 over torque ratio and x_c")
+        m = figure(name="map_plot", width=620, height=380, tools="tap,reset", y_range=self.map_y,
+                   title=self.map_title,
                    x_axis_label="torque ratio τr/kr", y_axis_label="object offset |x_c|/l")
         self.cells = ColumnDataSource({"tr": [], "xc": [], "force": []}, name="map_cells")
         self.mapper = LinearColorMapper(palette=list(reversed(YlOrRd9)), low=0.0, high=1.0,
@@ -210,8 +218,8 @@ class Explorer:
         if not self._holding:
             self.update()
 
-    def _on_tap(self, event: Tap) -> None:
-        if self.fmap is None or event.x is None or event.y is None:
+    def _on_tap(self, event: Event) -> None:
+        if not isinstance(event, Tap) or self.fmap is None or event.x is None or event.y is None:
             return
         tr, xc = self.fmap.nearest(float(event.x), float(event.y))
         self.set_controls(torque_ratio=tr, offset=xc)
@@ -290,7 +298,7 @@ class Explorer:
     def _draw_result(self, result: GraspResult) -> None:
         t = result.trace
         force = "not simulated" if result.max_force is None else f"{result.max_force:.4g}"
-        self.grasp_plot.title.text = (f"scenario {result.scenario}: {result.outcome.name.lower()}, "
+        self.grasp_title.text = (f"scenario {result.scenario}: {result.outcome.name.lower()}, "
                                       f"max F_Ru l/k1 = {force}")
         self.outcome.text = (f"<p name='outcome-text'>{describe(result)}</p>"
                              f"<p>max F_Ru l/k1 = <b class='max-force'>{force}</b></p>")
@@ -343,10 +351,15 @@ class Explorer:
         self.cell_glyph.width = float(np.diff(fmap.torque_ratio).min())
         self.cell_glyph.height = float(np.diff(fmap.offset).min())
         self.mapper.high = fmap.force_limit
-        self.map_plot.title.text = (f"max F_Ru l/k1 over torque ratio and x_c, r/l = "
+        # As Fig. 9: up to a little above the largest enveloped offset.
+        step = float(np.diff(fmap.offset).min())
+        top = float(xc[enveloped].max(initial=0.0))
+        self.map_y.start = -step / 2
+        self.map_y.end = min(float(fmap.offset[-1]), top * (1 + MAP_HEADROOM) + step) + step / 2
+        self.map_title.text = (f"max F_Ru l/k1 over torque ratio and x_c, r/l = "
                                     f"{self.controls.radius:g} (click to select a grasp)")
 
 
-def make_document(doc: Document) -> Explorer:
+def make_document(doc: Document) -> None:
     """Build the explorer into ``doc`` (a Bokeh server application handler)."""
-    return Explorer(doc)
+    Explorer(doc)

@@ -159,7 +159,7 @@ def _peak(result: GraspResult) -> str:
 def describe(result: GraspResult) -> str:
     """The outcome of a grasp in words: success or failure, which contact decided it, and why."""
     o = result.outcome
-    head = f"{'Success' if result.success else 'Failure'} ({o.name.lower().replace('_', ' ')})"
+    head = "Success" if result.success else f"Failure ({o.name.lower().replace('_', ' ')})"
     words = f"{head}: {_WHY[o]}."
     if o in (Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, Outcome.FOLD) and result.events:
         words += f" It happens at τ/k1 = {result.events[-1].progress:.3f}."

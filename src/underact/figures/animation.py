@@ -49,7 +49,8 @@ class _GifWriter(animation.PillowWriter):
     comment = ""
 
     def finish(self) -> None:
-        self._frames[0].save(self.outfile, save_all=True, append_images=self._frames[1:],
+        frames = self._frames  # type: ignore[attr-defined]  # set by PillowWriter.setup
+        frames[0].save(self.outfile, save_all=True, append_images=frames[1:],
                              duration=int(1000 / self.fps), loop=0, comment=self.comment)
 
 

@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
+from matplotlib.ticker import MaxNLocator, MultipleLocator  # noqa: E402
 
 from ..core import geometry  # noqa: E402
 
@@ -164,6 +165,9 @@ def draw_grasp(ax: Axes, result: GraspResult, index: int = -1, scale: float | No
     ax.set_aspect("equal")
     ax.set_xlim(-2.1, 2.1)
     ax.set_ylim(-0.15, max(2.1, scene.centre[1] + scene.radius + 0.1))
+    # Ticks every link length: drawing tick labels is most of a frame's cost.
+    ax.xaxis.set_major_locator(MultipleLocator(1.0))
+    ax.yaxis.set_major_locator(MultipleLocator(1.0))
     ax.set_xlabel("x / l")
     ax.set_ylabel("y / l")
     return ax
@@ -202,6 +206,8 @@ def draw_force_history(ax: Axes, result: GraspResult, index: int = -1) -> Axes:
         if e.progress <= t.progress[i]:
             ax.axvline(e.progress, color="0.7", lw=0.8)
             ax.text(e.progress, 1.08 * top, " " + e.name, rotation=90, va="top", fontsize=7, color="0.4")
+    ax.xaxis.set_major_locator(MaxNLocator(5))
+    ax.yaxis.set_major_locator(MaxNLocator(5))
     ax.set_xlabel("actuator torque τ/k1 (finger 2 proximal) [rad]")
     ax.set_ylabel("force [k1/l]")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.03, 0.92))

@@ -59,6 +59,10 @@ VARIANTS: dict[str, dict[str, str]] = {
     "wrap": {"side_contact": "wrap"},  # OPEN-QUESTIONS 4
     "paper-two-link": {"distal_force": "paper"},  # OPEN-QUESTIONS 9
 }
+#: Gallery animations (one GIF per gallery grasp): few frames at a low resolution,
+#: so that they add little to the run time.
+ANIMATION_FRAMES = 20
+ANIMATION_DPI = 60
 #: Figure file stems, in the order they are drawn.
 FIGURES = ("fig09", "fig10", "fig11", "fig12", "fig13", "fig14", "gallery")
 #: Figures drawn from the sweeps alone, started while the quality is computed, and
@@ -323,6 +327,19 @@ def render_figure(stem: str, inputs: FigureInputs, out: Path) -> list[Path]:
     return save_figure(figure(stem, inputs), out, stem)
 
 
+def animation_file(out: Path, outcome: Outcome) -> Path:
+    """The gallery animation of the grasp with ``outcome``: ``grasp-<outcome>.gif`` in ``out``."""
+    return out / f"grasp-{outcome.name.lower().replace('_', '-')}.gif"
+
+
+def render_animation(case: GalleryCase, ds: xr.Dataset, options: Mapping[str, Any], out: Path) -> list[Path]:
+    """Animate one gallery grasp closing into ``out``: a pure task."""
+    from ..figures.animation import animate_grasp
+
+    return [animate_grasp(simulate_case(case, ds, options), animation_file(out, case.outcome),
+                          frames=ANIMATION_FRAMES, dpi=ANIMATION_DPI)]
+
+
 class FigureQueue:
     """Renders figures in worker processes as their inputs become ready.
 
@@ -349,16 +366,26 @@ class FigureQueue:
     def submit(self, stems: Sequence[str], inputs: FigureInputs) -> None:
         """Start drawing ``stems`` (give the slowest first)."""
         for stem in stems:
-            if self.pool is None:
-                done: Future[list[Path]] = Future()
-                with _step(self.bar, stem):
-                    done.set_result(render_figure(stem, inputs, self.out))
-                self.pending[done] = stem
-            else:
-                self.pending[self.pool.submit(render_figure, stem, inputs, self.out)] = stem
+            self._submit(stem, render_figure, stem, inputs, self.out)
+
+    def submit_animations(self, cases: Sequence[GalleryCase], ds: xr.Dataset,
+                          options: Mapping[str, Any]) -> None:
+        """Start animating the gallery's grasps (picked from the sweep ``ds``)."""
+        for case in cases:
+            self._submit(animation_file(self.out, case.outcome).stem, render_animation, case, ds,
+                         options, self.out)
+
+    def _submit(self, name: str, task: Any, *args: Any) -> None:
+        if self.pool is None:
+            done: Future[list[Path]] = Future()
+            with _step(self.bar, name):
+                done.set_result(task(*args))
+            self.pending[done] = name
+        else:
+            self.pending[self.pool.submit(task, *args)] = name
 
     def collect(self) -> dict[str, list[Path]]:
-        """Files of every figure, in the order of :data:`FIGURES` (those submitted)."""
+        """Files of every task: figures in the order of :data:`FIGURES`, then animations."""
         paths = {}
         for done in as_completed(self.pending):
             stem = self.pending[done]
@@ -367,7 +394,8 @@ class FigureQueue:
                 continue
             with _step(self.bar, stem):
                 paths[stem] = done.result()
-        return {stem: paths[stem] for stem in FIGURES if stem in paths}
+        names = [s for s in FIGURES if s in paths] + [s for s in self.pending.values() if s not in FIGURES]
+        return {name: paths[name] for name in names}
 
 
 def default_jobs() -> int:
@@ -386,6 +414,7 @@ class ReproduceOutput:
     claims: list[ClaimResult]  #: verdicts under the default (envelope) range rule
     reused: dict[str, bool]  #: sweep cache name -> whether the cache was reused
     seconds: float
+    animations: list[Path] = field(default_factory=list)  #: GIFs of the gallery's grasps
 
 
 def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None = None,
@@ -412,7 +441,8 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     reqs = requests(quick, options)
     # Quick grids take less time than starting sweep worker processes.
     sweep_jobs = 1 if quick and jobs is None else jobs
-    total = len(reqs) * (1 + len(VARIANTS)) + 1 + len(VARIANTS) + len(FIGURES) + 1
+    total = (len(reqs) * (1 + len(VARIANTS)) + 1 + len(VARIANTS) + len(FIGURES)
+             + len(GALLERY_OUTCOMES) + 1)
     with tqdm(total=total, desc="reproduce", unit="step", file=sys.stderr,
               disable=not progress) as bar:
         reused: dict[str, bool] = {}
@@ -429,10 +459,13 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
         opts = dict(options or {})
         with FigureQueue(out, bar, jobs) as queue:
             queue.submit(SWEEP_FIGURES, FigureInputs(sweeps, None, opts))
+            queue.submit_animations(pick_cases(sweeps["1"]), sweeps["1"], opts)
             with _step(bar, "quality and claims"):
                 qualities, verdicts = analyse(sweeps)
             queue.submit(QUALITY_FIGURES, FigureInputs(sweeps, qualities["envelope"], opts))
-            figures = queue.collect()
+            drawn = queue.collect()
+        figures = {name: files for name, files in drawn.items() if name in FIGURES}
+        animations = [f for name, files in drawn.items() if name not in FIGURES for f in files]
         variants = {}
         for name, variant in VARIANTS.items():
             varied = load(requests(quick, {**opts, **variant}, suffix=f"-{name}"))
@@ -440,6 +473,6 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
                 variants[name] = analyse(varied, rules=("envelope",))[1]["envelope"]
         results = Results(sweeps, qualities, verdicts, reused, quick, opts, variants)
         with _step(bar, "report"):
-            md, html = write_report(results, figures, out)
+            md, html = write_report(results, figures, out, animations)
     return ReproduceOutput(out, figures, md, html, verdicts["envelope"], reused,
-                           time.perf_counter() - start)
+                           time.perf_counter() - start, animations)

@@ -56,7 +56,15 @@ class Image:
     caption: str
 
 
-Block = Heading | Paragraph | Table | Image
+@dataclass(frozen=True)
+class Links:
+    """A sentence followed by links to files beside the report: (label, file name) pairs."""
+
+    text: str
+    links: tuple[tuple[str, str], ...]
+
+
+Block = Heading | Paragraph | Table | Image | Links
 
 
 def verdict(holds: bool) -> str:
@@ -214,8 +222,9 @@ def variant_table(results: Results) -> Table:
     return Table(("claim", "default") + names, tuple(rows))
 
 
-def blocks(results: Results, figures: Mapping[str, Sequence[Path]]) -> list[Block]:
-    """The whole report, in order."""
+def blocks(results: Results, figures: Mapping[str, Sequence[Path]],
+           animations: Sequence[Path] = ()) -> list[Block]:
+    """The whole report, in order (``animations``: the gallery's GIFs, linked after it)."""
     s1, s2 = results.sweeps["1"], results.sweeps["2"]
     q = results.quality["envelope"]
     g = s1["x_c"].values, s1["torque_ratio"].values
@@ -248,6 +257,8 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]]) -> list[Bloc
         Paragraph(describe_force_map(s2, "Fig. 14")),
         Image("gallery", "Gallery: single grasps at their final state"),
         Paragraph(describe_gallery(s1)),
+        Links("Animations of these grasps closing (forces growing, events labelled)",
+              tuple((p.stem.removeprefix("grasp-").replace("-", " "), p.name) for p in animations)),
         Heading("Claims of Section 3"),
         Paragraph(f"{sum(c.holds for c in claims)} of {len(claims)} claims hold (envelope rule)."),
         claims_table(claims),
@@ -273,7 +284,8 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]]) -> list[Bloc
                                   for n, v in results.variants.items()) + "."),
             variant_table(results),
         ]
-    return [b for b in out if not isinstance(b, Image) or b.stem in figures]
+    return [b for b in out if (not isinstance(b, Image) or b.stem in figures)
+            and (not isinstance(b, Links) or b.links)]
 
 
 def _md_cell(text: str) -> str:
@@ -290,6 +302,8 @@ def to_markdown(content: Sequence[Block]) -> str:
             lines += [b.text, ""]
         elif isinstance(b, Image):
             lines += [f"![{b.caption}]({b.stem}.png)", "", f"*{b.caption}* ([SVG]({b.stem}.svg))", ""]
+        elif isinstance(b, Links):
+            lines += [f"{b.text}: " + ", ".join(f"[{label}]({name})" for label, name in b.links) + ".", ""]
         else:
             lines += ["| " + " | ".join(map(_md_cell, b.header)) + " |",
                       "|" + "---|" * len(b.header)]
@@ -313,6 +327,9 @@ def to_html(content: Sequence[Block], directory: Path) -> str:
             body.append(f"<h{b.level}>{html.escape(b.text)}</h{b.level}>")
         elif isinstance(b, Paragraph):
             body.append(f"<p>{html.escape(b.text)}</p>")
+        elif isinstance(b, Links):
+            body.append(f"<p>{html.escape(b.text)}: " + ", ".join(
+                f'<a href="{html.escape(name)}">{html.escape(label)}</a>' for label, name in b.links) + ".</p>")
         elif isinstance(b, Image):
             data = base64.b64encode((directory / f"{b.stem}.png").read_bytes()).decode("ascii")
             body.append(f'<figure><img alt="{html.escape(b.caption)}" '
@@ -333,7 +350,7 @@ def _html_cell(text: str) -> str:
 
 
 def write_report(results: Results, figures: Mapping[str, Sequence[Path]],
-                 out: Path) -> tuple[Path, Path]:
+                 out: Path, animations: Sequence[Path] = ()) -> tuple[Path, Path]:
     """Write ``report.md`` and ``report.html`` into ``out``.
 
     Parameters
@@ -341,13 +358,14 @@ def write_report(results: Results, figures: Mapping[str, Sequence[Path]],
     results : the sweeps, quality measures and claim verdicts.
     figures : figure stem -> files written (PNG files must exist in ``out``).
     out : output folder.
+    animations : GIFs of the gallery's grasps in ``out``, linked after the gallery.
 
     Returns
     -------
     (Path, Path)
         The Markdown and HTML reports.
     """
-    content = blocks(results, figures)
+    content = blocks(results, figures, animations)
     md, page = out / "report.md", out / "report.html"
     md.write_text(to_markdown(content))
     page.write_text(to_html(content, out))
