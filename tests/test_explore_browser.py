@@ -44,9 +44,15 @@ except ImportError:  # pragma: no cover - depends on the environment
 TIMEOUT = 30.0
 
 
-def cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "underact", *args], capture_output=True, text=True,
-                          check=True)
+def cli_json(*args: str) -> dict[str, Any]:
+    """``underact grasp ARGS --json``, run in this process (the same command, without a start-up)."""
+    from typer.testing import CliRunner
+
+    from underact.cli import app
+
+    out = CliRunner().invoke(app, ["grasp", *args, "--json"])
+    assert out.exit_code == 0, out.output
+    return dict(json.loads(out.stdout))
 
 
 @pytest.fixture(scope="module")
@@ -120,7 +126,7 @@ def page_force(driver: Any) -> float:
 
 def check_matches_cli(driver: Any, args: list[str]) -> None:
     """The outcome text and the drawn force equal ``underact grasp --json`` for the same inputs."""
-    ref = json.loads(cli("grasp", *args, "--json").stdout)
+    ref = cli_json(*args)
     text = outcome_text(driver)
     head = "success" if ref["success"] else f"failure ({ref['outcome'].replace('_', ' ')})"
     assert text.lower().startswith(head + ":"), text
