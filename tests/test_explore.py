@@ -147,3 +147,16 @@ def test_package_does_not_import_the_explorer():
     code = "import sys, underact.cli, underact.sweep, underact.paper.pipeline; print('bokeh' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_play_runs_the_grasp_to_its_end_and_stops():
+    page = Explorer(Document())
+    page.progress.value = 0
+    page._on_play()
+    assert page.play.label.startswith("❚❚")
+    for _ in range(200):
+        if page.play.label.startswith("▶"):
+            break
+        page._step()
+    assert page.progress.value == page.progress.end
+    assert page.now.location == pytest.approx(page.result.trace.progress[-1])

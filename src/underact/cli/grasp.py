@@ -88,9 +88,9 @@ def grasp(
         result = simulate(hand, GraspObject(radius, xc), scenario=scenario, travel=travel,
                           side_contact=side_contact, distal_force=distal_force)
         if animate is not None:
-            from ..figures.animation import check_output
+            from ..figures.animation import check_animation_file
 
-            check_output(animate, frames)
+            check_animation_file(animate, frames)
         hardware = None
         if link_length is not None or proximal_stiffness is not None:
             hardware = HandHardware(link_length=link_length or 0.075,

@@ -69,7 +69,7 @@ def _writer(path: Path, fps: int, comment: str) -> animation.AbstractMovieWriter
     return writer
 
 
-def check_output(path: Path | str, frames: int = FRAMES, fps: int = FPS) -> Path:
+def check_animation_file(path: Path | str, frames: int = FRAMES, fps: int = FPS) -> Path:
     """Return ``path`` as a Path if an animation can be written there, else raise InvalidParameterError.
 
     Checks the suffix (.gif, or .mp4 with ffmpeg installed) and that
@@ -109,7 +109,7 @@ def animate_grasp(result: GraspResult, path: Path | str, *, frames: int = FRAMES
         For ``frames`` or ``fps`` below 1, or a file suffix that is not .gif
         or .mp4 (or .mp4 without ffmpeg).
     """
-    path = check_output(path, frames, fps)
+    path = check_animation_file(path, frames, fps)
     parameters = result.to_dict(trace=False)["parameters"]
     writer = _writer(path, int(fps), f"underact {__version__} grasp animation, scenario "
                      f"{result.scenario}: {parameters}")
