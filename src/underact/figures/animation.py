@@ -1,9 +1,11 @@
 """Animations of one grasp: the closing sequence, the forces growing, the events labelled.
 
-Each frame is :func:`underact.figures.grasp.draw_summary` at one instant of
-the grasp's trace, with one arrow scale for the whole grasp, so the last
-frame is the still drawing of the final state (``underact grasp --plot``).
-GIF files are written with Pillow, MP4 files with ffmpeg when it is installed.
+Each frame is one instant of :class:`underact.figures.grasp.SummaryDrawing`,
+the drawing of the still figure (:func:`underact.figures.grasp.draw_summary`),
+with one arrow scale for the whole grasp, so the last frame is the still
+drawing of the final state (``underact grasp --plot``). GIF files are written
+with Pillow (the fixed parts of the figure are drawn once, only each instant's
+artists per frame), MP4 files with ffmpeg when it is installed.
 """
 
 from __future__ import annotations
@@ -14,11 +16,12 @@ from typing import TYPE_CHECKING
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import animation
+from PIL import Image
 
 from .. import __version__
 from ..errors import InvalidParameterError
 from ..parameters.dollar_howe_2011 import CITATION
-from .grasp import SUMMARY_SIZE, draw_summary, force_scale
+from .grasp import SUMMARY_SIZE, SummaryDrawing
 
 if TYPE_CHECKING:
     from ..simulate import GraspResult
@@ -43,30 +46,15 @@ def frame_indices(result: GraspResult, frames: int) -> np.ndarray:
     return index
 
 
-class _GifWriter(animation.PillowWriter):
-    """Pillow's GIF writer, with the underact version and the paper in the file's comment."""
-
-    comment = ""
-
-    def finish(self) -> None:
-        frames = self._frames  # type: ignore[attr-defined]  # set by PillowWriter.setup
-        frames[0].save(self.outfile, save_all=True, append_images=frames[1:],
-                             duration=int(1000 / self.fps), loop=0, comment=self.comment)
-
-
-def _writer(path: Path, fps: int, comment: str) -> animation.AbstractMovieWriter:
+def _format(path: Path) -> str:
+    """The animation format of ``path`` ("gif" or "mp4"), or raise InvalidParameterError."""
     fmt = path.suffix.lstrip(".").lower()
     if fmt not in FORMATS:
         raise InvalidParameterError("animation file", str(path), "a .gif or .mp4 file name")
-    if fmt == "mp4":
-        if not animation.writers.is_available("ffmpeg"):
-            raise InvalidParameterError("animation file", str(path),
-                                        "a .gif file name (.mp4 needs ffmpeg, which is not installed)")
-        return animation.FFMpegWriter(fps=fps, metadata={"title": comment, "comment": CITATION},
-                                      extra_args=["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
-    writer = _GifWriter(fps=fps)
-    writer.comment = comment
-    return writer
+    if fmt == "mp4" and not animation.writers.is_available("ffmpeg"):
+        raise InvalidParameterError("animation file", str(path),
+                                    "a .gif file name (.mp4 needs ffmpeg, which is not installed)")
+    return fmt
 
 
 def check_animation_file(path: Path | str, frames: int = FRAMES, fps: int = FPS) -> Path:
@@ -80,8 +68,27 @@ def check_animation_file(path: Path | str, frames: int = FRAMES, fps: int = FPS)
         raise InvalidParameterError("frames", frames, "an integer >= 1")
     if int(fps) != fps or fps < 1:
         raise InvalidParameterError("fps", fps, "an integer >= 1")
-    _writer(path, int(fps), "")
+    _format(path)
     return path
+
+
+def _gif_frames(drawing: SummaryDrawing, index: np.ndarray) -> list[Image.Image]:
+    """Each instant's frame: the fixed parts are drawn once, then only each instant's artists
+    (and the legend above them) on a copy of that background."""
+    canvas = drawing.fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(drawing.fig.bbox)  # type: ignore[attr-defined]
+    size = canvas.get_width_height()
+    frames = []
+    for i in index:
+        artists = drawing.show(int(i))
+        canvas.restore_region(background)  # type: ignore[attr-defined]
+        for artist in artists:
+            drawing.fig.draw_artist(artist)
+        # RGB: Pillow's palette for an opaque frame is much closer than for RGBA.
+        rgba = Image.frombuffer("RGBA", size, bytes(canvas.buffer_rgba()))  # type: ignore[attr-defined]
+        frames.append(rgba.convert("RGB"))
+    return frames
 
 
 def animate_grasp(result: GraspResult, path: Path | str, *, frames: int = FRAMES, fps: int = FPS,
@@ -101,7 +108,8 @@ def animate_grasp(result: GraspResult, path: Path | str, *, frames: int = FRAMES
     -------
     Path
         The file written. A GIF merges consecutive identical frames (a grasp
-        that ends before actuation has one).
+        that ends before actuation has one). Its comment, and the MP4's
+        title, name the underact version and the grasp's parameters.
 
     Raises
     ------
@@ -111,16 +119,20 @@ def animate_grasp(result: GraspResult, path: Path | str, *, frames: int = FRAMES
     """
     path = check_animation_file(path, frames, fps)
     parameters = result.to_dict(trace=False)["parameters"]
-    writer = _writer(path, int(fps), f"underact {__version__} grasp animation, scenario "
-                     f"{result.scenario}: {parameters}")
+    comment = f"underact {__version__} grasp animation, scenario {result.scenario}: {parameters}"
     index = frame_indices(result, int(frames))
-    scale = force_scale(result)
     fig = plt.figure(figsize=SUMMARY_SIZE, dpi=dpi)
-    # One draw per frame: the writer grabs each frame as soon as it is drawn.
-    with writer.saving(fig, str(path), dpi or fig.dpi):
-        for i in index:
-            fig.clear()
-            draw_summary(fig, result, int(i), scale)
-            writer.grab_frame()
+    drawing = SummaryDrawing(fig, result)
+    if _format(path) == "gif":
+        images = _gif_frames(drawing, index)
+        images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0,
+                       comment=comment)
+    else:
+        writer = animation.FFMpegWriter(fps=int(fps), metadata={"title": comment, "comment": CITATION},
+                                        extra_args=["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
+        with writer.saving(fig, str(path), fig.dpi):
+            for i in index:
+                drawing.show(int(i))
+                writer.grab_frame()
     plt.close(fig)
     return path

@@ -19,8 +19,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.artist import Artist  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.legend import Legend  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 from matplotlib.ticker import MaxNLocator, MultipleLocator  # noqa: E402
 
@@ -135,6 +138,41 @@ def _title(result: GraspResult) -> str:
             f"scenario {result.scenario}\n{result.outcome.name.lower()}, max F_Ru l/k1 = {peak}")
 
 
+def grasp_axes(ax: Axes, result: GraspResult) -> None:
+    """The parts of the grasp drawing that stay put: palm line, limits, ticks, labels, title."""
+    ax.axhline(0.0, color="0.6", lw=1, zorder=0)
+    ax.fill_between([-2.2, 2.2], -0.12, 0.0, color="0.9", zorder=0)
+    ax.set_title(_title(result), fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlim(-2.1, 2.1)
+    ax.set_ylim(-0.15, max(2.1, result.object_center[1] + result.obj.radius + 0.1))
+    # Ticks every link length: drawing tick labels is most of a frame's cost.
+    ax.xaxis.set_major_locator(MultipleLocator(1.0))
+    ax.yaxis.set_major_locator(MultipleLocator(1.0))
+    ax.set_xlabel("x / l")
+    ax.set_ylabel("y / l")
+
+
+def grasp_instant(ax: Axes, result: GraspResult, index: int, scale: float) -> list[Artist]:
+    """Draw the hand, the object and the forces at trace sample ``index``; return the artists."""
+    scene = grasp_scene(result, index)
+    artists: list[Artist] = [ax.add_patch(Circle(tuple(scene.centre), scene.radius, fc="#f2d7a6",
+                                                 ec="#8a6d3b", lw=1.5, alpha=0.9))]
+    for pts, colour, label in ((scene.finger1, FINGER_COLOURS[0], "finger 1"),
+                               (scene.finger2, FINGER_COLOURS[1], "finger 2")):
+        artists += ax.plot(pts[:, 0], pts[:, 1], "-", color=colour, lw=4, solid_capstyle="round", label=label)
+        artists += ax.plot(pts[:2, 0], pts[:2, 1], "o", color="white", mec=colour, ms=7, mew=2)
+    arrows = [(point, force, FORCE_COLOUR, 1.5) for _, point, force in scene.contacts]
+    if np.linalg.norm(scene.force) > 0:
+        arrows.append((scene.centre, scene.force, "black", 2.0))
+    for start, force, colour, width in arrows:
+        artists.append(ax.annotate("", xy=tuple(start + scale * force), xytext=tuple(start),
+                                   arrowprops={"arrowstyle": "-|>", "color": colour, "lw": width}))
+    artists.append(ax.text(0.02, 0.98, f"τ/k1 = {scene.progress:.3f}\n{scene.event}",
+                           transform=ax.transAxes, va="top", ha="left", fontsize=8, color="0.25"))
+    return artists
+
+
 def draw_grasp(ax: Axes, result: GraspResult, index: int = -1, scale: float | None = None) -> Axes:
     """Draw the hand, the object and the forces of ``result`` at trace sample ``index`` on ``ax``.
 
@@ -144,32 +182,8 @@ def draw_grasp(ax: Axes, result: GraspResult, index: int = -1, scale: float | No
     k1/l] defaults to :func:`force_scale`. The latest event is written in the
     top left corner. Returns ``ax``.
     """
-    scene = grasp_scene(result, index)
-    scale = force_scale(result) if scale is None else scale
-    ax.axhline(0.0, color="0.6", lw=1, zorder=0)
-    ax.fill_between([-2.2, 2.2], -0.12, 0.0, color="0.9", zorder=0)
-    for pts, colour, label in ((scene.finger1, FINGER_COLOURS[0], "finger 1"),
-                               (scene.finger2, FINGER_COLOURS[1], "finger 2")):
-        ax.plot(pts[:, 0], pts[:, 1], "-", color=colour, lw=4, solid_capstyle="round", label=label)
-        ax.plot(pts[:2, 0], pts[:2, 1], "o", color="white", mec=colour, ms=7, mew=2)
-    ax.add_patch(Circle(tuple(scene.centre), scene.radius, fc="#f2d7a6", ec="#8a6d3b", lw=1.5, alpha=0.9))
-    for _, point, force in scene.contacts:
-        ax.annotate("", xy=tuple(point + scale * force), xytext=tuple(point),
-                    arrowprops={"arrowstyle": "-|>", "color": FORCE_COLOUR, "lw": 1.5})
-    if np.linalg.norm(scene.force) > 0:
-        ax.annotate("", xy=tuple(scene.centre + scale * scene.force), xytext=tuple(scene.centre),
-                    arrowprops={"arrowstyle": "-|>", "color": "black", "lw": 2})
-    ax.text(0.02, 0.98, f"τ/k1 = {scene.progress:.3f}\n{scene.event}", transform=ax.transAxes,
-            va="top", ha="left", fontsize=8, color="0.25")
-    ax.set_title(_title(result), fontsize=9)
-    ax.set_aspect("equal")
-    ax.set_xlim(-2.1, 2.1)
-    ax.set_ylim(-0.15, max(2.1, scene.centre[1] + scene.radius + 0.1))
-    # Ticks every link length: drawing tick labels is most of a frame's cost.
-    ax.xaxis.set_major_locator(MultipleLocator(1.0))
-    ax.yaxis.set_major_locator(MultipleLocator(1.0))
-    ax.set_xlabel("x / l")
-    ax.set_ylabel("y / l")
+    grasp_axes(ax, result)
+    grasp_instant(ax, result, index, force_scale(result) if scale is None else scale)
     return ax
 
 
@@ -183,6 +197,48 @@ def plot_grasp(result: GraspResult, ax: Axes | None = None, force_scale: float |
     return draw_grasp(ax, result, -1, force_scale)
 
 
+def _history_top(result: GraspResult) -> float:
+    t = result.trace
+    return max(float(np.max(t.force_magnitude)), float(np.max(t.normal)), result.hand.force_limit)
+
+
+def history_axes(ax: Axes, result: GraspResult) -> Legend:
+    """The parts of the force history that stay put: limits of the whole grasp, the force limit,
+    labels and the legend (returned)."""
+    t = result.trace
+    handles = [Line2D([], [], color="black", lw=2, label="|F_Ru| l/k1")]
+    handles += [Line2D([], [], lw=1, color=colour, label=f"F_N link {k + 1}")
+                for k, colour in enumerate(LINK_COLOURS) if np.any(t.normal[:, k] > 0)]
+    handles.append(ax.axhline(result.hand.force_limit, color=FORCE_COLOUR, ls="--", lw=1, label="force limit"))
+    end, top = max(float(t.progress[-1]), 1e-3), _history_top(result)
+    ax.set_xlim(-0.02 * end, end * 1.02)
+    ax.set_ylim(-0.03 * top, 1.08 * top)
+    ax.xaxis.set_major_locator(MaxNLocator(5))
+    ax.yaxis.set_major_locator(MaxNLocator(5))
+    ax.set_xlabel("actuator torque τ/k1 (finger 2 proximal) [rad]")
+    ax.set_ylabel("force [k1/l]")
+    return ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.03, 0.92))
+
+
+def history_instant(ax: Axes, result: GraspResult, index: int) -> list[Artist]:
+    """Draw the forces up to trace sample ``index`` and the events reached; return the artists."""
+    i = _index(result, index)
+    t = result.trace
+    upto = slice(0, i + 1)
+    artists: list[Artist] = []
+    top = 1.08 * _history_top(result)
+    for e in result.events:
+        if e.progress <= t.progress[i]:
+            artists.append(ax.axvline(e.progress, color="0.7", lw=0.8))
+            artists.append(ax.text(e.progress, top, " " + e.name, rotation=90, va="top", fontsize=7,
+                                   color="0.4"))
+    artists += ax.plot(t.progress[upto], t.force_magnitude[upto], color="black", lw=2)
+    for k, colour in enumerate(LINK_COLOURS):
+        if np.any(t.normal[:, k] > 0):
+            artists += ax.plot(t.progress[upto], t.normal[upto, k], lw=1, color=colour)
+    return artists
+
+
 def draw_force_history(ax: Axes, result: GraspResult, index: int = -1) -> Axes:
     """Draw ``|F_Ru| l/k1`` and the normal forces against actuator torque up to trace sample ``index``.
 
@@ -190,27 +246,8 @@ def draw_force_history(ax: Axes, result: GraspResult, index: int = -1) -> Axes:
     by ``index`` are marked, so successive instants draw a growing history
     on fixed axes. Returns ``ax``.
     """
-    i = _index(result, index)
-    t = result.trace
-    upto = slice(0, i + 1)
-    ax.plot(t.progress[upto], t.force_magnitude[upto], color="black", lw=2, label="|F_Ru| l/k1")
-    for k, colour in enumerate(LINK_COLOURS):
-        if np.any(t.normal[:, k] > 0):
-            ax.plot(t.progress[upto], t.normal[upto, k], lw=1, color=colour, label=f"F_N link {k + 1}")
-    ax.axhline(result.hand.force_limit, color=FORCE_COLOUR, ls="--", lw=1, label="force limit")
-    end = float(t.progress[-1])
-    top = max(float(np.max(t.force_magnitude)), float(np.max(t.normal)), result.hand.force_limit)
-    ax.set_xlim(-0.02 * max(end, 1e-3), max(end, 1e-3) * 1.02)
-    ax.set_ylim(-0.03 * top, 1.08 * top)
-    for e in result.events:
-        if e.progress <= t.progress[i]:
-            ax.axvline(e.progress, color="0.7", lw=0.8)
-            ax.text(e.progress, 1.08 * top, " " + e.name, rotation=90, va="top", fontsize=7, color="0.4")
-    ax.xaxis.set_major_locator(MaxNLocator(5))
-    ax.yaxis.set_major_locator(MaxNLocator(5))
-    ax.set_xlabel("actuator torque τ/k1 (finger 2 proximal) [rad]")
-    ax.set_ylabel("force [k1/l]")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.03, 0.92))
+    history_axes(ax, result)
+    history_instant(ax, result, index)
     return ax
 
 
@@ -221,16 +258,39 @@ def plot_force_history(result: GraspResult, ax: Axes | None = None) -> Axes:
     return draw_force_history(ax, result)
 
 
+class SummaryDrawing:
+    """The grasp beside its force history on ``fig``, redrawn at any instant of the grasp.
+
+    The axes, limits, labels and legend are drawn once (fixed layout, no
+    layout engine); :meth:`show` replaces the artists of one instant. The
+    still figure is one instant (the last); an animation shows one per frame.
+    """
+
+    def __init__(self, fig: Figure, result: GraspResult, scale: float | None = None) -> None:
+        self.fig, self.result = fig, result
+        self.scale = force_scale(result) if scale is None else scale
+        self.grasp_ax, self.history_ax = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.1, 1]})
+        fig.subplots_adjust(left=0.06, right=0.98, bottom=0.12, top=0.88, wspace=0.2)
+        grasp_axes(self.grasp_ax, result)
+        #: Drawn above the instant's curves, so redrawn after them when only those are drawn.
+        self.legend = history_axes(self.history_ax, result)
+        self.artists: list[Artist] = []
+
+    def show(self, index: int) -> list[Artist]:
+        """Replace the instant drawn by trace sample ``index``; return its artists, in drawing order."""
+        for artist in self.artists:
+            artist.remove()
+        self.artists = (grasp_instant(self.grasp_ax, self.result, index, self.scale)
+                        + history_instant(self.history_ax, self.result, index))
+        return sorted(self.artists, key=lambda a: a.get_zorder()) + [self.legend]
+
+
 def draw_summary(fig: Figure, result: GraspResult, index: int = -1, scale: float | None = None) -> Figure:
     """Draw the grasp at trace sample ``index`` beside its force history up to it, on ``fig``.
 
-    The layout is fixed (no layout engine), so every instant of a grasp is
-    drawn on the same axes positions. Returns ``fig``.
+    Returns ``fig``.
     """
-    ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.1, 1]})
-    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.12, top=0.88, wspace=0.2)
-    draw_grasp(ax1, result, index, scale)
-    draw_force_history(ax2, result, index)
+    SummaryDrawing(fig, result, scale).show(index)
     return fig
 
 
