@@ -97,6 +97,10 @@ def grasp(
                                              help="Write the result (with trace) to a JSON file.")] = None,
     plot: Annotated[Path | None, typer.Option("--plot", metavar="FILE",
                                               help="Draw the grasp and its force history (.png or .svg).")] = None,
+    animate: Annotated[Path | None, typer.Option(
+        "--animate", metavar="FILE",
+        help="Animate the closing sequence (.gif, or .mp4 when ffmpeg is installed).")] = None,
+    frames: Annotated[int, typer.Option("--frames", metavar="N", help="Number of frames of --animate.")] = 30,
     link_length: Annotated[str | None, typer.Option(
         "--link-length", metavar="NUMBER",
         help="Link length l [m], in [1e-4, 10], to report in SI units (default with "
@@ -116,11 +120,15 @@ def grasp(
         )
         obj = GraspObject(check("object_radius", radius), check("object_offset", xc))
         hardware = hardware_of(hand, link_length, proximal_stiffness)
-        for name, path in (("out", out), ("plot", plot)):
+        for name, path in (("out", out), ("plot", plot), ("animate", animate)):
             if path is not None and not path.parent.is_dir():
                 raise InvalidParameterError(name, str(path), "a file in an existing folder")
         if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
             raise InvalidParameterError("plot", str(plot), "a file name ending in .png or .svg")
+        if animate is not None:
+            from ..figures.animation import check_animation_file
+
+            check_animation_file(animate, frames)
         result = simulate(hand, obj, scenario=scenario, travel=check("travel", travel),
                           side_contact=side_contact, distal_force=distal_force,
                           mechanics=check_mechanics(mechanics))
@@ -143,3 +151,9 @@ def grasp(
         fig.savefig(plot, metadata=metadata(plot.suffix.lstrip(".").lower(), title))
         if not as_json:
             typer.echo(f"  plot written to {plot}")
+    if animate is not None:
+        from ..figures.animation import animate_grasp
+
+        animate_grasp(result, animate, frames=frames)
+        if not as_json:
+            typer.echo(f"  animation written to {animate}")
