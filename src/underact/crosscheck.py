@@ -130,15 +130,16 @@ def _schedule(scenario: str, s: float, touched: dict[int, float]) -> tuple[float
     """Proximal torques (tau1, tau3) [k1] at progress ``s`` (Section 2.2).
 
     ``touched`` maps a link to the progress at which the engine saw it loaded
-    first: scenario 2 actuates finger 1 from the engine's own link-3 contact,
-    2b also holds finger 2 from its link-4 contact.
+    first. Scenario 2 actuates finger 1 from finger 2's first contact, with
+    either link (the paper: "until the second finger has made contact"; the
+    contact engine's schedule); 2b also holds finger 2 once both its links touch.
     """
     if scenario == "1":
         return s, s
-    s3 = touched.get(3, math.inf)
-    tau1 = max(s - s3, 0.0)
+    first = min(touched.get(3, math.inf), touched.get(4, math.inf))
+    tau1 = max(s - first, 0.0)
     if scenario == "2b":
-        return tau1, min(s, touched.get(4, math.inf))
+        return tau1, min(s, max(touched.get(3, math.inf), touched.get(4, math.inf)))
     return tau1, s
 
 

@@ -33,10 +33,6 @@ from underact.sweep import sweep
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.fixture(scope="module")
-def quick_run(tmp_path_factory):
-    return reproduce(tmp_path_factory.mktemp("results"), quick=True)
-
 
 def test_every_figure_is_a_valid_png_and_svg(quick_run):
     variant_stems = [f"{stem}-{name}" for name, stems in VARIANT_FIGURES.items() for stem in stems]
