@@ -5,24 +5,40 @@ parameters it was computed with. NetCDF and Zarr attributes hold only
 numbers, strings and arrays; other attribute values (dicts, lists of
 strings, booleans, None) are written as JSON strings and listed in the
 ``underact_json_attrs`` attribute so :func:`read_dataset` restores them.
+
+Every file is written under a temporary name beside its destination and
+moved into place when complete (:func:`replacing`), so an interrupted write
+never leaves a file that looks finished nor damages an earlier result.
+Readers refuse missing, empty, truncated, foreign, partial and chunk-missing
+files with a :class:`~underact.errors.ResultFileError` naming the file.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+import os
+import shutil
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import asdict, is_dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import xarray as xr
+import zarr
 
 from . import __version__
-from .errors import InvalidParameterError
+from .errors import InvalidParameterError, ResultFileError
 
 JSON_ATTRS = "underact_json_attrs"
 SUFFIXES = (".nc", ".zarr")
+#: Attribute of a chunked sweep store (:mod:`underact.store`): 1 once every chunk is written, else 0.
+COMPLETE_ATTR = "underact_complete"
+#: Attribute naming a chunked sweep store and how many chunks it has.
+STORE_ATTR = "underact_chunks"
+#: Suffix of a sweep store still being written, beside its destination.
+PARTIAL = ".partial"
 
 
 def _plain(value: Any) -> Any:
@@ -69,16 +85,109 @@ def _map_attrs(ds: xr.Dataset, func: Any) -> xr.Dataset:
     return out
 
 
-def _suffix(path: Path) -> str:
+def _suffix(path: Path, name: str = "path") -> str:
     if path.suffix not in SUFFIXES:
-        raise InvalidParameterError("path", str(path), "a file name ending in .nc or .zarr")
+        raise InvalidParameterError(name, str(path), "a file name ending in .nc or .zarr")
     return path.suffix
+
+
+def check_output(path: str | Path, name: str = "out",
+                 suffixes: Sequence[str] = SUFFIXES) -> Path:
+    """Check, before any work, that ``path`` can be written: known suffix, writable folder.
+
+    Parameters
+    ----------
+    path : str or Path
+        The destination.
+    name : str
+        Parameter (or CLI flag) named in the error.
+    suffixes : sequence of str
+        Allowed suffixes; empty for any.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    InvalidParameterError
+        For an unknown suffix, a missing or read-only folder, or a path that is a folder
+        where a file is wanted.
+    """
+    path = Path(path)
+    if suffixes and path.suffix not in suffixes:
+        raise InvalidParameterError(name, str(path), f"a file name ending in {' or '.join(suffixes)}")
+    folder = path.parent
+    if not folder.is_dir():
+        raise InvalidParameterError(name, str(path), f"in an existing folder ({folder} does not exist)")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InvalidParameterError(name, str(path), f"in a writable folder ({folder} is not)")
+    if path.suffix != ".zarr" and path.is_dir():
+        raise InvalidParameterError(name, str(path), "a file name, not an existing folder")
+    return path
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    elif path.exists() or path.is_symlink():
+        path.unlink(missing_ok=True)
+
+
+def temporary_name(path: Path, tag: str = "tmp") -> Path:
+    """A hidden sibling of ``path`` that keeps its suffix (``.name.<pid>.tmp.suffix``)."""
+    return path.with_name(f".{path.stem}.{os.getpid()}.{tag}{path.suffix}")
+
+
+def move_into_place(tmp: Path, path: Path) -> None:
+    """Replace ``path`` by ``tmp``; for folders the old one is moved aside first, then removed."""
+    if tmp.is_dir() and path.exists():
+        old = temporary_name(path, "old")
+        _remove(old)
+        os.replace(path, old)
+        os.replace(tmp, path)
+        _remove(old)
+    else:
+        os.replace(tmp, path)
+
+
+@contextmanager
+def replacing(path: str | Path) -> Iterator[Path]:
+    """Write a file or folder under a temporary name; move it to ``path`` when complete.
+
+    An exception (or an interrupt) inside the block removes the temporary and
+    leaves whatever was at ``path`` untouched.
+
+    Examples
+    --------
+    >>> with replacing(out) as tmp:  # doctest: +SKIP
+    ...     tmp.write_text(text)
+    """
+    path = Path(path)
+    tmp = temporary_name(path)
+    _remove(tmp)
+    try:
+        yield tmp
+        move_into_place(tmp, path)
+    except BaseException:
+        _remove(tmp)
+        raise
+
+
+def write_text(text: str, path: str | Path) -> Path:
+    """Write ``text`` to ``path`` atomically (see :func:`replacing`)."""
+    path = Path(path)
+    with replacing(path) as tmp:
+        tmp.write_text(text)
+    return path
 
 
 def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     """Write a Dataset to NetCDF4 (``.nc``, h5netcdf engine) or Zarr format 2 (``.zarr``).
 
-    Adds ``underact_version`` if missing; overwrites an existing file.
+    Adds ``underact_version`` if missing; replaces an existing file only once
+    the new one is complete (:func:`replacing`).
 
     Parameters
     ----------
@@ -96,16 +205,61 @@ def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     suffix = _suffix(path)
     out = _map_attrs(ds, _encode_attrs)
     out.attrs.setdefault("underact_version", __version__)
-    if suffix == ".nc":
-        out.to_netcdf(path, engine="h5netcdf")
-    else:
-        # Format 2: its string dtype and consolidated metadata are specified; in 3 not yet.
-        out.to_zarr(path, mode="w", consolidated=True, zarr_format=2)
+    with replacing(path) as tmp:
+        if suffix == ".nc":
+            out.to_netcdf(tmp, engine="h5netcdf")
+        else:
+            # Format 2: its string dtype and consolidated metadata are specified; in 3 not yet.
+            # Empty chunks are written too, so a missing chunk file always means damage.
+            out.to_zarr(tmp, mode="w", consolidated=True, zarr_format=2, write_empty_chunks=True)
     return path
 
 
+def _check_zarr(path: Path) -> None:
+    """Refuse a Zarr folder that is not a complete result: partial, chunk-missing, foreign."""
+    try:
+        group = zarr.open_group(str(path), mode="r", zarr_format=2)
+    except Exception as exc:  # zarr raises several types for a damaged hierarchy
+        raise ResultFileError(path, f"not a readable Zarr store ({type(exc).__name__})") from None
+    attrs = group.attrs.asdict()
+    if "underact_version" not in attrs:
+        raise ResultFileError(path, "not an underact result (no underact_version attribute)")
+    if STORE_ATTR in attrs and attrs.get(COMPLETE_ATTR) != 1:
+        raise ResultFileError(path, "a partial sweep store (an interrupted sweep); rerun the same "
+                                    "underact sweep with --resume to complete it")
+    for name, array in group.arrays():
+        if array.nchunks_initialized < array.nchunks:
+            raise ResultFileError(path, f"chunk files missing in {name!r} "
+                                        f"({array.nchunks - array.nchunks_initialized} of "
+                                        f"{array.nchunks}); the store is damaged")
+    if not (path / ".zmetadata").is_file():
+        raise ResultFileError(path, "no consolidated metadata (.zmetadata): an interrupted write")
+
+
+def _open(path: Path, suffix: str) -> xr.Dataset:
+    if suffix == ".nc":
+        if not path.is_file():
+            raise ResultFileError(path, "not a NetCDF file (a folder)")
+        if path.stat().st_size == 0:
+            raise ResultFileError(path, "an empty file")
+        try:
+            with xr.open_dataset(path, engine="h5netcdf") as ds:
+                return ds.load()
+        except Exception as exc:  # h5py/h5netcdf raise OSError, ValueError, KeyError...
+            raise ResultFileError(path, "not a readable NetCDF4 file (truncated, damaged or "
+                                        f"another format: {type(exc).__name__})") from None
+    if not path.is_dir():
+        raise ResultFileError(path, "not a Zarr store (a file, not a folder)")
+    _check_zarr(path)
+    try:
+        with xr.open_zarr(path, consolidated=True) as ds:
+            return ds.load()
+    except Exception as exc:
+        raise ResultFileError(path, f"not a readable Zarr store ({type(exc).__name__})") from None
+
+
 def read_dataset(path: str | Path) -> xr.Dataset:
-    """Read a Dataset written by :func:`write_dataset`, loaded into memory.
+    """Read a Dataset written by :func:`write_dataset` or a sweep store, loaded into memory.
 
     Parameters
     ----------
@@ -116,18 +270,48 @@ def read_dataset(path: str | Path) -> xr.Dataset:
     -------
     xarray.Dataset
         With boolean variables and JSON-encoded attributes restored.
+
+    Raises
+    ------
+    ResultFileError
+        For a missing, empty, truncated or foreign file, a partial sweep store
+        (``underact_complete`` not set), or a Zarr store with chunk files missing.
     """
     path = Path(path)
+    if path.suffix == PARTIAL:
+        raise ResultFileError(path, "a partial sweep store (an interrupted sweep); rerun the same "
+                                    "underact sweep with --resume to complete it")
     suffix = _suffix(path)
     if not path.exists():
-        raise FileNotFoundError(f"no such file: {path}")
-    if suffix == ".nc":
-        with xr.open_dataset(path, engine="h5netcdf") as ds:
-            loaded = ds.load()
-    else:
-        with xr.open_zarr(path, consolidated=True) as ds:
-            loaded = ds.load()
+        raise ResultFileError(path, "no such file")
+    loaded = _open(path, suffix)
+    if "underact_version" not in loaded.attrs:
+        raise ResultFileError(path, "not an underact result (no underact_version attribute)")
     return _map_attrs(loaded, _decode_attrs)
+
+
+#: Variables of a sweep and of a quality Dataset.
+SWEEP_VARIABLES = ("outcome", "max_force", "success")
+QUALITY_VARIABLES = ("Q", "Q_FRu", "Q_xcmax")
+
+
+def read_result(path: str | Path) -> xr.Dataset:
+    """Read a sweep or quality file (see :func:`read_dataset`), refusing any other Dataset.
+
+    Raises
+    ------
+    ResultFileError
+        As :func:`read_dataset`, and for a Dataset with neither the sweep
+        variables (``outcome``, ``max_force``, ``success`` over ``x_c``) nor
+        the quality ones (``Q``, ``Q_FRu``, ``Q_xcmax``).
+    """
+    ds = read_dataset(path)
+    if all(v in ds for v in QUALITY_VARIABLES):
+        return ds
+    if all(v in ds for v in SWEEP_VARIABLES) and "x_c" in ds.dims:
+        return ds
+    raise ResultFileError(path, "not an underact sweep or quality file (needs outcome, max_force "
+                                "and success over x_c, or Q, Q_FRu and Q_xcmax)")
 
 
 def write_json(obj: Mapping[str, Any] | Any, path: str | Path) -> Path:
@@ -150,6 +334,4 @@ def write_json(obj: Mapping[str, Any] | Any, path: str | Path) -> Path:
     if not isinstance(data, dict):
         raise InvalidParameterError("obj", type(obj).__name__, "a mapping or a dataclass instance")
     data.setdefault("underact_version", __version__)
-    path = Path(path)
-    path.write_text(json.dumps(data, indent=2) + "\n")
-    return path
+    return write_text(json.dumps(data, indent=2) + "\n", path)

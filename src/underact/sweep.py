@@ -1,42 +1,58 @@
-"""Parametric sweeps of the grasp model onto an :class:`xarray.Dataset` (Section 2.3).
+"""Parametric sweeps of the grasp model (Section 2.3): in memory or chunk by chunk to a file.
 
 Every parameter of :func:`sweep` is either a scalar (fixed, stored as a
 Dataset attribute) or a 1-D sequence (swept, a dimension named after the
-parameter). The grid is the outer product of the swept parameters; it is cut
-into strided chunks of flat indices, each evaluated by the pure task
-:func:`run_chunk` serially, in local processes or on Dask.
+parameter). The grid is the outer product of the swept parameters; a
+:class:`Plan` cuts it into rectangular chunks (blocks of the grid), each a
+pure task (:class:`Chunk`: its own values of every swept axis in, arrays
+out) run serially, in local processes or on Dask
+(:func:`underact.backends.run_tasks`).
+
+:func:`sweep` assembles the chunks into a Dataset in memory, for grids that
+fit. :func:`sweep_to_file` has every task write its own region of a Zarr
+store (:mod:`underact.store`), resumable after an interrupt, and optionally
+keeps only the quality measures of each design (``reduce="quality"``).
 """
 
 from __future__ import annotations
 
-import itertools
 import math
-import os
 import sys
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import time
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import closing
 from dataclasses import dataclass
-from typing import Literal
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import xarray as xr
+import zarr
 from numpy.typing import ArrayLike, NDArray
 from tqdm.auto import tqdm
 
-from . import __version__
+from . import __version__, store
+from .backends import BACKENDS, Backend, check_engine, run_tasks
 from .core.batch import grasp_batch
-from .core.options import DISTAL_FORCE_RULES, SCENARIOS, SIDE_CONTACT_RULES
+from .core.options import DISTAL_FORCE_RULES, MECHANICS, SCENARIOS, SIDE_CONTACT_RULES
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
-from .core.quality import largest_contiguous_range
-from .errors import InvalidParameterError
+from .core.quality import largest_contiguous_range, run_length
+from .errors import Interrupted, InvalidParameterError
+from .io import check_output
 from .parameters import dollar_howe_2011 as dh
 
-Backend = Literal["process", "serial", "dask"]
-BACKENDS = ("process", "serial", "dask")
+__all__ = ["BACKENDS", "Backend", "Chunk", "Plan", "SweepSummary", "parse_grid", "plan", "sweep",
+           "sweep_to_file"]
 
-#: Grasps per task. At ~3.5 kB of kernel temporaries per grasp a chunk needs
-#: ~60 MB, so memory stays bounded whatever the grid size.
-CHUNK_SIZE = 16384
+#: Grasps per kernel call inside a task: at ~3.5 kB of kernel temporaries per
+#: grasp, ~60 MB, whatever the chunk or grid size.
+KERNEL_BATCH = 16384
+#: Bounds of the automatic chunk size [grasps]: about 64 chunks per grid, at
+#: least 4096 grasps (so task overheads stay small) and at most 2^20 (10 MB of
+#: results per task).
+MIN_CHUNK, MAX_CHUNK, CHUNKS_PER_GRID = 4096, 2**20, 64
+#: Reductions of :func:`sweep_to_file`.
+REDUCTIONS = ("quality",)
 
 UNITS_NOTE = (
     "Non-dimensional units of Dollar & Howe (2011): lengths in link lengths l, forces "
@@ -149,6 +165,7 @@ def _grid(name: str, value: ArrayLike) -> NDArray[np.float64] | float:
 #: Each task runs one combination; swept ones are the leading dimensions.
 CHOICES: dict[str, tuple[tuple[str, ...], str]] = {
     "scenario": (SCENARIOS, "grasp scenario (Section 2.2)"),
+    "mechanics": (MECHANICS, "mechanics: the paper's event chain or the contact engine"),
     "side_contact": (SIDE_CONTACT_RULES,
                      "rule for link 4 touching along its length before link 3 (OPEN-QUESTIONS 4)"),
     "distal_force": (DISTAL_FORCE_RULES,
@@ -173,36 +190,27 @@ def _kernel_parameters(values: Mapping[str, ArrayLike]) -> dict[str, ArrayLike]:
     return kw
 
 
-def run_chunk(choices: Mapping[str, str], axes: Mapping[str, NDArray[np.float64]],
-              fixed: Mapping[str, float], part: slice
-              ) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
-    """Evaluate the grasps ``part`` (a slice of flat C-order indices) of an outer-product grid.
-
-    A pure task: plain arrays and scalars in, arrays out.
+def grasps(choices: Mapping[str, str], values: Mapping[str, ArrayLike]
+           ) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
+    """Outcome and force of a batch of grasps: the one call of the model kernel.
 
     Parameters
     ----------
     choices : mapping of str to str
-        One value of each string parameter of :data:`CHOICES` (``scenario``
-        and the model options).
-    axes : mapping of str to ndarray
-        Swept numeric parameters, in grid-axis order, in :func:`sweep` units.
-    fixed : mapping of str to float
-        The other numeric parameters of :func:`sweep`.
-    part : slice
-        Flat grid indices, e.g. ``slice(start, stop)`` or ``slice(j, None, m)``.
+        One value of each string parameter of :data:`CHOICES` (``scenario``,
+        ``mechanics`` and the model options).
+    values : mapping of str to array_like
+        Every numeric parameter of :data:`PARAMETERS` in :func:`sweep` units,
+        broadcast together.
 
     Returns
     -------
     outcome : ndarray of int8
-        :class:`~underact.core.outcomes.Outcome` codes, one per index of ``part``.
+        :class:`~underact.core.outcomes.Outcome` codes.
     max_force : ndarray of float
         ``F_Ru l/k1`` [k1/l], NaN where no force was simulated.
     """
-    shape = tuple(a.size for a in axes.values())
-    index = np.unravel_index(np.arange(*part.indices(math.prod(shape))), shape)
-    values = {name: a[i] for (name, a), i in zip(axes.items(), index, strict=True)}
-    kw = _kernel_parameters({**fixed, **values})
+    kw = _kernel_parameters(values)
     options = {k: v for k, v in choices.items() if k != "scenario"}
     res = grasp_batch(choices["scenario"], kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"),
                       **options, **kw)
@@ -210,75 +218,199 @@ def run_chunk(choices: Mapping[str, str], axes: Mapping[str, NDArray[np.float64]
     return res.outcome.astype(np.int8), np.where(defined, res.max_force, np.nan)
 
 
-Task = tuple[int, dict[str, str], dict[str, NDArray[np.float64]], dict[str, float], slice]
+@dataclass(frozen=True)
+class Chunk:
+    """One task: a rectangular block of the grid, carrying its own values of each axis.
 
-
-def _tasks(combos: list[dict[str, str]], axes: dict[str, NDArray[np.float64]],
-           fixed: dict[str, float], chunk_size: int) -> Iterator[Task]:
-    """Chunks of at most ``chunk_size`` grasps, strided through the grid.
-
-    Chunk ``j`` of ``m`` takes every ``m``-th grasp from ``j``, so every chunk
-    mixes cheap and costly regions of the grid (costs differ by 30x between
-    contiguous blocks) and workers finish together.
+    ``region`` indexes the full grid (dims of :attr:`Plan.dims`); string
+    dimensions have one value per chunk.
     """
-    n = math.prod(a.size for a in axes.values())
-    m = math.ceil(n / chunk_size)
-    for k, choices in enumerate(combos):
-        for j in range(m):
-            yield k, choices, axes, fixed, slice(j, None, m)
+
+    index: int
+    region: tuple[slice, ...]
+    choices: dict[str, str]  #: every string parameter, one value each
+    values: dict[str, NDArray[np.float64]]  #: this block's values of each swept axis
+    fixed: dict[str, float]  #: the numeric parameters that are not swept
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(s.stop - s.start for s in self.region)
 
 
-def _run_serial(tasks: list[Task], jobs: int, address: str | None) -> Iterator[tuple[Task, tuple]]:
-    for t in tasks:
-        yield t, run_chunk(*t[1:])
+def compute_chunk(chunk: Chunk) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
+    """Outcome codes and forces of every grasp of a chunk, arrays of :attr:`Chunk.shape`.
+
+    The kernel is called on :data:`KERNEL_BATCH` grasps at a time, so memory
+    does not depend on the chunk size beyond its 9 bytes of results a grasp.
+    """
+    shape = chunk.shape
+    axis_shape = shape[len(shape) - len(chunk.values):]
+    n = math.prod(shape)
+    outcome, max_force = np.empty(n, dtype=np.int8), np.empty(n)
+    for start in range(0, n, KERNEL_BATCH):
+        stop = min(n, start + KERNEL_BATCH)
+        index = np.unravel_index(np.arange(start, stop), axis_shape) if axis_shape else ()
+        values = {name: v[i] for (name, v), i in zip(chunk.values.items(), index, strict=True)}
+        outcome[start:stop], max_force[start:stop] = grasps(chunk.choices, {**chunk.fixed, **values})
+    return outcome.reshape(shape), max_force.reshape(shape)
 
 
-def _run_process(tasks: list[Task], jobs: int, address: str | None) -> Iterator[tuple[Task, tuple]]:
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = {pool.submit(run_chunk, *t[1:]): t for t in tasks}
-        for f in as_completed(futures):
-            yield futures[f], f.result()
+def _block(sizes: Mapping[str, int], n_labels: int, target: int, whole: str | None) -> tuple[int, ...]:
+    """Chunk shape: ``whole`` first (if given), then the last axes whole while they fit.
+
+    String dimensions get one value per chunk (a task runs one combination).
+    """
+    names = list(sizes)
+    block = dict.fromkeys(names, 1)
+    budget = target
+    order = ([whole] if whole else []) + [d for d in reversed(names[n_labels:]) if d != whole]
+    for name in order:
+        if name == whole or sizes[name] <= budget:
+            block[name] = sizes[name]
+            budget = max(1, budget // sizes[name])
+        else:
+            block[name] = max(1, budget)
+            break
+    return tuple(block[d] for d in names)
 
 
-def _run_dask(tasks: list[Task], jobs: int, address: str | None) -> Iterator[tuple[Task, tuple]]:
-    try:
-        from dask.distributed import Client, LocalCluster
-        from dask.distributed import as_completed as dask_completed
-    except ImportError:
-        raise ImportError(
-            "backend='dask' needs dask.distributed: pip install 'underact[dask]'"
-        ) from None
-    cluster = None if address else LocalCluster(
-        n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None)
-    try:
-        with Client(address or cluster) as client:
-            futures = {client.submit(run_chunk, *t[1:], pure=True): t for t in tasks}
-            for f in dask_completed(futures):
-                yield futures[f], f.result()
-    finally:
-        if cluster is not None:
-            cluster.close()
+@dataclass(frozen=True)
+class Plan:
+    """A validated sweep request and its cut into chunks.
+
+    Dimensions are the swept string parameters, then the swept numeric ones,
+    each group in :func:`sweep` signature order.
+    """
+
+    labels: dict[str, list[str]]  #: swept string parameters
+    fixed_choices: dict[str, str]  #: fixed string parameters
+    axes: dict[str, NDArray[np.float64]]  #: swept numeric parameters
+    fixed: dict[str, float]  #: fixed numeric parameters
+    block: tuple[int, ...]  #: chunk shape over :attr:`dims`
+
+    @property
+    def dims(self) -> list[str]:
+        return [*self.labels, *self.axes]
+
+    @property
+    def sizes(self) -> tuple[int, ...]:
+        return tuple(len(v) for v in self.labels.values()) + tuple(a.size for a in self.axes.values())
+
+    @property
+    def counts(self) -> tuple[int, ...]:
+        """Chunks along each dimension."""
+        return tuple(math.ceil(s / b) for s, b in zip(self.sizes, self.block, strict=True))
+
+    @property
+    def n_chunks(self) -> int:
+        return math.prod(self.counts)
+
+    @property
+    def n_grasps(self) -> int:
+        return math.prod(self.sizes)
+
+    @property
+    def x_c_whole(self) -> bool:
+        """Whether every chunk holds the whole ``x_c`` axis (so it can derive ``x_cmax``)."""
+        return "x_c" in self.axes and self.block[self.dims.index("x_c")] == self.axes["x_c"].size
+
+    def region(self, index: int) -> tuple[slice, ...]:
+        """Grid indices of chunk ``index`` (C order over :attr:`counts`)."""
+        at = np.unravel_index(index, self.counts)
+        return tuple(slice(int(k) * b, min((int(k) + 1) * b, s))
+                     for k, b, s in zip(at, self.block, self.sizes, strict=True))
+
+    def chunk(self, index: int) -> Chunk:
+        region = self.region(index)
+        n = len(self.labels)
+        choices = {**self.fixed_choices,
+                   **{k: v[region[i].start] for i, (k, v) in enumerate(self.labels.items())}}
+        values = {k: a[region[n + i]] for i, (k, a) in enumerate(self.axes.items())}
+        return Chunk(index, region, choices, values, self.fixed)
+
+    def chunks(self, indices: Iterable[int] | None = None) -> Iterator[Chunk]:
+        for i in range(self.n_chunks) if indices is None else indices:
+            yield self.chunk(i)
+
+    def attributes(self) -> dict[str, Any]:
+        """Global attributes of the result: fixed parameters and provenance."""
+        return {**self.fixed_choices, **self.fixed, "underact_version": __version__,
+                "citation": dh.CITATION, "units_note": UNITS_NOTE, "range_rule": "envelope"}
+
+    def coords(self) -> dict[str, tuple[str, NDArray[Any], dict[str, str]]]:
+        coords = {k: (k, np.array(v), {"long_name": CHOICES[k][1]}) for k, v in self.labels.items()}
+        coords.update({k: (k, v, {"long_name": PARAMETERS[k].long_name, "units": PARAMETERS[k].units})
+                       for k, v in self.axes.items()})
+        return coords
+
+    def parameters(self) -> dict[str, Any]:
+        """What identifies the request (axes by digest), for resuming a store."""
+        return {"labels": self.labels, "fixed": {**self.fixed_choices, **self.fixed},
+                "axes": {k: store.axis_digest(a) for k, a in self.axes.items()},
+                "chunk": list(self.block)}
 
 
-_RUNNERS = {"serial": _run_serial, "process": _run_process, "dask": _run_dask}
+def _auto_chunk(n: int) -> int:
+    return min(MAX_CHUNK, max(MIN_CHUNK, math.ceil(n / CHUNKS_PER_GRID)))
+
+
+def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
+         scenario: str | Sequence[str] = "1",
+         mechanics: str | Sequence[str] = MECHANICS[0],
+         travel: ArrayLike = 0.0,
+         rest_proximal: ArrayLike = dh.REST_ANGLES_DEG[0],
+         rest_distal: ArrayLike = dh.REST_ANGLES_DEG[1],
+         stiffness_ratio: ArrayLike = dh.STIFFNESS_RATIO,
+         skin_stiffness: ArrayLike = dh.SKIN_STIFFNESS,
+         friction: ArrayLike = dh.FRICTION,
+         force_limit: ArrayLike = dh.FORCE_LIMIT,
+         side_contact: str | Sequence[str] = "fail",
+         distal_force: str | Sequence[str] = "derived",
+         chunk_size: int | None = None,
+         whole_x_c: bool = False) -> Plan:
+    """Validate a sweep request and cut its grid into chunks (parameters of :func:`sweep`).
+
+    ``whole_x_c`` keeps the whole ``x_c`` axis in every chunk even if it is
+    longer than ``chunk_size`` (a reduction over ``x_c`` needs it).
+    """
+    choices = {name: _choice(name, v) for name, v in
+               dict(scenario=scenario, mechanics=mechanics, side_contact=side_contact,
+                    distal_force=distal_force).items()}
+    values = dict(r=r, x_c=x_c, torque_ratio=torque_ratio, travel=travel,
+                  rest_proximal=rest_proximal, rest_distal=rest_distal,
+                  stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness,
+                  friction=friction, force_limit=force_limit)
+    grids = {name: _grid(name, v) for name, v in values.items()}
+    if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(chunk_size, int)
+                                   or chunk_size < 1):
+        raise InvalidParameterError("chunk_size", chunk_size, "None (automatic) or an integer >= 1")
+    axes = {k: v for k, v in grids.items() if isinstance(v, np.ndarray)}
+    labels = {k: v for k, v in choices.items() if isinstance(v, list)}
+    sizes = {**{k: len(v) for k, v in labels.items()}, **{k: a.size for k, a in axes.items()}}
+    target = chunk_size or _auto_chunk(math.prod(sizes.values()))
+    whole = "x_c" if "x_c" in axes and (whole_x_c or axes["x_c"].size <= target) else None
+    return Plan(labels, {k: v for k, v in choices.items() if isinstance(v, str)}, axes,
+                {k: v for k, v in grids.items() if not isinstance(v, np.ndarray)},
+                _block(sizes, len(labels), target, whole))
 
 
 def _show_progress(progress: bool | None) -> bool:
     return sys.stderr.isatty() if progress is None else bool(progress)
 
 
-def _default_jobs() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+def _engine(plan_: Plan, backend: str, jobs: int | None, address: str | None,
+            todo: int) -> tuple[str, int]:
+    """Backend and worker count for ``todo`` chunks: local processes only when they pay."""
+    workers = check_engine(backend, jobs, address)
+    if backend == "process":
+        workers = min(workers, todo)
+        if workers <= 1:
+            return "serial", 1
+    return backend, workers
 
 
-def _check_engine(jobs: int | None, chunk_size: int, backend: str) -> int:
-    if backend not in BACKENDS:
-        raise InvalidParameterError("backend", backend, f"one of {', '.join(BACKENDS)}")
-    if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
-        raise InvalidParameterError("jobs", jobs, "None (all cores) or an integer >= 1")
-    if not isinstance(chunk_size, int) or chunk_size < 1:
-        raise InvalidParameterError("chunk_size", chunk_size, "an integer >= 1")
-    return _default_jobs() if jobs is None else jobs
+def _memory_task(chunk: Chunk) -> tuple[int, NDArray[np.int8], NDArray[np.float64]]:
+    return (chunk.index, *compute_chunk(chunk))
 
 
 def sweep(
@@ -287,6 +419,7 @@ def sweep(
     torque_ratio: ArrayLike,
     *,
     scenario: str | Sequence[str] = "1",
+    mechanics: str | Sequence[str] = MECHANICS[0],
     travel: ArrayLike = 0.0,
     rest_proximal: ArrayLike = dh.REST_ANGLES_DEG[0],
     rest_distal: ArrayLike = dh.REST_ANGLES_DEG[1],
@@ -297,12 +430,15 @@ def sweep(
     side_contact: str | Sequence[str] = "fail",
     distal_force: str | Sequence[str] = "derived",
     jobs: int | None = None,
-    chunk_size: int = CHUNK_SIZE,
+    chunk_size: int | None = None,
     progress: bool | None = None,
     backend: Backend = "process",
     dask_address: str | None = None,
 ) -> xr.Dataset:
-    """Simulate every grasp of an outer-product parameter grid (Section 2.3).
+    """Simulate every grasp of an outer-product parameter grid, in memory (Section 2.3).
+
+    For grids too large for memory, or to keep and resume partial work, use
+    :func:`sweep_to_file`; both give identical values.
 
     Parameters
     ----------
@@ -316,6 +452,9 @@ def sweep(
         ``tau_r/k_r`` [-], > 0.
     scenario : str or sequence of str
         Grasp scenario(s), ``"1"``, ``"1a"``, ``"2"``, ``"2b"`` (Section 2.2).
+    mechanics : str or sequence of str
+        One of :data:`underact.core.options.MECHANICS`: the paper's event
+        chain or the contact engine.
     travel : float or sequence
         Forward travel ``y/l`` after first contact [l], used by scenario 1a.
     rest_proximal, rest_distal : float or sequence
@@ -336,8 +475,9 @@ def sweep(
         Model option (OPEN-QUESTIONS 9), ``"derived"`` or ``"paper"``.
     jobs : int, optional
         Worker processes; default all available cores.
-    chunk_size : int
-        Grasps per task; bounds memory (~3.5 kB per grasp in the kernel).
+    chunk_size : int, optional
+        Most grasps per task; default about 1/64 of the grid, within
+        [4096, 2^20]. Results do not depend on it.
     progress : bool, optional
         Show a progress bar on stderr; default only when stderr is a terminal.
     backend : {"process", "serial", "dask"}
@@ -363,50 +503,32 @@ def sweep(
     InvalidParameterError
         For a parameter outside its allowed range or an empty grid.
     """
-    choices = {name: _choice(name, v) for name, v in
-               dict(scenario=scenario, side_contact=side_contact, distal_force=distal_force).items()}
-    values = dict(r=r, x_c=x_c, torque_ratio=torque_ratio, travel=travel,
-                  rest_proximal=rest_proximal, rest_distal=rest_distal,
-                  stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness,
-                  friction=friction, force_limit=force_limit)
-    grids = {name: _grid(name, v) for name, v in values.items()}
-    jobs = _check_engine(jobs, chunk_size, backend)
-    axes = {k: v for k, v in grids.items() if isinstance(v, np.ndarray)}
-    fixed = {k: v for k, v in grids.items() if not isinstance(v, np.ndarray)}
-    labels = {k: v for k, v in choices.items() if isinstance(v, list)}
-    fixed_choices = {k: v for k, v in choices.items() if isinstance(v, str)}
-    combos = [{**fixed_choices, **dict(zip(labels, c, strict=True))}
-              for c in itertools.product(*labels.values())]
-    outcome, max_force = _evaluate(combos, axes, fixed, jobs, chunk_size, progress,
-                                   backend, dask_address)
-    shape = tuple(len(v) for v in labels.values()) + outcome.shape[1:]
-    return _dataset(labels, {**fixed_choices, **fixed}, axes, outcome.reshape(shape),
-                    max_force.reshape(shape))
-
-
-def _evaluate(combos: list[dict[str, str]], axes: dict[str, NDArray[np.float64]],
-              fixed: dict[str, float], jobs: int, chunk_size: int, progress: bool | None,
-              backend: str, address: str | None
-              ) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
-    """Run all chunks; arrays of shape ``(len(combos), *grid shape)``."""
-    shape = (len(combos),) + tuple(a.size for a in axes.values())
-    tasks = list(_tasks(combos, axes, fixed, chunk_size))
-    if backend == "process" and (len(tasks) == 1 or jobs == 1):
-        backend = "serial"
-    outcome = np.empty((shape[0], math.prod(shape[1:])), dtype=np.int8)
-    max_force = np.empty(outcome.shape)
-    with tqdm(total=outcome.size, unit="grasp", unit_scale=True, file=sys.stderr,
-              disable=not _show_progress(progress), desc="sweep") as bar:
-        for (k, _, _, _, part), (code, force) in _RUNNERS[backend](tasks, jobs, address):
-            outcome[k, part], max_force[k, part] = code, force
+    p = plan(r, x_c, torque_ratio, scenario=scenario, mechanics=mechanics, travel=travel,
+             rest_proximal=rest_proximal, rest_distal=rest_distal,
+             stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness, friction=friction,
+             force_limit=force_limit, side_contact=side_contact, distal_force=distal_force,
+             chunk_size=chunk_size)
+    backend, workers = _engine(p, backend, jobs, dask_address, p.n_chunks)
+    outcome, max_force = np.empty(p.sizes, dtype=np.int8), np.empty(p.sizes)
+    with _bar(p.n_grasps, progress) as bar, \
+            closing(run_tasks(_memory_task, p.chunks(), backend=backend, jobs=workers,
+                              address=dask_address)) as results:
+        for index, code, force in results:
+            region = p.region(index)
+            outcome[region], max_force[region] = code, force
             bar.update(code.size)
-    return outcome.reshape(shape), max_force.reshape(shape)
+    return _dataset(p.labels, p.axes, outcome, max_force, "x_c" in p.axes, p.attributes())
 
 
-def _dataset(labels: dict[str, list[str]], fixed: dict[str, str | float],
-             axes: dict[str, NDArray[np.float64]], outcome: NDArray[np.int8],
-             max_force: NDArray[np.float64]) -> xr.Dataset:
-    """Assemble the sweep Dataset with coordinates, units and provenance."""
+def _bar(total: int, progress: bool | None) -> tqdm:
+    return tqdm(total=total, unit="grasp", unit_scale=True, file=sys.stderr,
+                disable=not _show_progress(progress), desc="sweep")
+
+
+def _dataset(labels: Mapping[str, Sequence[str]], axes: Mapping[str, NDArray[np.float64]],
+             outcome: NDArray[np.int8], max_force: NDArray[np.float64], ranges: bool,
+             attrs: Mapping[str, Any]) -> xr.Dataset:
+    """Assemble a sweep Dataset (the whole grid or one chunk) with units and provenance."""
     dims = [*labels, *axes]
     coords = {k: (k, np.array(v), {"long_name": CHOICES[k][1]}) for k, v in labels.items()}
     coords.update({k: (k, v, {"long_name": PARAMETERS[k].long_name, "units": PARAMETERS[k].units})
@@ -423,30 +545,230 @@ def _dataset(labels: dict[str, list[str]], fixed: dict[str, str | float],
         },
         coords=coords,
     )
-    if "x_c" in axes:
+    if ranges:
         ds = _with_ranges(ds)
-    ds.attrs.update(
-        fixed,
-        underact_version=__version__,
-        citation=dh.CITATION,
-        units_note=UNITS_NOTE,
-        range_rule="envelope",
-    )
+    ds.attrs.update(attrs)
     return ds
 
 
-def _range(ds: xr.Dataset, mask: xr.DataArray, rule: str, what: str) -> xr.DataArray:
-    x_cmax = xr.apply_ufunc(largest_contiguous_range, mask, input_core_dims=[["x_c"]],
-                            kwargs={"x_c": ds["x_c"].values, "axis": -1})
-    return x_cmax.assign_attrs(
-        long_name=f"successful grasp range x_cmax/l ({rule} rule)", units="l",
-        description=f"largest x_c of the contiguous run from the centre of {what}; "
-                    "NaN where the centre fails")
+def _range_attrs(rule: str, what: str) -> dict[str, str]:
+    return {"long_name": f"successful grasp range x_cmax/l ({rule} rule)", "units": "l",
+            "description": f"largest x_c of the contiguous run from the centre of {what}; "
+                           "NaN where the centre fails"}
+
+
+#: The two ranges of a sweep: variable name, rule, which grasps count, and their attributes.
+RANGES = {
+    "x_cmax": (is_enveloped, _range_attrs("envelope", "enveloped grasps (success or force_limit)")),
+    "x_cmax_strict": (lambda code: code == Outcome.SUCCESS, _range_attrs("strict", "successful grasps")),
+}
 
 
 def _with_ranges(ds: xr.Dataset) -> xr.Dataset:
-    enveloped = xr.apply_ufunc(is_enveloped, ds["outcome"])
-    return ds.assign(
-        x_cmax=_range(ds, enveloped, "envelope", "enveloped grasps (success or force_limit)"),
-        x_cmax_strict=_range(ds, ds["success"], "strict", "successful grasps"),
-    )
+    x_c = ds["x_c"].values
+    return ds.assign({
+        name: xr.apply_ufunc(largest_contiguous_range, xr.apply_ufunc(accept, ds["outcome"]),
+                             input_core_dims=[["x_c"]], kwargs={"x_c": x_c, "axis": -1}
+                             ).assign_attrs(attrs)
+        for name, (accept, attrs) in RANGES.items()})
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """The quality reduction of :func:`sweep_to_file` (``reduce="quality"``): its weights."""
+
+    sigma: tuple[float, ...] = tuple(float(s) for s in dh.SIGMAS)  #: [l]
+    x_t: tuple[float, ...] = tuple(float(x) for x in dh.TARGETS)  #: [l]
+    range_rule: str = "envelope"
+
+    def apply(self, ds: xr.Dataset) -> xr.Dataset:
+        from .quality import quality
+
+        return quality(ds, sigma=list(self.sigma), x_t=list(self.x_t),
+                       range_rule=self.range_rule)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class StoreTask:
+    """A chunk to compute and write into the store at ``path`` (a pure task).
+
+    It carries its own block of the grid (:class:`Chunk`), never the full axes.
+    """
+
+    path: str
+    chunk: Chunk
+    labels: tuple[str, ...]  #: swept string parameters, the leading dimensions
+    ranges: bool  #: whether the chunk holds the whole x_c axis, so derives x_cmax
+    reduction: Reduction | None
+
+
+def write_chunk(task: StoreTask) -> int:
+    """Compute one chunk, write its region of the store and mark it done; its index."""
+    chunk = task.chunk
+    labels = {k: [chunk.choices[k]] for k in task.labels}
+    ds = _dataset(labels, chunk.values, *compute_chunk(chunk), task.ranges, {})
+    if task.reduction is not None:
+        ds = task.reduction.apply(ds)
+    dims = [*task.labels, *chunk.values]
+    store.write_region(task.path, dict(zip(dims, chunk.region, strict=True)), ds)
+    store.mark_done(task.path, chunk.index)
+    return chunk.index
+
+
+def _schema(p: Plan, reduction: Reduction | None) -> xr.Dataset:
+    """Variables and attributes of the result, from a two-point-per-axis stand-in chunk."""
+    small = Plan({k: v[:1] for k, v in p.labels.items()}, p.fixed_choices,
+                 {k: a[:2] for k, a in p.axes.items()}, p.fixed, (1,) * len(p.dims))
+    shape = small.sizes
+    ds = _dataset(small.labels, small.axes, np.full(shape, Outcome.SUCCESS, dtype=np.int8),
+                  np.zeros(shape), "x_c" in p.axes, p.attributes())
+    return ds if reduction is None else reduction.apply(ds)
+
+
+def _ranges_pass(path: Path, p: Plan) -> None:
+    """``x_cmax`` when ``x_c`` spans several chunks: run lengths joined along ``x_c``, block by block.
+
+    Holds one chunk and one chunk-column of run lengths (a chunk without ``x_c``).
+    """
+    with zarr.config.set({"array.write_empty_chunks": True}):
+        _join_ranges(zarr.open_group(str(path), mode="r+", zarr_format=2), p)
+
+
+def _join_ranges(group: zarr.Group, p: Plan) -> None:
+    a = p.dims.index("x_c")
+    x_c = p.axes["x_c"]
+    column = [c if d != a else 1 for d, c in enumerate(p.counts)]
+    for start in np.ndindex(*column):
+        runs: dict[str, Any] = {}
+        for k in range(p.counts[a]):
+            region = p.region(int(np.ravel_multi_index((*start[:a], k, *start[a + 1:]), p.counts)))
+            code = group["outcome"][region]
+            for name, (accept, _) in RANGES.items():
+                n = run_length(accept(code), axis=a)
+                total, open_ = runs.get(name, (np.zeros_like(n), np.ones(n.shape, dtype=bool)))
+                runs[name] = (total + np.where(open_, n, 0), open_ & (n == code.shape[a]))
+        out = region[:a] + region[a + 1:]
+        for name, (total, _) in runs.items():
+            # largest_contiguous_range's rule: the last offset of the run, NaN if empty.
+            group[name][out] = np.where(total > 0, x_c[np.maximum(total - 1, 0)], np.nan)
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What :func:`sweep_to_file` wrote."""
+
+    path: Path
+    grasps: int  #: grasps of the whole grid
+    chunks: int  #: chunks of the grid
+    computed: int  #: chunks computed by this call (the others were resumed)
+    seconds: float
+    reduced: bool  #: whether only the quality measures were kept
+
+
+def _sizes(p: Plan, schema: xr.Dataset) -> dict[str, int]:
+    return {**dict(zip(p.dims, p.sizes, strict=True)),
+            **{d: schema.sizes[d] for d in schema.dims if d not in p.dims}}
+
+
+def _open_store(out: Path, p: Plan, reduction: Reduction | None, resume: bool
+                ) -> tuple[Path, set[int], dict[str, Any]]:
+    """The partial store to write (new, or the one to resume) and its chunks already done."""
+    request = store.request_record({**p.parameters(), "reduce": reduction})
+    partial = store.partial_path(out)
+    if resume and store.resumable(partial, request):
+        return partial, store.done(partial), request
+    if resume and store.is_complete_for(out, request):
+        return partial, set(range(p.n_chunks)), request
+    schema = _schema(p, reduction)
+    chunks = dict(zip(p.dims, p.block, strict=True))
+    coords = {**p.coords(), **{d: schema[d].variable for d in schema.dims if d not in p.dims}}
+    store.create(partial, schema, _sizes(p, schema), coords, chunks, request, p.n_chunks)
+    return partial, set(), request
+
+
+def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
+                  resume: bool = False, reduce: str | None = None,
+                  reduction: Reduction | None = None, jobs: int | None = None,
+                  chunk_size: int | None = None, progress: bool | None = None,
+                  backend: Backend = "process", dask_address: str | None = None,
+                  **parameters: Any) -> SweepSummary:
+    """Sweep a grid of any size into ``out``, chunk by chunk, resumably (Section 2.3).
+
+    The store (``out`` + ``.partial``, Zarr) is created with its full
+    coordinates and attributes first; every task computes one chunk and
+    writes its own region, then records it done. When all are done the
+    store is marked complete and moved to ``out`` (``.zarr``) or
+    consolidated into NetCDF (``.nc``). An earlier file at ``out`` is
+    replaced only then.
+
+    Memory: each worker holds one chunk's results (9 bytes a grasp, at most
+    2^20 grasps by default) and the kernel's temporaries of
+    :data:`KERNEL_BATCH` grasps (~60 MB); the caller holds the axes and no
+    grid array. ``x_cmax`` is derived in the tasks when a chunk holds the
+    whole ``x_c`` axis, else afterwards one chunk at a time.
+
+    Parameters
+    ----------
+    out : str or Path
+        Destination, ``.zarr`` or ``.nc``; checked before any work.
+    r, x_c, torque_ratio
+        As :func:`sweep`.
+    resume : bool
+        Continue the partial store of an interrupted call with the same
+        request, computing only its missing chunks; refused (naming what
+        differs) if the request changed.
+    reduce : {"quality"}, optional
+        Keep only the quality measures of each design and size
+        (:func:`underact.quality.quality`, weights of ``reduction``): every
+        chunk holds the whole ``x_c`` axis of its designs.
+    reduction : Reduction, optional
+        The weights and range rule of ``reduce="quality"``; default the paper's.
+    jobs, chunk_size, progress, backend, dask_address
+        As :func:`sweep`. With ``backend="dask"`` the workers write into
+        ``out``'s folder, which they must see at the same path.
+    **parameters
+        The other parameters of :func:`sweep` (scenario, mechanics, design parameters).
+
+    Returns
+    -------
+    SweepSummary
+
+    Raises
+    ------
+    InvalidParameterError
+        For a bad parameter or output path, before any work.
+    ResultFileError
+        When resuming a store made for another request.
+    Interrupted
+        On SIGINT (KeyboardInterrupt): the message says how many chunks are done.
+    """
+    start = time.perf_counter()
+    out = check_output(out)
+    if reduce is not None and reduce not in REDUCTIONS:
+        raise InvalidParameterError("reduce", reduce, f"one of {', '.join(REDUCTIONS)} or None")
+    red = (reduction or Reduction()) if reduce else None
+    p = plan(r, x_c, torque_ratio, chunk_size=chunk_size, whole_x_c=red is not None, **parameters)
+    if red is not None and "x_c" not in p.axes:
+        raise InvalidParameterError("x_c", x_c, "swept (a sequence) to reduce over it")
+    path, finished, _ = _open_store(out, p, red, resume)
+    todo = [i for i in range(p.n_chunks) if i not in finished]
+    backend, workers = _engine(p, backend, jobs, dask_address, len(todo))
+    location = str(path.resolve())
+    tasks = (StoreTask(location, c, tuple(p.labels), p.x_c_whole, red) for c in p.chunks(todo))
+    per_chunk = p.n_grasps / p.n_chunks
+    try:
+        with _bar(p.n_grasps, progress) as bar, \
+                closing(run_tasks(write_chunk, tasks, backend=backend, jobs=workers,
+                                  address=dask_address)) as results:
+            bar.update(round(len(finished) * per_chunk))
+            for _ in results:
+                bar.update(round(per_chunk))
+        if todo or path.exists():
+            if red is None and "x_c" in p.axes and not p.x_c_whole:
+                _ranges_pass(path, p)
+            store.finalize(path, out)
+    except KeyboardInterrupt:
+        raise Interrupted(f"interrupted; {len(store.done(path))} of {p.n_chunks} chunks done; "
+                          "rerun with --resume") from None
+    return SweepSummary(out, p.n_grasps, p.n_chunks, len(todo), time.perf_counter() - start,
+                        red is not None)

@@ -1,0 +1,196 @@
+"""Where the tasks of a sweep run: in this process, in local worker processes, or on Dask.
+
+:func:`run_tasks` is the one interface: a pure function and an iterable of
+its arguments in, results out in completion order. At most a few tasks per
+worker are in flight, so the task list may be a generator over a grid of
+any size. However the iteration ends (exhausted, an exception, an
+interrupt, or closed early), every worker process this module started is
+terminated and joined before :func:`run_tasks` returns control.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any, Literal
+
+from .errors import InvalidParameterError, UnderactError
+
+Backend = Literal["process", "serial", "dask"]
+BACKENDS = ("process", "serial", "dask")
+#: Tasks in flight per worker: enough to keep workers busy, few enough to bound memory.
+IN_FLIGHT = 2
+#: Seconds to wait for a Dask scheduler before giving up.
+DASK_CONNECT_TIMEOUT = 3.0
+#: Seconds a terminated worker gets to exit before it is killed.
+JOIN_TIMEOUT = 1.0
+
+
+def default_jobs() -> int:
+    """Cores available to this process."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def check_engine(backend: str, jobs: int | None, dask_address: str | None) -> int:
+    """Validate the backend options; the number of workers to use.
+
+    Raises
+    ------
+    InvalidParameterError
+        For an unknown backend, ``jobs`` < 1, or ``dask_address`` without ``backend="dask"``.
+    """
+    if backend not in BACKENDS:
+        raise InvalidParameterError("backend", backend, f"one of {', '.join(BACKENDS)}")
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise InvalidParameterError("jobs", jobs, "None (all cores) or an integer >= 1")
+    if dask_address is not None and backend != "dask":
+        raise InvalidParameterError("dask_address", dask_address, "given only with backend dask")
+    return default_jobs() if jobs is None else jobs
+
+
+def _worker_signals() -> None:
+    """Workers leave SIGINT to the parent (which terminates them) and die on SIGTERM."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def terminate_pool(pool: ProcessPoolExecutor) -> None:
+    """Stop a process pool now: cancel what is queued, terminate and join every worker."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        p.join(JOIN_TIMEOUT)
+        if p.is_alive():
+            p.kill()
+            p.join()
+
+
+def process_pool(workers: int) -> ProcessPoolExecutor:
+    """A local process pool whose workers ignore SIGINT (see :func:`terminate_pool`)."""
+    return ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+
+
+def _bounded(submit: Callable[[Any], Any], tasks: Iterator[Any], limit: int,
+             wait_any: Callable[[set[Any]], set[Any]]) -> Iterator[Any]:
+    """Keep at most ``limit`` futures in flight; yield each finished future."""
+    pending: set[Any] = set()
+    for task in tasks:
+        pending.add(submit(task))
+        while len(pending) >= limit:
+            done = wait_any(pending)
+            pending -= done
+            yield from done
+    while pending:
+        done = wait_any(pending)
+        pending -= done
+        yield from done
+
+
+def _run_serial(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
+                address: str | None) -> Iterator[Any]:
+    for task in tasks:
+        yield func(task)
+
+
+def _first_completed(pending: set[Future[Any]]) -> set[Future[Any]]:
+    return wait(pending, return_when=FIRST_COMPLETED).done
+
+
+def _run_process(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
+                 address: str | None) -> Iterator[Any]:
+    pool = process_pool(jobs)
+    finished = False
+    try:
+        for future in _bounded(lambda t: pool.submit(func, t), tasks, IN_FLIGHT * jobs,
+                               _first_completed):
+            yield future.result()
+        finished = True
+    except BrokenProcessPool:
+        raise UnderactError("a worker process died (killed or out of memory)") from None
+    finally:
+        if finished:
+            pool.shutdown(wait=True)
+        else:
+            terminate_pool(pool)
+
+
+def _dask_client(address: str | None, jobs: int) -> tuple[Any, Any]:
+    """A Dask client on ``address``, or on a new LocalCluster of ``jobs`` single-thread workers."""
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise UnderactError("backend dask needs dask.distributed: pip install 'underact[dask]'") from None
+    if address is None:
+        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=50)
+        return Client(cluster), cluster
+    try:
+        return Client(address, timeout=DASK_CONNECT_TIMEOUT), None
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise UnderactError(f"cannot reach the Dask scheduler at {address} within "
+                            f"{DASK_CONNECT_TIMEOUT:g} s ({reason[:120]})") from None
+
+
+def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
+              address: str | None) -> Iterator[Any]:
+    from dask.distributed import wait as dask_wait
+
+    client, cluster = _dask_client(address, jobs)
+    workers = max(1, len(client.scheduler_info().get("workers", {})) or jobs)
+    futures: set[Any] = set()
+
+    def submit(task: Any) -> Any:
+        future = client.submit(func, task, pure=False)
+        futures.add(future)
+        return future
+
+    def first(pending: set[Any]) -> set[Any]:
+        return set(dask_wait(list(pending), return_when="FIRST_COMPLETED").done)
+
+    try:
+        for future in _bounded(submit, tasks, IN_FLIGHT * workers, first):
+            futures.discard(future)
+            yield future.result()
+    finally:
+        if futures:
+            client.cancel(list(futures), force=True)
+        client.close(timeout=2)
+        if cluster is not None:
+            cluster.close(timeout=2)
+
+
+_RUNNERS = {"serial": _run_serial, "process": _run_process, "dask": _run_dask}
+
+
+def run_tasks(func: Callable[[Any], Any], tasks: Iterable[Any], *, backend: str = "serial",
+              jobs: int = 1, address: str | None = None) -> Iterator[Any]:
+    """Evaluate ``func(task)`` for every task; results in completion order.
+
+    Parameters
+    ----------
+    func : callable
+        A pure, picklable (module-level) function of one argument.
+    tasks : iterable
+        Its arguments; consumed lazily, a few per worker ahead.
+    backend : {"process", "serial", "dask"}
+        Local processes (``jobs`` of them), this process, or Dask (the
+        scheduler at ``address``, or a LocalCluster of ``jobs`` workers).
+    jobs : int
+        Workers of the local backends.
+    address : str, optional
+        Dask scheduler address, e.g. ``tcp://10.0.0.5:8786``.
+
+    Returns
+    -------
+    iterator
+        Use it inside ``contextlib.closing`` (or exhaust it) so that workers
+        are stopped when the loop ends early.
+    """
+    return _RUNNERS[backend](func, iter(tasks), jobs, address)

@@ -1,0 +1,211 @@
+"""Chunked sweep stores: a Zarr (format 2) folder written chunk by chunk, resumable.
+
+A store is created with its full coordinates, its attributes and empty data
+variables (:func:`create`); each task then writes its own region of every
+variable (:func:`write_region`) and a completion marker
+(``.underact-chunks/<index>``, :func:`mark_done`). The store's attributes
+record the request it was made for (:func:`request_record`), the number of
+chunks (``underact_chunks``) and, only once every chunk is written and the
+metadata consolidated, ``underact_complete = True`` (:func:`finalize`).
+:func:`underact.io.read_dataset` refuses a store without it.
+
+A sweep to ``s.zarr`` is written to ``s.zarr.partial`` and moved into place
+when complete, so an earlier result at ``s.zarr`` is replaced only by a
+complete one; a sweep to ``x.nc`` is consolidated from ``x.nc.partial`` into
+NetCDF under a temporary name, then moved into place.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+import zarr
+
+from . import __version__
+from .errors import ResultFileError
+from .io import (
+    COMPLETE_ATTR,
+    PARTIAL,
+    STORE_ATTR,
+    _decode_attrs,
+    _encode_attrs,
+    _map_attrs,
+    _plain,
+    _remove,
+    move_into_place,
+    write_dataset,
+)
+
+#: Folder of completion markers inside a store, one empty file per finished chunk.
+MARKERS = ".underact-chunks"
+#: Attribute holding the request (JSON) a store was made for.
+REQUEST_ATTR = "underact_request"
+
+
+def partial_path(out: Path) -> Path:
+    """The store a sweep to ``out`` is written into before it is complete."""
+    return out.with_name(out.name + PARTIAL)
+
+
+def model_fingerprint() -> str:
+    """SHA-256 of the model kernels' source, so a changed model never reuses a result."""
+    from . import core
+
+    digest = hashlib.sha256()
+    for path in sorted(Path(core.__file__).parent.rglob("*.py")):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def axis_digest(values: np.ndarray) -> dict[str, Any]:
+    """Size, end points and SHA-256 of a grid axis: what identifies it in a request."""
+    v = np.ascontiguousarray(values)
+    return {"size": int(v.size), "first": _plain(v[0]), "last": _plain(v[-1]),
+            "sha256": hashlib.sha256(v.tobytes()).hexdigest()[:16]}
+
+
+def request_record(parameters: Mapping[str, Any]) -> dict[str, Any]:
+    """The request a store is made for: ``parameters`` plus version and model fingerprint."""
+    return {**_plain(dict(parameters)), "underact_version": __version__,
+            "model_fingerprint": model_fingerprint()}
+
+
+def _json_attrs(attrs: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: _plain(v) for k, v in _encode_attrs(attrs).items()}
+
+
+def create(path: Path, schema: xr.Dataset, sizes: Mapping[str, int], coords: Mapping[str, Any],
+           chunks: Mapping[str, int], request: Mapping[str, Any], n_chunks: int) -> None:
+    """Create an empty store: coordinates, attributes and unwritten data variables.
+
+    Parameters
+    ----------
+    path : the store folder (replaced if it exists).
+    schema : a small Dataset with the variables (dims, dtype, attrs) and global attributes.
+    sizes : full size of each dimension.
+    coords : full coordinate of each dimension (a DataArray or (dim, values, attrs)).
+    chunks : chunk length of each dimension (missing: whole).
+    request : what the store is made for (:func:`request_record`).
+    n_chunks : number of chunks (tasks) to write.
+    """
+    _remove(path)
+    xr.Dataset(coords=dict(coords)).to_zarr(path, mode="w", zarr_format=2, consolidated=False)
+    group = zarr.open_group(str(path), mode="r+", zarr_format=2)
+    for name, var in schema.data_vars.items():
+        shape = tuple(sizes[d] for d in var.dims)
+        group.create_array(
+            name, shape=shape, chunks=tuple(chunks.get(d, sizes[d]) for d in var.dims),
+            dtype=var.dtype, fill_value=np.nan if var.dtype.kind == "f" else None,
+            attributes={"_ARRAY_DIMENSIONS": list(var.dims), **_json_attrs(var.attrs)})
+    attrs = {**schema.attrs, REQUEST_ATTR: json.dumps(request, sort_keys=True),
+             STORE_ATTR: n_chunks, COMPLETE_ATTR: 0}
+    group.attrs.update(_json_attrs(attrs))
+    (path / MARKERS).mkdir()
+
+
+def write_region(path: str | Path, region: Mapping[str, slice], ds: xr.Dataset) -> None:
+    """Write every data variable of ``ds`` into its region of the store (a pure task's output)."""
+    with zarr.config.set({"array.write_empty_chunks": True}):
+        group = zarr.open_group(str(path), mode="r+", zarr_format=2)
+        for name, var in ds.data_vars.items():
+            group[name][tuple(region.get(d, slice(None)) for d in var.dims)] = var.values
+
+
+def mark_done(path: str | Path, index: int) -> None:
+    """Record chunk ``index`` as complete (after its data are written)."""
+    (Path(path) / MARKERS / str(index)).touch()
+
+
+def done(path: Path) -> set[int]:
+    """Indices of the chunks recorded complete (all, once the store is marked complete)."""
+    folder = path / MARKERS
+    if folder.is_dir():
+        return {int(p) for p in os.listdir(folder) if p.isdigit()}
+    attrs = zarr.open_group(str(path), mode="r", zarr_format=2).attrs.asdict()
+    return set(range(int(attrs[STORE_ATTR]))) if attrs.get(COMPLETE_ATTR) == 1 else set()
+
+
+def stored_request(path: Path) -> dict[str, Any] | None:
+    """The request a store was made for, or None if ``path`` is no underact store."""
+    try:
+        attrs = zarr.open_group(str(path), mode="r", zarr_format=2).attrs.asdict()
+        return dict(json.loads(attrs[REQUEST_ATTR]))
+    except Exception:  # missing, foreign or damaged: not a store to resume
+        return None
+
+
+def differences(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
+    """Names of the request entries that differ (parameters one level down)."""
+    names = []
+    for key in sorted(set(old) | set(new)):
+        a, b = old.get(key), new.get(key)
+        if isinstance(a, Mapping) and isinstance(b, Mapping):
+            names += [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+        elif a != b:
+            names.append(key)
+    return names
+
+
+def resumable(path: Path, request: Mapping[str, Any]) -> bool:
+    """Whether ``path`` is a partial store to resume for ``request``.
+
+    False if there is none, or only a store interrupted before its metadata
+    were written (it is started again).
+
+    Raises
+    ------
+    ResultFileError
+        For a store made for another request, naming what differs.
+    """
+    old = stored_request(path)
+    if old is None:
+        return False
+    changed = differences(old, dict(request))
+    if changed:
+        raise ResultFileError(path, f"was made for another request (differs in {', '.join(changed)}); "
+                                    "rerun without --resume to start again")
+    return True
+
+
+def is_complete_for(path: Path, request: Mapping[str, Any]) -> bool:
+    """Whether ``path`` is a complete store (or NetCDF file) made for ``request``."""
+    try:
+        if path.suffix == ".zarr":
+            attrs = zarr.open_group(str(path), mode="r", zarr_format=2).attrs.asdict()
+        else:
+            with xr.open_dataset(path, engine="h5netcdf") as ds:
+                attrs = _decode_attrs(ds.attrs)
+        return attrs.get(COMPLETE_ATTR) == 1 and not differences(
+            json.loads(attrs[REQUEST_ATTR]), dict(request))
+    except Exception:  # missing or unreadable: not complete
+        return False
+
+
+def finalize(path: Path, out: Path) -> None:
+    """Mark a fully written store complete and move it to ``out`` (``.zarr`` or ``.nc``).
+
+    Raises
+    ------
+    ResultFileError
+        If some chunk is not recorded complete.
+    """
+    group = zarr.open_group(str(path), mode="r+", zarr_format=2)
+    total, finished = int(group.attrs[STORE_ATTR]), len(done(path))
+    if finished < total:
+        raise ResultFileError(path, f"{finished} of {total} chunks done")
+    group.attrs[COMPLETE_ATTR] = 1
+    _remove(path / MARKERS)
+    zarr.consolidate_metadata(str(path), zarr_format=2)
+    if out.suffix == ".zarr":
+        move_into_place(path, out)
+        return
+    with xr.open_zarr(path, consolidated=True) as ds:
+        write_dataset(_map_attrs(ds, _decode_attrs), out)
+    _remove(path)
