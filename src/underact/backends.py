@@ -12,7 +12,10 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
+import threading
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Literal
@@ -27,6 +30,52 @@ IN_FLIGHT = 2
 DASK_CONNECT_TIMEOUT = 3.0
 #: Seconds a terminated worker gets to exit before it is killed.
 JOIN_TIMEOUT = 1.0
+#: Seconds between checks of :data:`STOP` while waiting for workers.
+POLL = 0.2
+#: Set (by a signal handler) to stop every run at its next check: a KeyboardInterrupt
+#: raised from a handler can be swallowed by C callbacks (JIT caches), this cannot.
+STOP = threading.Event()
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+_deferred = threading.local()
+
+
+@contextmanager
+def deferring_signals() -> Iterator[None]:
+    """A block during which a signal handler must only set :data:`STOP`, not raise:
+    compiled (JIT) code runs here and an exception raised inside its callbacks
+    turns into a SystemError. :func:`check_stop` right after the block raises."""
+    depth = getattr(_deferred, "depth", 0)
+    _deferred.depth = depth + 1
+    try:
+        yield
+    finally:
+        _deferred.depth = depth
+    check_stop()
+
+
+def signals_deferred() -> bool:
+    """Whether the calling thread is inside :func:`deferring_signals`."""
+    return getattr(_deferred, "depth", 0) > 0
+
+
+def check_stop() -> None:
+    """Raise KeyboardInterrupt if a stop was requested (:data:`STOP`)."""
+    if STOP.is_set():
+        raise KeyboardInterrupt
+
+
+@contextmanager
+def signals_blocked() -> Iterator[None]:
+    """Block SIGINT and SIGTERM in this thread while starting workers, so that they
+    (threads and processes inherit the mask) never see a terminal's Ctrl-C; a signal
+    that arrives meanwhile is delivered when the block ends."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def default_jobs() -> int:
@@ -81,6 +130,7 @@ def _bounded(submit: Callable[[Any], Any], tasks: Iterator[Any], limit: int,
     """Keep at most ``limit`` futures in flight; yield each finished future."""
     pending: set[Any] = set()
     for task in tasks:
+        check_stop()
         pending.add(submit(task))
         while len(pending) >= limit:
             done = wait_any(pending)
@@ -95,11 +145,16 @@ def _bounded(submit: Callable[[Any], Any], tasks: Iterator[Any], limit: int,
 def _run_serial(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
                 address: str | None) -> Iterator[Any]:
     for task in tasks:
+        check_stop()
         yield func(task)
 
 
 def _first_completed(pending: set[Future[Any]]) -> set[Future[Any]]:
-    return wait(pending, return_when=FIRST_COMPLETED).done
+    while True:
+        done = wait(pending, timeout=POLL, return_when=FIRST_COMPLETED).done
+        check_stop()
+        if done:
+            return done
 
 
 def _run_process(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
@@ -120,6 +175,13 @@ def _run_process(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
             terminate_pool(pool)
 
 
+def _probe(address: str) -> None:
+    """Fail at once if a ``tcp://host:port`` scheduler address refuses connections."""
+    host, _, port = address.removeprefix("tcp://").rpartition(":")
+    if address.startswith("tcp://") and port.isdigit():
+        socket.create_connection((host.strip("[]"), int(port)), timeout=DASK_CONNECT_TIMEOUT).close()
+
+
 def _dask_client(address: str | None, jobs: int) -> tuple[Any, Any]:
     """A Dask client on ``address``, or on a new LocalCluster of ``jobs`` single-thread workers."""
     try:
@@ -127,15 +189,17 @@ def _dask_client(address: str | None, jobs: int) -> tuple[Any, Any]:
     except ImportError:
         raise UnderactError("backend dask needs dask.distributed: pip install 'underact[dask]'") from None
     if address is None:
-        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=50)
-        return Client(cluster), cluster
+        with signals_blocked():
+            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=50)
+            return Client(cluster), cluster
     try:
+        _probe(address)
         return Client(address, timeout=DASK_CONNECT_TIMEOUT), None
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise UnderactError(f"cannot reach the Dask scheduler at {address} within "
-                            f"{DASK_CONNECT_TIMEOUT:g} s ({reason[:120]})") from None
+        raise UnderactError(f"cannot reach the Dask scheduler at {address} ({reason[:120]}); "
+                            "is it running?") from None
 
 
 def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
@@ -152,7 +216,14 @@ def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
         return future
 
     def first(pending: set[Any]) -> set[Any]:
-        return set(dask_wait(list(pending), return_when="FIRST_COMPLETED").done)
+        while True:
+            try:
+                done = dask_wait(list(pending), timeout=POLL, return_when="FIRST_COMPLETED").done
+            except TimeoutError:
+                done = set()
+            check_stop()
+            if done:
+                return set(done)
 
     try:
         for future in _bounded(submit, tasks, IN_FLIGHT * workers, first):

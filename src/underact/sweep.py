@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from tqdm.auto import tqdm
 
 from . import __version__, store
-from .backends import BACKENDS, Backend, check_engine, run_tasks
+from .backends import BACKENDS, Backend, check_engine, deferring_signals, run_tasks
 from .core.batch import grasp_batch
 from .core.options import DISTAL_FORCE_RULES, MECHANICS, SCENARIOS, SIDE_CONTACT_RULES
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
@@ -251,7 +251,9 @@ def compute_chunk(chunk: Chunk) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
         stop = min(n, start + KERNEL_BATCH)
         index = np.unravel_index(np.arange(start, stop), axis_shape) if axis_shape else ()
         values = {name: v[i] for (name, v), i in zip(chunk.values.items(), index, strict=True)}
-        outcome[start:stop], max_force[start:stop] = grasps(chunk.choices, {**chunk.fixed, **values})
+        with deferring_signals():
+            code, force = grasps(chunk.choices, {**chunk.fixed, **values})
+        outcome[start:stop], max_force[start:stop] = code, force
     return outcome.reshape(shape), max_force.reshape(shape)
 
 

@@ -1,12 +1,34 @@
 """Command-line interface: ``underact COMMAND``.
 
 Each command lives in its own module and registers itself on :data:`app`
-when imported.
+when imported. :func:`main` installs the signal handling before importing
+them, so an interrupt during start-up is one line, not a traceback.
 """
 
 from __future__ import annotations
 
-from . import crosscheck, grasp, reproduce, sweep  # noqa: F401
-from ._app import app, main
+from typing import Any
 
 __all__ = ["app", "main"]
+
+
+def main() -> None:
+    """Console-script entry point."""
+    from ._signals import install
+
+    install()
+    from . import _commands
+    from ._app import run
+
+    del _commands
+    run()
+
+
+def __getattr__(name: str) -> Any:
+    if name == "app":
+        from . import _commands
+        from ._app import app
+
+        del _commands
+        return app
+    raise AttributeError(name)

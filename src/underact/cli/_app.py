@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Annotated
 
 import typer
 
 from .. import __version__
-from ..errors import UnderactError
+from ..errors import Interrupted, UnderactError
+from ._signals import EXIT_INTERRUPTED, interruptible
 
 app = typer.Typer(
     name="underact",
@@ -40,10 +43,32 @@ def fail(message: str, code: int = 2) -> None:
     raise typer.Exit(code)
 
 
-def main() -> None:
-    """Console-script entry point: bad input is one line on stderr and exit code 2."""
+@contextmanager
+def stoppable(message: str = "interrupted") -> Iterator[None]:
+    """Run a command's work so that SIGINT/SIGTERM stop it cleanly: one line, exit 130.
+
+    The work's own cleanup (terminating worker processes) runs first; an
+    :class:`~underact.errors.Interrupted` carries the line to print.
+    """
+    try:
+        with interruptible():
+            yield
+    except KeyboardInterrupt as exc:
+        typer.echo(f"underact: {exc if isinstance(exc, Interrupted) else message}", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+
+
+def run() -> None:
+    """Run the app: bad input is one line on stderr and exit code 2."""
     try:
         app()
     except UnderactError as exc:
         typer.echo(f"underact: error: {exc}", err=True)
         sys.exit(2)
+
+
+def main() -> None:
+    """Console-script entry point (see :func:`underact.cli.main`)."""
+    from . import main as cli_main
+
+    cli_main()

@@ -7,7 +7,6 @@ Defaults are the grids of Dollar & Howe (2011), Section 2.3.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -17,12 +16,13 @@ import numpy as np
 import typer
 import xarray as xr
 
+from ..core.options import MECHANICS
 from ..errors import InvalidParameterError, UnderactError
-from ..io import read_dataset, write_dataset
+from ..io import check_output, read_result, write_dataset
 from ..parameters import dollar_howe_2011 as dh
 from ..quality import RANGE_RULES, RangeRule, best, quality
-from ..sweep import BACKENDS, Backend, parse_grid, sweep
-from ._app import app, fail
+from ..sweep import BACKENDS, REDUCTIONS, Backend, Reduction, parse_grid, sweep_to_file
+from ._app import app, fail, stoppable
 from .grasp import parse_pair
 
 
@@ -80,6 +80,16 @@ def _jobs(text: str | None) -> int | None:
 #: Command-line flag of each library parameter, for error messages.
 FLAGS = {"r": "--radius", "x_c": "--xc-step/--xc-stop", "rest_proximal": "--rest-angles",
          "rest_distal": "--rest-angles", "x_t": "--targets", "path": "file"}
+#: Chunked-sweep options that take a number.
+CHUNK_HELP = "Most grasps per chunk (a task and a Zarr chunk); default about 1/64 of the grid."
+
+
+def _count(text: str | None, flag: str) -> int | None:
+    if text is None:
+        return None
+    if not text.isdigit() or int(text) < 1:
+        raise InvalidParameterError(flag, text, "an integer >= 1")
+    return int(text)
 
 
 @contextmanager
@@ -114,35 +124,52 @@ def sweep_command(
     force_limit: Annotated[str, typer.Option(help="Limit on F_Ru l/k1, in k1/l.")] = "1",
     side_contact: Annotated[str, typer.Option(help="Link 4 side contact before link 3: fail, wrap or both.")] = "fail",
     distal_force: Annotated[str, typer.Option(help="Two-link distal force: derived, paper or both.")] = "derived",
+    mechanics: Annotated[str, typer.Option(help=f"Mechanics: {', '.join(MECHANICS)}, or a comma list.")] = MECHANICS[0],
     jobs: Annotated[str | None, typer.Option(help="Worker processes (default: all cores).")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
     backend: Annotated[str, typer.Option(help=f"One of {', '.join(BACKENDS)}.")] = "process",
-    dask_address: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
+    dask_address: Annotated[str | None, typer.Option(help="Dask scheduler address (with --backend dask).")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Complete the partial store of an interrupted run of the same sweep.")] = False,
+    reduce: Annotated[str | None, typer.Option(help=f"Keep only a reduction per design and size: {', '.join(REDUCTIONS)}.")] = None,
+    sigma: Annotated[str, typer.Option(help="With --reduce quality: sigma/l of the object position, in l.")] = DEFAULT_SIGMA,
+    targets: Annotated[str, typer.Option(help="With --reduce quality: target positions x_t/l, in l.")] = DEFAULT_TARGETS,
+    range_rule: Annotated[str, typer.Option(help=f"With --reduce quality: grasps inside the range, {' or '.join(RANGE_RULES)}.")] = "envelope",
+    chunk_size: Annotated[str | None, typer.Option(help=CHUNK_HELP)] = None,
 ) -> None:
-    """Simulate the grasp over a grid of object sizes, offsets and torque ratios."""
+    """Simulate the grasp over a grid of object sizes, offsets and torque ratios.
+
+    Chunks are written as they finish; an interrupted sweep is completed by
+    the same command with --resume.
+    """
     with _clean_errors():
+        check_output(out, "--out")
         proximal, distal = parse_pair(rest_angles, "--rest-angles")
-        start = time.perf_counter()
-        ds = sweep(
-            _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
-            _grid_or_scalar(torque_ratio, "--torque-ratio"),
-            scenario=_choices(scenario), side_contact=_choices(side_contact),
-            distal_force=_choices(distal_force),
-            travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal, rest_distal=distal,
-            stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
-            friction=_grid_or_scalar(friction, "--friction"),
-            skin_stiffness=_grid_or_scalar(skin_stiffness, "--skin-stiffness"),
-            force_limit=_grid_or_scalar(force_limit, "--force-limit"),
-            jobs=_jobs(jobs), progress=False if quiet else None, backend=cast(Backend, backend),
-            dask_address=dask_address,
-        )
-        elapsed = time.perf_counter() - start
-        write_dataset(ds, out)
-    typer.echo(f"wrote {out}: {ds['outcome'].size:,} grasps in {elapsed:.2f} s")
+        reduction = Reduction(tuple(parse_grid(sigma, "--sigma")),
+                              tuple(parse_grid(targets, "--targets")), range_rule)
+        with stoppable():
+            summary = sweep_to_file(
+                out, _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
+                _grid_or_scalar(torque_ratio, "--torque-ratio"),
+                scenario=_choices(scenario), mechanics=_choices(mechanics),
+                side_contact=_choices(side_contact), distal_force=_choices(distal_force),
+                travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal,
+                rest_distal=distal,
+                stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
+                friction=_grid_or_scalar(friction, "--friction"),
+                skin_stiffness=_grid_or_scalar(skin_stiffness, "--skin-stiffness"),
+                force_limit=_grid_or_scalar(force_limit, "--force-limit"),
+                jobs=_jobs(jobs), progress=False if quiet else None, backend=cast(Backend, backend),
+                dask_address=dask_address, resume=resume, reduce=reduce,
+                reduction=reduction if reduce else None, chunk_size=_count(chunk_size, "--chunk-size"),
+            )
+    resumed = summary.chunks - summary.computed
+    note = f" ({resumed} of {summary.chunks} chunks resumed)" if resume else ""
+    kept = " (quality measures only)" if summary.reduced else ""
+    typer.echo(f"wrote {out}{kept}: {summary.grasps:,} grasps in {summary.seconds:.2f} s{note}")
 
 
 def _quality(path: Path, sigma: str, targets: str, range_rule: str) -> xr.Dataset:
-    ds = read_dataset(path)
+    ds = read_result(path)
     if "Q" in ds:
         return ds
     return quality(ds, sigma=parse_grid(sigma, "--sigma"), x_t=parse_grid(targets, "--targets"),
@@ -165,6 +192,7 @@ def quality_command(
 ) -> None:
     """Compute the quality measures Q_FRu, Q_xcmax and Q of a sweep (Section 3.1.1)."""
     with _clean_errors():
+        check_output(out, "--out")
         write_dataset(_quality(sweep_file, sigma, targets, range_rule), out)
     typer.echo(f"wrote {out}")
 

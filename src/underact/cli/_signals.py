@@ -1,0 +1,55 @@
+"""SIGINT and SIGTERM in the command-line program: stop within a second or two, say so, exit 130.
+
+:func:`install` runs first in :func:`underact.cli.main`, before the heavy
+imports. Outside an :func:`interruptible` block (start-up, printing) a
+signal ends the program at once: nothing is being written there but under
+temporary names. Inside one (a sweep, a reproduction) it raises
+:class:`KeyboardInterrupt` and sets :data:`underact.backends.STOP` (checked
+between kernel batches and while waiting for workers, in case the exception
+is swallowed by a C callback), so the work in progress stops its worker
+processes and reports what is kept; further signals are ignored while it does.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from types import FrameType
+
+from ..backends import STOP, signals_deferred
+
+#: Exit status of a program stopped by a signal (128 + SIGINT), whichever signal it was.
+EXIT_INTERRUPTED = 130
+_state = {"raise": False, "seen": False}
+
+
+def _handler(signum: int, frame: FrameType | None) -> None:
+    if _state["seen"]:
+        return
+    _state["seen"] = True
+    if _state["raise"]:
+        STOP.set()
+        if not signals_deferred():
+            raise KeyboardInterrupt
+    sys.stderr.write("underact: interrupted\n")
+    sys.stderr.flush()
+    os._exit(EXIT_INTERRUPTED)
+
+
+def install() -> None:
+    """Handle SIGINT and SIGTERM as described in the module docstring."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _handler)
+
+
+@contextmanager
+def interruptible() -> Iterator[None]:
+    """A block in which a signal raises KeyboardInterrupt (once) instead of exiting at once."""
+    _state["raise"] = True
+    try:
+        yield
+    finally:
+        _state["raise"] = False
