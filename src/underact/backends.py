@@ -14,10 +14,10 @@ import os
 import signal
 import socket
 import threading
-from collections.abc import Callable, Iterable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable, Generator, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from typing import Any, Literal
 
 from .errors import InvalidParameterError, UnderactError
@@ -143,7 +143,7 @@ def _bounded(submit: Callable[[Any], Any], tasks: Iterator[Any], limit: int,
 
 
 def _run_serial(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
-                address: str | None) -> Iterator[Any]:
+                address: str | None) -> Generator[Any, None, None]:
     for task in tasks:
         check_stop()
         yield func(task)
@@ -158,7 +158,7 @@ def _first_completed(pending: set[Future[Any]]) -> set[Future[Any]]:
 
 
 def _run_process(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
-                 address: str | None) -> Iterator[Any]:
+                 address: str | None) -> Generator[Any, None, None]:
     pool = process_pool(jobs)
     finished = False
     try:
@@ -203,7 +203,7 @@ def _dask_client(address: str | None, jobs: int) -> tuple[Any, Any]:
 
 
 def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
-              address: str | None) -> Iterator[Any]:
+              address: str | None) -> Generator[Any, None, None]:
     from dask.distributed import wait as dask_wait
 
     client, cluster = _dask_client(address, jobs)
@@ -225,23 +225,49 @@ def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
             if done:
                 return set(done)
 
+    finished = False
     try:
         for future in _bounded(submit, tasks, IN_FLIGHT * workers, first):
             futures.discard(future)
             yield future.result()
+        finished = True
     finally:
+        if finished:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        else:
+            _stop_dask(client, cluster, futures)
+
+
+def _stop_dask(client: Any, cluster: Any, futures: set[Any]) -> None:
+    """Stop now: cancel the tasks, close the client, and kill a LocalCluster's worker processes.
+
+    Tasks already running on a remote cluster finish there (and write their
+    region and marker: harmless, a resumed run would write the same).
+    """
+    import psutil  # a dependency of dask.distributed
+
+    children = psutil.Process().children(recursive=True) if cluster is not None else []
+    try:
         if futures:
             client.cancel(list(futures), force=True)
-        client.close(timeout=2)
+        client.close(timeout=JOIN_TIMEOUT)
         if cluster is not None:
-            cluster.close(timeout=2)
+            cluster.close(timeout=JOIN_TIMEOUT)
+    except Exception:  # a cluster that does not close in time is killed below
+        pass
+    for child in children:
+        if child.is_running():
+            child.kill()
+    psutil.wait_procs(children, timeout=JOIN_TIMEOUT)
 
 
 _RUNNERS = {"serial": _run_serial, "process": _run_process, "dask": _run_dask}
 
 
 def run_tasks(func: Callable[[Any], Any], tasks: Iterable[Any], *, backend: str = "serial",
-              jobs: int = 1, address: str | None = None) -> Iterator[Any]:
+              jobs: int = 1, address: str | None = None) -> Generator[Any, None, None]:
     """Evaluate ``func(task)`` for every task; results in completion order.
 
     Parameters

@@ -22,7 +22,7 @@ import json
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import xarray as xr
@@ -99,11 +99,12 @@ def create(path: Path, schema: xr.Dataset, sizes: Mapping[str, int], coords: Map
     xr.Dataset(coords=dict(coords)).to_zarr(path, mode="w", zarr_format=2, consolidated=False)
     group = zarr.open_group(str(path), mode="r+", zarr_format=2)
     for name, var in schema.data_vars.items():
-        shape = tuple(sizes[d] for d in var.dims)
+        dims = [str(d) for d in var.dims]
         group.create_array(
-            name, shape=shape, chunks=tuple(chunks.get(d, sizes[d]) for d in var.dims),
+            str(name), shape=tuple(sizes[d] for d in dims),
+            chunks=tuple(chunks.get(d, sizes[d]) for d in dims),
             dtype=var.dtype, fill_value=np.nan if var.dtype.kind == "f" else None,
-            attributes={"_ARRAY_DIMENSIONS": list(var.dims), **_json_attrs(var.attrs)})
+            attributes={"_ARRAY_DIMENSIONS": dims, **_json_attrs(var.attrs)})
     attrs = {**schema.attrs, REQUEST_ATTR: json.dumps(request, sort_keys=True),
              STORE_ATTR: n_chunks, COMPLETE_ATTR: 0}
     group.attrs.update(_json_attrs(attrs))
@@ -115,7 +116,8 @@ def write_region(path: str | Path, region: Mapping[str, slice], ds: xr.Dataset) 
     with zarr.config.set({"array.write_empty_chunks": True}):
         group = zarr.open_group(str(path), mode="r+", zarr_format=2)
         for name, var in ds.data_vars.items():
-            group[name][tuple(region.get(d, slice(None)) for d in var.dims)] = var.values
+            array = cast(zarr.Array, group[str(name)])
+            array[tuple(region.get(str(d), slice(None)) for d in var.dims)] = var.values
 
 
 def mark_done(path: str | Path, index: int) -> None:
@@ -129,15 +131,21 @@ def done(path: Path) -> set[int]:
     if folder.is_dir():
         return {int(p) for p in os.listdir(folder) if p.isdigit()}
     attrs = zarr.open_group(str(path), mode="r", zarr_format=2).attrs.asdict()
-    return set(range(int(attrs[STORE_ATTR]))) if attrs.get(COMPLETE_ATTR) == 1 else set()
+    return set(range(int(cast(int, attrs[STORE_ATTR])))) if attrs.get(COMPLETE_ATTR) == 1 else set()
+
+
+def _attributes(path: Path) -> dict[str, Any]:
+    if path.suffix == ".nc":
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            return _decode_attrs(ds.attrs)
+    return dict(zarr.open_group(str(path), mode="r", zarr_format=2).attrs.asdict())
 
 
 def stored_request(path: Path) -> dict[str, Any] | None:
-    """The request a store was made for, or None if ``path`` is no underact store."""
+    """The request a store (or a NetCDF file made from one) was made for; None if none."""
     try:
-        attrs = zarr.open_group(str(path), mode="r", zarr_format=2).attrs.asdict()
-        return dict(json.loads(attrs[REQUEST_ATTR]))
-    except Exception:  # missing, foreign or damaged: not a store to resume
+        return dict(json.loads(_attributes(path)[REQUEST_ATTR]))
+    except Exception:  # missing, foreign or damaged: not a result to resume
         return None
 
 
@@ -175,17 +183,21 @@ def resumable(path: Path, request: Mapping[str, Any]) -> bool:
 
 
 def is_complete_for(path: Path, request: Mapping[str, Any]) -> bool:
-    """Whether ``path`` is a complete store (or NetCDF file) made for ``request``."""
-    try:
-        if path.suffix == ".zarr":
-            attrs = zarr.open_group(str(path), mode="r", zarr_format=2).attrs.asdict()
-        else:
-            with xr.open_dataset(path, engine="h5netcdf") as ds:
-                attrs = _decode_attrs(ds.attrs)
-        return attrs.get(COMPLETE_ATTR) == 1 and not differences(
-            json.loads(attrs[REQUEST_ATTR]), dict(request))
-    except Exception:  # missing or unreadable: not complete
+    """Whether ``path`` is a complete result made for ``request``.
+
+    Raises
+    ------
+    ResultFileError
+        For a result made for another request, naming what differs.
+    """
+    old = stored_request(path)
+    if old is None:
         return False
+    changed = differences(old, dict(request))
+    if changed:
+        raise ResultFileError(path, f"was made for another request (differs in {', '.join(changed)}); "
+                                    "rerun without --resume to replace it")
+    return _attributes(path).get(COMPLETE_ATTR) == 1
 
 
 def finalize(path: Path, out: Path) -> None:
@@ -197,7 +209,7 @@ def finalize(path: Path, out: Path) -> None:
         If some chunk is not recorded complete.
     """
     group = zarr.open_group(str(path), mode="r+", zarr_format=2)
-    total, finished = int(group.attrs[STORE_ATTR]), len(done(path))
+    total, finished = int(cast(int, group.attrs[STORE_ATTR])), len(done(path))
     if finished < total:
         raise ResultFileError(path, f"{finished} of {total} chunks done")
     group.attrs[COMPLETE_ATTR] = 1

@@ -23,7 +23,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import xarray as xr
@@ -210,7 +210,7 @@ def grasps(choices: Mapping[str, str], values: Mapping[str, ArrayLike]
     max_force : ndarray of float
         ``F_Ru l/k1`` [k1/l], NaN where no force was simulated.
     """
-    kw = _kernel_parameters(values)
+    kw: dict[str, Any] = _kernel_parameters(values)
     options = {k: v for k, v in choices.items() if k != "scenario"}
     res = grasp_batch(choices["scenario"], kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"),
                       **options, **kw)
@@ -400,8 +400,7 @@ def _show_progress(progress: bool | None) -> bool:
     return sys.stderr.isatty() if progress is None else bool(progress)
 
 
-def _engine(plan_: Plan, backend: str, jobs: int | None, address: str | None,
-            todo: int) -> tuple[str, int]:
+def _engine(backend: str, jobs: int | None, address: str | None, todo: int) -> tuple[str, int]:
     """Backend and worker count for ``todo`` chunks: local processes only when they pay."""
     workers = check_engine(backend, jobs, address)
     if backend == "process":
@@ -510,10 +509,10 @@ def sweep(
              stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness, friction=friction,
              force_limit=force_limit, side_contact=side_contact, distal_force=distal_force,
              chunk_size=chunk_size)
-    backend, workers = _engine(p, backend, jobs, dask_address, p.n_chunks)
+    engine, workers = _engine(backend, jobs, dask_address, p.n_chunks)
     outcome, max_force = np.empty(p.sizes, dtype=np.int8), np.empty(p.sizes)
     with _bar(p.n_grasps, progress) as bar, \
-            closing(run_tasks(_memory_task, p.chunks(), backend=backend, jobs=workers,
+            closing(run_tasks(_memory_task, p.chunks(), backend=engine, jobs=workers,
                               address=dask_address)) as results:
         for index, code, force in results:
             region = p.region(index)
@@ -637,6 +636,7 @@ def _ranges_pass(path: Path, p: Plan) -> None:
 
 
 def _join_ranges(group: zarr.Group, p: Plan) -> None:
+    outcome = cast(zarr.Array, group["outcome"])
     a = p.dims.index("x_c")
     x_c = p.axes["x_c"]
     column = [c if d != a else 1 for d, c in enumerate(p.counts)]
@@ -644,7 +644,7 @@ def _join_ranges(group: zarr.Group, p: Plan) -> None:
         runs: dict[str, Any] = {}
         for k in range(p.counts[a]):
             region = p.region(int(np.ravel_multi_index((*start[:a], k, *start[a + 1:]), p.counts)))
-            code = group["outcome"][region]
+            code = np.asarray(outcome[region])
             for name, (accept, _) in RANGES.items():
                 n = run_length(accept(code), axis=a)
                 total, open_ = runs.get(name, (np.zeros_like(n), np.ones(n.shape, dtype=bool)))
@@ -652,7 +652,8 @@ def _join_ranges(group: zarr.Group, p: Plan) -> None:
         out = region[:a] + region[a + 1:]
         for name, (total, _) in runs.items():
             # largest_contiguous_range's rule: the last offset of the run, NaN if empty.
-            group[name][out] = np.where(total > 0, x_c[np.maximum(total - 1, 0)], np.nan)
+            cast(zarr.Array, group[name])[out] = np.where(total > 0, x_c[np.maximum(total - 1, 0)],
+                                                          np.nan)
 
 
 @dataclass(frozen=True)
@@ -669,7 +670,7 @@ class SweepSummary:
 
 def _sizes(p: Plan, schema: xr.Dataset) -> dict[str, int]:
     return {**dict(zip(p.dims, p.sizes, strict=True)),
-            **{d: schema.sizes[d] for d in schema.dims if d not in p.dims}}
+            **{str(d): n for d, n in schema.sizes.items() if d not in p.dims}}
 
 
 def _open_store(out: Path, p: Plan, reduction: Reduction | None, resume: bool
@@ -683,7 +684,8 @@ def _open_store(out: Path, p: Plan, reduction: Reduction | None, resume: bool
         return partial, set(range(p.n_chunks)), request
     schema = _schema(p, reduction)
     chunks = dict(zip(p.dims, p.block, strict=True))
-    coords = {**p.coords(), **{d: schema[d].variable for d in schema.dims if d not in p.dims}}
+    coords: dict[str, Any] = {**p.coords(), **{str(d): schema[d].variable for d in schema.dims
+                                               if d not in p.dims}}
     store.create(partial, schema, _sizes(p, schema), coords, chunks, request, p.n_chunks)
     return partial, set(), request
 
@@ -754,13 +756,13 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
         raise InvalidParameterError("x_c", x_c, "swept (a sequence) to reduce over it")
     path, finished, _ = _open_store(out, p, red, resume)
     todo = [i for i in range(p.n_chunks) if i not in finished]
-    backend, workers = _engine(p, backend, jobs, dask_address, len(todo))
+    engine, workers = _engine(backend, jobs, dask_address, len(todo))
     location = str(path.resolve())
     tasks = (StoreTask(location, c, tuple(p.labels), p.x_c_whole, red) for c in p.chunks(todo))
     per_chunk = p.n_grasps / p.n_chunks
     try:
         with _bar(p.n_grasps, progress) as bar, \
-                closing(run_tasks(write_chunk, tasks, backend=backend, jobs=workers,
+                closing(run_tasks(write_chunk, tasks, backend=engine, jobs=workers,
                                   address=dask_address)) as results:
             bar.update(round(len(finished) * per_chunk))
             for _ in results:

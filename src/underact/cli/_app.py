@@ -56,6 +56,19 @@ def stoppable(message: str = "interrupted") -> Iterator[None]:
     except KeyboardInterrupt as exc:
         typer.echo(f"underact: {exc if isinstance(exc, Interrupted) else message}", err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
+    except SystemError as exc:  # the interrupt surfaced inside a compiled callback
+        if not _caused_by_interrupt(exc):
+            raise
+        typer.echo(f"underact: {message}", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+
+
+def _caused_by_interrupt(exc: BaseException | None) -> bool:
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 def run() -> None:

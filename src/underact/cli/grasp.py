@@ -11,6 +11,7 @@ import typer
 from ..core.options import SCENARIOS
 from ..design import GraspObject, HandDesign
 from ..errors import InvalidParameterError, UnderactError
+from ..io import replacing, write_text
 from ..parameters import dollar_howe_2011 as paper
 from ..simulate import GraspResult, simulate
 from ..units import HandHardware
@@ -102,12 +103,13 @@ def grasp(
     else:
         typer.echo(summary(result, hardware))
     if out is not None:
-        out.write_text(json.dumps(result.to_dict(), indent=1))
+        write_text(json.dumps(result.to_dict(), indent=1), out)
     if plot is not None:
         from ..figures import metadata
 
         fig = result.plot()
         title = f"grasp, scenario {scenario}: {result.to_dict(trace=False)['parameters']}"
-        fig.savefig(plot, metadata=metadata(plot.suffix.lstrip(".").lower(), title))
+        with replacing(plot) as tmp:
+            fig.savefig(tmp, metadata=metadata(plot.suffix.lstrip(".").lower(), title))
         if not as_json:
             typer.echo(f"  plot written to {plot}")

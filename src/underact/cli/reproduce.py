@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from ..paper.pipeline import DEFAULT_OUT, reproduce, show_progress
-from ._app import app, fail
+from ._app import app, fail, stoppable
 
 
 @app.command("reproduce")
@@ -21,7 +21,9 @@ def reproduce_command(
     """Run the sweeps, draw Figs. 9-14 and a grasp gallery, check the claims, write report.md/html."""
     if jobs is not None and jobs < 1:
         fail(f"--jobs = {jobs} is invalid: must be an integer >= 1")
-    result = reproduce(out, quick=quick, jobs=jobs, progress=show_progress(quiet))
+    with stoppable(f"interrupted; the sweeps finished so far are cached in {out}: "
+                   "rerun to reuse them"):
+        result = reproduce(out, quick=quick, jobs=jobs, progress=show_progress(quiet))
     held = sum(c.holds for c in result.claims)
     reused = [name for name, hit in result.reused.items() if hit]
     if reused:

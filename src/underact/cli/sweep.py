@@ -163,7 +163,7 @@ def sweep_command(
                 reduction=reduction if reduce else None, chunk_size=_count(chunk_size, "--chunk-size"),
             )
     resumed = summary.chunks - summary.computed
-    note = f" ({resumed} of {summary.chunks} chunks resumed)" if resume else ""
+    note = f" ({resumed} of {summary.chunks} chunks kept from before)" if resume else ""
     kept = " (quality measures only)" if summary.reduced else ""
     typer.echo(f"wrote {out}{kept}: {summary.grasps:,} grasps in {summary.seconds:.2f} s{note}")
 

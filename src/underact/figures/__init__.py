@@ -20,6 +20,8 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.typing import RcKeyType  # noqa: E402
 
+from ..io import replacing  # noqa: E402
+
 #: Axis labels of the swept quantities, in the paper's normalised units. Unicode
 #: sub-scripts where they exist: mathtext parsing is a large share of drawing time.
 LABELS = {
@@ -117,7 +119,8 @@ def save_figure(fig: Figure, directory: Path, stem: str,
     with matplotlib.rc_context(STYLE):
         for fmt in formats:
             path = directory / f"{stem}.{fmt}"
-            fig.savefig(path, format=fmt, metadata=metadata(fmt, stem))
+            with replacing(path) as tmp:  # an interrupted write leaves the earlier figure
+                fig.savefig(tmp, format=fmt, metadata=metadata(fmt, stem))
             paths.append(path)
     plt.close(fig)
     return paths

@@ -9,13 +9,12 @@ measures under both range rules (OPEN-QUESTIONS 7), checks every claim of
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import sys
 import time
 from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import Future, as_completed
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -26,12 +25,15 @@ import xarray as xr
 from tqdm.auto import tqdm
 
 from .. import __version__
+from ..backends import process_pool, terminate_pool
 from ..core.outcomes import Outcome
 from ..design import GraspObject, HandDesign
-from ..io import read_dataset, write_dataset
+from ..errors import UnderactError
+from ..io import SWEEP_VARIABLES, read_dataset, write_dataset
 from ..parameters import dollar_howe_2011 as dh
 from ..quality import RANGE_RULES, RangeRule, quality
 from ..simulate import GraspResult, simulate
+from ..store import model_fingerprint
 from ..sweep import sweep
 from .claims import ClaimResult, check_all
 
@@ -124,29 +126,43 @@ def requests(quick: bool = False, options: Mapping[str, Any] | None = None,
     ]
 
 
-def model_fingerprint() -> str:
-    """SHA-256 of the model kernels' source, so a changed model never reuses a cache."""
-    from .. import core
+#: Variables every sweep cache must hold, beside :data:`underact.io.SWEEP_VARIABLES`.
+CACHE_VARIABLES = (*SWEEP_VARIABLES, "x_cmax", "x_cmax_strict")
 
-    digest = hashlib.sha256()
-    for path in sorted(Path(core.__file__).parent.rglob("*.py")):
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
+
+def _holds_request(ds: xr.Dataset, request: SweepRequest) -> bool:
+    """Whether ``ds`` has the variables, dimensions and coordinates ``request`` asks for."""
+    grid = {"scenario": request.scenario, "r": request.r, "x_c": request.x_c,
+            "torque_ratio": request.torque_ratio}
+    if any(v not in ds for v in CACHE_VARIABLES) or set(ds["outcome"].dims) != set(grid):
+        return False
+    if any(ds[v].dims != ds["outcome"].dims for v in SWEEP_VARIABLES):
+        return False
+    for name, values in grid.items():
+        coord = ds[name].values
+        if coord.shape != (len(values),) or list(coord.astype(type(values[0]))) != list(values):
+            return False
+    code = ds["outcome"].values
+    return bool(np.isin(code, np.array([int(o) for o in Outcome], dtype=code.dtype)).all())
 
 
 def cached(path: Path, request: SweepRequest) -> xr.Dataset | None:
     """The Dataset at ``path`` if it was made for ``request`` by this underact version.
 
     Compares the ``reproduce_request``, ``underact_version`` and
-    ``model_fingerprint`` attributes; a missing or unreadable file gives None.
+    ``model_fingerprint`` attributes and the content: every sweep variable
+    present over the requested dimensions and coordinates, every outcome a
+    valid code. A missing, damaged, partial or mismatched file gives None
+    (and is recomputed).
     """
     try:
         ds = read_dataset(path)
-    except (OSError, ValueError):
+    except (UnderactError, OSError, ValueError):
         return None
     same = (ds.attrs.get("reproduce_request") == request.key()
-            and ds.attrs.get("model_fingerprint") == model_fingerprint())
-    return ds if same and ds.attrs.get("underact_version") == __version__ else None
+            and ds.attrs.get("model_fingerprint") == model_fingerprint()
+            and ds.attrs.get("underact_version") == __version__)
+    return ds if same and _holds_request(ds, request) else None
 
 
 def run_sweep(request: SweepRequest, out: Path, *, jobs: int | None = None,
@@ -336,15 +352,19 @@ class FigureQueue:
 
         self.out, self.bar = out, bar
         workers = min(jobs or default_jobs(), len(FIGURES))
-        self.pool = ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
+        self.pool = process_pool(workers) if workers > 1 else None
         self.pending: dict[Future[list[Path]], str] = {}
 
     def __enter__(self) -> FigureQueue:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        if self.pool is not None:
+    def __exit__(self, kind: type[BaseException] | None, *exc: object) -> None:
+        if self.pool is None:
+            return
+        if kind is None:
             self.pool.shutdown(cancel_futures=True)
+        else:  # an error or an interrupt: stop the workers now
+            terminate_pool(self.pool)
 
     def submit(self, stems: Sequence[str], inputs: FigureInputs) -> None:
         """Start drawing ``stems`` (give the slowest first)."""

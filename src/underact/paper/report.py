@@ -19,6 +19,7 @@ import xarray as xr
 
 from .. import __version__
 from ..core.outcomes import Outcome, is_enveloped
+from ..io import write_text
 from ..parameters import dollar_howe_2011 as dh
 from ..quality import best, figure12_curves
 from .claims import AVERAGE_GOOD_ABOVE, ClaimResult
@@ -349,6 +350,6 @@ def write_report(results: Results, figures: Mapping[str, Sequence[Path]],
     """
     content = blocks(results, figures)
     md, page = out / "report.md", out / "report.html"
-    md.write_text(to_markdown(content))
-    page.write_text(to_html(content, out))
+    write_text(to_markdown(content), md)
+    write_text(to_html(content, out), page)
     return md, page
