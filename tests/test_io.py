@@ -4,14 +4,28 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
+import zarr
+from typer.testing import CliRunner
 
 from underact import __version__
-from underact.errors import InvalidParameterError
-from underact.io import read_dataset, write_dataset, write_json
+from underact.cli import app
+from underact.errors import InvalidParameterError, ResultFileError
+from underact.io import (
+    COMPLETE_ATTR,
+    STORE_ATTR,
+    check_output,
+    read_dataset,
+    read_result,
+    write_dataset,
+    write_json,
+)
 from underact.quality import best, quality
 from underact.sweep import sweep
 
@@ -51,8 +65,113 @@ def test_version_added_when_missing(tmp_path):
 def test_bad_paths(tmp_path, sweep_ds):
     with pytest.raises(InvalidParameterError, match="path"):
         write_dataset(sweep_ds, tmp_path / "sweep.csv")
-    with pytest.raises(FileNotFoundError, match="missing.nc"):
+    with pytest.raises(ResultFileError, match=r"missing.nc: no such file"):
         read_dataset(tmp_path / "missing.nc")
+
+
+@pytest.mark.parametrize(
+    ("name", "allowed"),
+    [("x.txt", "ending in .nc or .zarr"), ("nowhere/x.nc", "does not exist"),
+     ("folder.nc", "not an existing folder")],
+)
+def test_check_output_before_any_work(tmp_path, name, allowed):
+    (tmp_path / "folder.nc").mkdir()
+    with pytest.raises(InvalidParameterError, match=rf"^--out = .* must be .*{allowed}"):
+        check_output(tmp_path / name, "--out")
+    assert check_output(tmp_path / "ok.zarr") == tmp_path / "ok.zarr"
+
+
+def test_read_only_folder_is_refused(tmp_path):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        if os.access(folder, os.W_OK):
+            pytest.skip("running as a user who can write anywhere")
+        with pytest.raises(InvalidParameterError, match="writable"):
+            check_output(folder / "x.nc")
+    finally:
+        folder.chmod(0o700)
+
+
+def test_interrupted_write_keeps_the_earlier_file(tmp_path, sweep_ds, monkeypatch):
+    """An exception (as an interrupt) inside the write leaves the earlier file whole, no temporary."""
+    for suffix in (".nc", ".zarr"):
+        path = write_dataset(sweep_ds, tmp_path / f"s{suffix}")
+
+        def broken(*args, **kwargs):
+            raise KeyboardInterrupt
+
+        monkeypatch.setattr(xr.Dataset, "to_netcdf" if suffix == ".nc" else "to_zarr", broken)
+        with pytest.raises(KeyboardInterrupt):
+            write_dataset(sweep_ds.isel(r=[0]), path)
+        monkeypatch.undo()
+        xr.testing.assert_identical(read_dataset(path), sweep_ds)
+        assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+            n for n in ("s.nc", "s.zarr") if (tmp_path / n).exists())
+
+
+def _damage(tmp_path: Path, sweep_ds: xr.Dataset, case: str) -> Path:
+    """A damaged or foreign file of each kind the readers must refuse."""
+    nc, store = tmp_path / "d.nc", tmp_path / "d.zarr"
+    if case == "empty":
+        nc.write_bytes(b"")
+        return nc
+    if case == "text":
+        nc.write_text("r,x_c\n0.5,0.1\n")
+        return nc
+    if case == "truncated":
+        data = write_dataset(sweep_ds, nc).read_bytes()
+        nc.write_bytes(data[: len(data) // 2])
+        return nc
+    if case == "foreign":
+        xr.Dataset({"a": ("x", [1.0])}).to_netcdf(nc, engine="h5netcdf")
+        return nc
+    write_dataset(sweep_ds, store)
+    if case == "chunk missing":
+        next((store / "max_force").glob("0.*")).unlink()
+    elif case == "no metadata":
+        (store / ".zmetadata").unlink()
+    elif case == "partial":
+        zarr.open_group(str(store), mode="r+").attrs.update({STORE_ATTR: 4, COMPLETE_ATTR: 0})
+        zarr.consolidate_metadata(str(store))
+    elif case == "a file":
+        shutil.rmtree(store)
+        store.write_text("not a store")
+    return store
+
+
+DAMAGE = {"empty": "an empty file", "text": "not a readable NetCDF4 file",
+          "truncated": "not a readable NetCDF4 file", "foreign": "not an underact result",
+          "chunk missing": "chunk files missing in 'max_force'",
+          "no metadata": "no consolidated metadata", "partial": "a partial sweep store",
+          "a file": "not a Zarr store"}
+
+
+@pytest.mark.parametrize("case", list(DAMAGE))
+def test_damaged_files_are_refused_naming_the_file(tmp_path, sweep_ds, case):
+    path = _damage(tmp_path, sweep_ds, case)
+    with pytest.raises(ResultFileError) as err:
+        read_dataset(path)
+    assert str(err.value).startswith(f"{path}: ") and DAMAGE[case] in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("case", ["empty", "truncated", "chunk missing", "partial"])
+def test_cli_readers_refuse_damaged_files(tmp_path, sweep_ds, case):
+    path = _damage(tmp_path, sweep_ds, case)
+    for args in (["best", str(path)], ["quality", str(path), "--out", str(tmp_path / "q.nc")]):
+        result = CliRunner().invoke(app, args)
+        assert result.exit_code == 2, result.output
+        assert result.stderr.count("\n") == 1 and str(path) in result.stderr
+        assert DAMAGE[case] in result.stderr and "Traceback" not in result.output
+
+
+def test_a_file_without_outcome_is_not_a_sweep(tmp_path, sweep_ds):
+    path = write_dataset(sweep_ds.drop_vars("outcome"), tmp_path / "no-outcome.nc")
+    with pytest.raises(ResultFileError, match="not an underact sweep or quality file"):
+        read_result(path)
+    assert read_result(write_dataset(sweep_ds, tmp_path / "ok.nc"))["outcome"].size
 
 
 def test_write_json(tmp_path, sweep_ds):
