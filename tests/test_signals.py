@@ -11,6 +11,7 @@ more; ``tests/paper/test_pipeline.py`` does the same for ``reproduce``.
 from __future__ import annotations
 
 import importlib.util
+import itertools
 import os
 import random
 import shutil
@@ -59,12 +60,17 @@ def session_processes(sid: int) -> list[int]:
 
 
 def interrupt(args: list[str], delay: float, cwd: Path, sig: int = signal.SIGINT,
-              group: bool = False) -> Stopped:
-    """Run ``underact ARGS`` in a new session, send ``sig`` after ``delay`` s, wait for the end."""
+              group: bool = False, after: Path | None = None) -> Stopped:
+    """Run ``underact ARGS`` in a new session, send ``sig`` ``delay`` s after the start (or
+    after ``after`` appears: the work has begun), wait for the end."""
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
     proc = subprocess.Popen([sys.executable, "-m", "underact", *args], cwd=cwd, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
+    deadline = time.monotonic() + 60
+    while after is not None and not after.exists() and proc.poll() is None \
+            and time.monotonic() < deadline:
+        time.sleep(0.01)
     time.sleep(delay)
     sent = time.monotonic()
     if proc.poll() is None:
@@ -95,10 +101,12 @@ def check_stopped(run: Stopped) -> None:
     assert len(lines) == 1 and lines[0].startswith("underact: interrupted"), run.stderr
 
 
-#: (backend, signal, to the whole process group, delay seed)
-CASES = [("serial", "SIGINT", False, 1), ("process", "SIGINT", True, 2)]
-SLOW_CASES = [(b, s, g, seed) for seed in range(3, 6) for b in ("serial", "process", "dask")
-              for s, g in (("SIGINT", True), ("SIGTERM", False))]
+#: (backend, signal, to the whole process group, seed of the moment). Even seeds count from the
+#: start of the program (start-up included), odd ones from the moment the sweep's store appears.
+CASES = [("serial", "SIGINT", False, 1), ("process", "SIGINT", True, 3)]
+SLOW_CASES = [(b, s, g, 10 + i) for i, (b, (s, g), _) in enumerate(itertools.product(
+    ("serial", "process", "dask"), (("SIGINT", True), ("SIGTERM", False), ("SIGINT", False)),
+    range(2)))]
 DEFAULT_RUNS, SLOW_RUNS = len(CASES), len(SLOW_CASES)
 
 
@@ -116,10 +124,11 @@ def _fault(tmp_path: Path, earlier: tuple[Path, xr.Dataset], backend: str, sig: 
     path, want = earlier
     out = tmp_path / "s.zarr"
     shutil.copytree(path, out)
-    delay = random.Random(seed).uniform(0.3, 6.0)
+    after = None if seed % 2 == 0 else out.with_name(out.name + ".partial")
+    delay = random.Random(seed).uniform(0.0, 3.0) if after else random.Random(seed).uniform(0.3, 8.0)
     args = ["sweep", "--out", str(out), *ARGS, "--backend", backend, "--jobs", "2"]
-    run = interrupt(args, delay, tmp_path, getattr(signal, sig), group)
-    print(f"{backend} {sig} group={group} after {delay:.2f} s: exit {run.code} "
+    run = interrupt(args, delay, tmp_path, getattr(signal, sig), group, after)
+    print(f"{backend} {sig} group={group} {delay:.2f} s after {'the store' if after else 'start'}: exit {run.code} "
           f"{run.seconds:.2f} s later, {run.stderr.strip()!r}")
     check_stopped(run)
     xr.testing.assert_identical(read_dataset(out), want)  # intact, or this run's identical result

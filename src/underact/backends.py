@@ -182,6 +182,21 @@ def _probe(address: str) -> None:
         socket.create_connection((host.strip("[]"), int(port)), timeout=DASK_CONNECT_TIMEOUT).close()
 
 
+def _unreachable(address: str, exc: BaseException) -> UnderactError:
+    reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    return UnderactError(f"cannot reach the Dask scheduler at {address} ({reason[:120]}); "
+                         "is it running?")
+
+
+def check_reachable(backend: str, address: str | None) -> None:
+    """Before any work: refuse a Dask scheduler address that does not accept connections."""
+    if backend == "dask" and address is not None:
+        try:
+            _probe(address)
+        except (OSError, ValueError) as exc:
+            raise _unreachable(address, exc) from None
+
+
 def _dask_client(address: str | None, jobs: int) -> tuple[Any, Any]:
     """A Dask client on ``address``, or on a new LocalCluster of ``jobs`` single-thread workers."""
     try:
@@ -197,9 +212,7 @@ def _dask_client(address: str | None, jobs: int) -> tuple[Any, Any]:
         _probe(address)
         return Client(address, timeout=DASK_CONNECT_TIMEOUT), None
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise UnderactError(f"cannot reach the Dask scheduler at {address} ({reason[:120]}); "
-                            "is it running?") from None
+        raise _unreachable(address, exc) from None
 
 
 def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,

@@ -32,7 +32,14 @@ from numpy.typing import ArrayLike, NDArray
 from tqdm.auto import tqdm
 
 from . import __version__, store
-from .backends import BACKENDS, Backend, check_engine, deferring_signals, run_tasks
+from .backends import (
+    BACKENDS,
+    Backend,
+    check_engine,
+    check_reachable,
+    deferring_signals,
+    run_tasks,
+)
 from .core.batch import grasp_batch
 from .core.options import DISTAL_FORCE_RULES, MECHANICS, SCENARIOS, SIDE_CONTACT_RULES
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
@@ -754,6 +761,8 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
     p = plan(r, x_c, torque_ratio, chunk_size=chunk_size, whole_x_c=red is not None, **parameters)
     if red is not None and "x_c" not in p.axes:
         raise InvalidParameterError("x_c", x_c, "swept (a sequence) to reduce over it")
+    check_engine(backend, jobs, dask_address)
+    check_reachable(backend, dask_address)
     path, finished, _ = _open_store(out, p, red, resume)
     todo = [i for i in range(p.n_chunks) if i not in finished]
     engine, workers = _engine(backend, jobs, dask_address, len(todo))

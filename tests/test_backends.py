@@ -1,0 +1,136 @@
+"""Backends: a real ``dask scheduler`` + two ``dask worker`` processes on 127.0.0.1, a LocalCluster,
+the process pool, and the one-line refusal of a scheduler that cannot be reached."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from typer.testing import CliRunner
+
+from underact.backends import check_engine, run_tasks
+from underact.cli import app
+from underact.errors import InvalidParameterError, UnderactError
+from underact.io import read_dataset
+from underact.sweep import sweep, sweep_to_file
+
+needs_dask = pytest.mark.skipif(importlib.util.find_spec("distributed") is None,
+                                reason="dask.distributed not installed")
+R, XC, TAU = [0.3, 0.9], np.round(np.arange(0.0, 0.9, 0.05), 10), [0.5, 2.0]
+KW = {"scenario": ["1", "2b"], "chunk_size": 30, "progress": False}
+
+
+def _same(got: xr.Dataset, want: xr.Dataset) -> None:
+    """Identical but for the file's own attributes (its request and chunk bookkeeping)."""
+    xr.testing.assert_identical(got.drop_attrs(deep=False).assign_attrs(want.attrs), want)
+    assert set(want.attrs) < set(got.attrs)
+
+
+def _start(args: list[str]) -> subprocess.Popen[bytes]:
+    return subprocess.Popen([sys.executable, "-m", *args], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+@pytest.fixture(scope="module")
+def scheduler(tmp_path_factory) -> Iterator[str]:
+    """A scheduler and two single-thread workers on 127.0.0.1, stopped (whole sessions) after."""
+    folder = tmp_path_factory.mktemp("dask")
+    info = folder / "scheduler.json"
+    procs = [_start(["distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+                     "--no-dashboard", "--scheduler-file", str(info)])]
+    try:
+        deadline = time.monotonic() + 60
+        while not info.exists() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        address = json.loads(info.read_text())["address"]
+        procs += [_start(["distributed.cli.dask_worker", address, "--host", "127.0.0.1",
+                          "--nthreads", "1", "--nworkers", "1", "--no-dashboard",
+                          "--local-directory", str(folder)]) for _ in range(2)]
+        from dask.distributed import Client
+
+        with Client(address, timeout=30) as client:
+            client.wait_for_workers(2, timeout=60)
+        yield address
+    finally:
+        for p in procs:
+            os.killpg(p.pid, signal.SIGTERM)
+        for p in procs:
+            try:
+                p.wait(10)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+
+@needs_dask
+def test_dask_cluster_writes_the_same_store(tmp_path, scheduler):
+    """Each task writes its own region from a worker process; the client holds no grid."""
+    want = sweep(R, XC, TAU, backend="serial", **KW)
+    out = sweep_to_file(tmp_path / "s.zarr", R, XC, TAU, backend="dask", dask_address=scheduler,
+                        **KW).path
+    _same(read_dataset(out), want)
+    xr.testing.assert_identical(sweep(R, XC, TAU, backend="dask", dask_address=scheduler, **KW), want)
+
+
+@needs_dask
+def test_local_cluster_when_no_address(tmp_path):
+    want = sweep(R, XC, TAU, backend="serial", **KW)
+    out = sweep_to_file(tmp_path / "s.nc", R, XC, TAU, backend="dask", jobs=2, **KW).path
+    _same(read_dataset(out), want)
+
+
+@needs_dask
+def test_unreachable_scheduler_is_one_line_at_once(tmp_path):
+    start = time.monotonic()
+    result = CliRunner().invoke(app, ["sweep", "--out", str(tmp_path / "x.nc"), "--radius", "0.5",
+                                      "--backend", "dask", "--dask-address", "tcp://127.0.0.1:1"])
+    assert time.monotonic() - start < 10
+    assert result.exit_code == 2 and result.stderr.count("\n") == 1
+    assert "cannot reach the Dask scheduler at tcp://127.0.0.1:1" in result.stderr
+    assert not (tmp_path / "x.nc").exists() and not (tmp_path / "x.nc.partial").exists()
+
+
+def test_dask_address_needs_the_dask_backend():
+    with pytest.raises(InvalidParameterError, match="^dask_address = .*backend dask"):
+        check_engine("process", 2, "tcp://127.0.0.1:8786")
+    result = CliRunner().invoke(app, ["sweep", "--out", "x.nc", "--dask-address", "tcp://h:1"])
+    assert result.exit_code == 2 and "--dask-address" in result.stderr
+
+
+def test_process_workers_never_exceed_the_chunks(tmp_path):
+    """--jobs 16 on a one-chunk grid runs in this process: no pool is started."""
+    s = sweep_to_file(tmp_path / "s.zarr", 0.5, XC, 1.0, jobs=16, progress=False)
+    assert s.chunks == 1
+
+
+def _boom(x: int) -> int:
+    if x == 3:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return x
+
+
+def test_a_killed_worker_is_said_and_the_pool_stopped():
+    with pytest.raises(UnderactError, match="a worker process died"):
+        list(run_tasks(_boom, range(8), backend="process", jobs=2))
+
+
+def test_closing_early_terminates_the_workers():
+    import multiprocessing
+
+    results = run_tasks(abs, range(100), backend="process", jobs=2)
+    next(results)
+    assert multiprocessing.active_children()
+    results.close()
+    assert multiprocessing.active_children() == []
+
+
