@@ -1,6 +1,15 @@
-"""Shared fixtures: the paper's hand in core units."""
+"""Shared fixtures: the paper's hand in core units; fault injection in subprocesses."""
 
 from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -16,3 +25,76 @@ def paper_grid() -> dict[str, np.ndarray]:
     rho = np.round(np.arange(0.1, 3.0001, 0.1), 10)
     R, X, P = np.meshgrid(r, x_c, rho, indexing="ij")
     return {"r": R, "x_c": X, "torque_ratio": P}
+
+
+#: Seconds a run may take to stop after the signal (the issue's bound is 2 s on a quiet machine).
+STOP_WITHIN = 5.0
+
+
+@dataclass(frozen=True)
+class Stopped:
+    code: int
+    stderr: str
+    seconds: float  #: from the signal to the exit
+    left: list[int]  #: processes of the run's session still alive
+
+
+def session_processes(sid: int) -> list[int]:
+    """Processes (zombies included) of session ``sid``."""
+    found = []
+    for name in os.listdir("/proc"):
+        if name.isdigit():
+            try:
+                if os.getsid(int(name)) == sid:
+                    found.append(int(name))
+            except OSError:
+                pass
+    return found
+
+
+def interrupt(args: list[str], delay: float, cwd: Path, sig: int = signal.SIGINT,
+              group: bool = False, after: Path | None = None) -> Stopped:
+    """Run ``underact ARGS`` in a new session, send ``sig`` ``delay`` s after the start (or
+    after ``after`` appears: the work has begun), wait for the end."""
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    proc = subprocess.Popen([sys.executable, "-m", "underact", *args], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    deadline = time.monotonic() + 60
+    while after is not None and not after.exists() and proc.poll() is None \
+            and time.monotonic() < deadline:
+        time.sleep(0.01)
+    time.sleep(delay)
+    sent = time.monotonic()
+    if proc.poll() is None:
+        (os.killpg if group else os.kill)(proc.pid, sig)
+    try:
+        _, err = proc.communicate(timeout=STOP_WITHIN + 5)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        pytest.fail(f"{args[0]} did not stop within {STOP_WITHIN + 5} s of the signal")
+    seconds = time.monotonic() - sent
+    deadline = time.monotonic() + 1.0
+    while (left := session_processes(proc.pid)) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    return Stopped(proc.returncode, err, seconds, left)
+
+
+def check_stopped(run: Stopped) -> None:
+    assert run.left == [], f"processes left behind: {run.left}"
+    assert "Traceback" not in run.stderr, run.stderr
+    if run.code == 0:  # the signal came after the work
+        return
+    assert run.code == 130, (run.code, run.stderr)
+    assert run.seconds < STOP_WITHIN, run.seconds
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("underact: interrupted"), run.stderr
+
+
+@pytest.fixture
+def faults() -> SimpleNamespace:
+    """:func:`interrupt` and :func:`check_stopped` for fault-injection tests."""
+    return SimpleNamespace(interrupt=interrupt, check=check_stopped)

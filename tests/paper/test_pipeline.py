@@ -136,3 +136,59 @@ def test_report_compares_the_model_options(quick_run):
     rows = [ln for ln in section.splitlines() if ln.startswith("| ") and not ln.startswith("| claim")]
     assert len(rows) == len(quick_run.claims)
     assert all(ln.count("|") == 2 + len(VARIANTS) + 1 for ln in rows)
+
+
+def test_a_partial_cache_is_recomputed_not_trusted(tmp_path):
+    """The issue's case: a cache without the ``scenario`` dimension but with every attribute."""
+    g = grids(quick=True)
+    req = SweepRequest("s", ("1",), (0.5,), tuple(g["x_c"][:5]), (1.0,))
+    ds = sweep(list(req.r), list(req.x_c), list(req.torque_ratio), scenario=["1"], jobs=1,
+               progress=False)
+    path = write_dataset(stamp(ds, req), tmp_path / "s.nc")
+    assert cached(path, req) is not None
+    for damaged in (ds.isel(scenario=0, drop=True), ds.drop_vars("x_cmax"),
+                    ds.isel(x_c=slice(0, 3)), ds.assign(outcome=ds["outcome"] * 0 - 7)):
+        write_dataset(stamp(damaged, req), path)
+        assert cached(path, req) is None
+    path.write_bytes(b"")
+    assert cached(path, req) is None
+
+
+def _interrupted_reproduce(faults, quick_run, tmp_path, seed: int, rerun: bool) -> None:
+    import random
+    import shutil
+
+    out = tmp_path / "results"
+    shutil.copytree(quick_run.out, out)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.suffix in (".md", ".html", ".png")}
+    delay = random.Random(seed).uniform(1.0, 12.0)
+    run = faults.interrupt(["reproduce", "--quick", "--quiet", "--out", str(out)], delay, tmp_path)
+    print(f"reproduce {delay:.2f} s after start: exit {run.code} {run.seconds:.2f} s later, "
+          f"{run.stderr.strip()!r}")
+    faults.check(run)
+    for req in requests(quick=True) + [r for v in VARIANTS for r in requests(True, VARIANTS[v],
+                                                                              f"-{v}")]:
+        assert cached(out / f"{req.name}.nc", req) is not None, req.name
+    for name, data in before.items():  # intact: the earlier file, or this run's complete one
+        now = (out / name).read_bytes()
+        assert now == data or (name.endswith(".png") and now.startswith(PNG_SIGNATURE)) \
+            or (name.endswith(".md") and "## Claims of Section 3" in now.decode()), name
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")]
+    if rerun:
+        result = CliRunner().invoke(app, ["reproduce", "--quick", "--quiet", "--out", str(out)])
+        assert result.exit_code == 0, result.output
+
+
+#: Fault-injection runs of ``reproduce --quick``: default suite, and more in the slow suite.
+REPRODUCE_SEEDS, REPRODUCE_SLOW_SEEDS = (7,), (8, 9, 10, 11)
+
+
+@pytest.mark.parametrize("seed", REPRODUCE_SEEDS)
+def test_interrupted_reproduce_keeps_the_earlier_results(faults, quick_run, tmp_path, seed):
+    _interrupted_reproduce(faults, quick_run, tmp_path, seed, rerun=False)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", REPRODUCE_SLOW_SEEDS)
+def test_interrupted_reproduce_then_rerun(faults, quick_run, tmp_path, seed):
+    _interrupted_reproduce(faults, quick_run, tmp_path, seed, rerun=True)
