@@ -180,7 +180,7 @@ def _interrupted_reproduce(faults, quick_run, tmp_path, seed: int, rerun: bool) 
 
 
 #: Fault-injection runs of ``reproduce --quick``: default suite, and more in the slow suite.
-REPRODUCE_SEEDS, REPRODUCE_SLOW_SEEDS = (7,), (8, 9, 10, 11)
+REPRODUCE_SEEDS, REPRODUCE_SLOW_SEEDS = (9,), (10, 11, 12, 13)
 
 
 @pytest.mark.parametrize("seed", REPRODUCE_SEEDS)
