@@ -40,12 +40,16 @@ class Stopped:
 
 
 def session_processes(sid: int) -> list[int]:
-    """Processes (zombies included) of session ``sid``."""
+    """Processes (zombies included) of session ``sid``, and those of a local Dask cluster
+    started by process ``sid`` (in sessions of their own, marked in their environment)."""
+    marker = f"UNDERACT_DASK_OWNER={sid}".encode()
     found = []
     for name in os.listdir("/proc"):
         if name.isdigit():
             try:
                 if os.getsid(int(name)) == sid:
+                    found.append(int(name))
+                elif marker in Path(f"/proc/{name}/environ").read_bytes().split(b"\0"):
                     found.append(int(name))
             except OSError:
                 pass

@@ -11,6 +11,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -83,9 +84,20 @@ def test_dask_cluster_writes_the_same_store(tmp_path, scheduler):
 
 @needs_dask
 def test_local_cluster_when_no_address(tmp_path):
+    """Without an address: a scheduler and 2 workers started, used and stopped by the sweep."""
     want = sweep(R, XC, TAU, backend="serial", **KW)
     out = sweep_to_file(tmp_path / "s.nc", R, XC, TAU, backend="dask", jobs=2, **KW).path
     _same(read_dataset(out), want)
+    marker = f"UNDERACT_DASK_OWNER={os.getpid()}".encode()
+    left = [n for n in os.listdir("/proc") if n.isdigit() and _environ_has(n, marker)]
+    assert left == []
+
+
+def _environ_has(pid: str, marker: bytes) -> bool:
+    try:
+        return marker in Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
+    except OSError:
+        return False
 
 
 @needs_dask

@@ -10,14 +10,21 @@ terminated and joined before :func:`run_tasks` returns control.
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
 import signal
 import socket
+import subprocess
+import sys
+import tempfile
 import threading
+import time
 from collections.abc import Callable, Generator, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any, Literal
 
 from .errors import InvalidParameterError, UnderactError
@@ -35,7 +42,6 @@ POLL = 0.2
 #: Set (by a signal handler) to stop every run at its next check: a KeyboardInterrupt
 #: raised from a handler can be swallowed by C callbacks (JIT caches), this cannot.
 STOP = threading.Event()
-SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 _deferred = threading.local()
@@ -66,16 +72,6 @@ def check_stop() -> None:
         raise KeyboardInterrupt
 
 
-@contextmanager
-def signals_blocked() -> Iterator[None]:
-    """Block SIGINT and SIGTERM in this thread while starting workers, so that they
-    (threads and processes inherit the mask) never see a terminal's Ctrl-C; a signal
-    that arrives meanwhile is delivered when the block ends."""
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def default_jobs() -> int:
@@ -197,22 +193,105 @@ def check_reachable(backend: str, address: str | None) -> None:
             raise _unreachable(address, exc) from None
 
 
-def _dask_client(address: str | None, jobs: int) -> tuple[Any, Any]:
-    """A Dask client on ``address``, or on a new LocalCluster of ``jobs`` single-thread workers."""
+#: Environment variable marking the processes of a local Dask cluster with the pid of the
+#: underact process that started them (tests look for leftovers by it).
+OWNER_VARIABLE = "UNDERACT_DASK_OWNER"
+#: Seconds to wait for a local Dask cluster to start.
+START_TIMEOUT = 120.0
+
+
+def _wait_for(ready: Callable[[], bool], what: str) -> None:
+    deadline = time.monotonic() + START_TIMEOUT
+    while not ready():
+        check_stop()
+        if time.monotonic() > deadline:
+            raise UnderactError(f"{what} did not start within {START_TIMEOUT:g} s")
+        time.sleep(POLL / 4)
+
+
+class LocalDask:
+    """A ``dask scheduler`` and ``jobs`` single-thread ``dask worker`` processes on 127.0.0.1.
+
+    Each runs in a session of its own, so a terminal's Ctrl-C (sent to the
+    whole foreground process group) reaches only underact, which then stops
+    them: :meth:`close` terminates each session and kills what is left.
+    """
+
+    def __init__(self, jobs: int) -> None:
+        self.folder = Path(tempfile.mkdtemp(prefix="underact-dask-"))
+        info = self.folder / "scheduler.json"
+        self.procs: list[subprocess.Popen[bytes]] = []
+        try:
+            self._start(["distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+                         "--no-dashboard", "--scheduler-file", str(info)])
+            _wait_for(lambda: self._address(info) is not None, "the Dask scheduler")
+            self.address = str(self._address(info))
+            for _ in range(jobs):
+                self._start(["distributed.cli.dask_worker", self.address, "--host", "127.0.0.1",
+                             "--nthreads", "1", "--no-nanny", "--no-dashboard", "--local-directory",
+                             str(self.folder)])
+        except BaseException:
+            self.close()
+            raise
+
+    def _start(self, args: list[str]) -> None:
+        env = {**os.environ, OWNER_VARIABLE: str(os.getpid())}
+        self.procs.append(subprocess.Popen([sys.executable, "-m", *args], env=env,
+                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                           start_new_session=True))
+
+    def _address(self, info: Path) -> str | None:
+        if any(p.poll() is not None for p in self.procs):
+            raise UnderactError("the local Dask scheduler exited at start")
+        try:
+            return str(json.loads(info.read_text())["address"])
+        except (OSError, ValueError, KeyError):
+            return None
+
+    def close(self) -> None:
+        """Terminate every process of the cluster (whole sessions), kill what remains."""
+        for p in self.procs:
+            _signal_session(p.pid, signal.SIGTERM)
+        deadline = time.monotonic() + JOIN_TIMEOUT
+        for p in self.procs:
+            try:
+                p.wait(max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                pass
+        for p in self.procs:
+            _signal_session(p.pid, signal.SIGKILL)
+            p.wait()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _signal_session(pid: int, sig: int) -> None:
     try:
-        from dask.distributed import Client, LocalCluster
+        os.killpg(pid, sig)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def _dask_client(address: str | None, jobs: int) -> tuple[Any, LocalDask | None]:
+    """A Dask client on ``address``, or on a new :class:`LocalDask` of ``jobs`` workers."""
+    try:
+        from dask.distributed import Client
     except ImportError:
         raise UnderactError("backend dask needs dask.distributed: pip install 'underact[dask]'") from None
-    if address is None:
-        with signals_blocked():
-            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=50)
-            return Client(cluster), cluster
+    if address is not None:
+        try:
+            _probe(address)
+            return Client(address, timeout=DASK_CONNECT_TIMEOUT), None
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise _unreachable(address, exc) from None
+    cluster = LocalDask(jobs)
     try:
-        _probe(address)
-        return Client(address, timeout=DASK_CONNECT_TIMEOUT), None
-    except (OSError, TimeoutError, ValueError, TypeError) as exc:
-        raise _unreachable(address, exc) from None
+        client = Client(cluster.address, timeout=START_TIMEOUT)
+        _wait_for(lambda: len(client.scheduler_info(n_workers=-1).get("workers", {})) >= jobs,
+                  "the local Dask workers")
+        return client, cluster
+    except BaseException:
+        cluster.close()
+        raise
 
 
 def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
@@ -238,42 +317,19 @@ def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
             if done:
                 return set(done)
 
-    finished = False
     try:
         for future in _bounded(submit, tasks, IN_FLIGHT * workers, first):
             futures.discard(future)
             yield future.result()
-        finished = True
     finally:
-        if finished:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-        else:
-            _stop_dask(client, cluster, futures)
-
-
-def _stop_dask(client: Any, cluster: Any, futures: set[Any]) -> None:
-    """Stop now: cancel the tasks, close the client, and kill a LocalCluster's worker processes.
-
-    Tasks already running on a remote cluster finish there (and write their
-    region and marker: harmless, a resumed run would write the same).
-    """
-    import psutil  # a dependency of dask.distributed
-
-    children = psutil.Process().children(recursive=True) if cluster is not None else []
-    try:
-        if futures:
-            client.cancel(list(futures), force=True)
-        client.close(timeout=JOIN_TIMEOUT)
+        try:
+            if futures:
+                client.cancel(list(futures), force=True)
+            client.close(timeout=JOIN_TIMEOUT)
+        except Exception:  # a client that does not close in time goes with its cluster
+            pass
         if cluster is not None:
-            cluster.close(timeout=JOIN_TIMEOUT)
-    except Exception:  # a cluster that does not close in time is killed below
-        pass
-    for child in children:
-        if child.is_running():
-            child.kill()
-    psutil.wait_procs(children, timeout=JOIN_TIMEOUT)
+            cluster.close()
 
 
 _RUNNERS = {"serial": _run_serial, "process": _run_process, "dask": _run_dask}
