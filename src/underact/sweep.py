@@ -697,6 +697,28 @@ def _open_store(out: Path, p: Plan, reduction: Reduction | None, resume: bool
     return partial, set(), request
 
 
+def _run_chunks(path: Path, p: Plan, red: Reduction | None, todo: list[int], backend: str,
+                jobs: int | None, address: str | None, progress: bool | None) -> None:
+    """Compute and write the chunks ``todo`` of the store at ``path``."""
+    engine, workers = _engine(backend, jobs, address, len(todo))
+    location = str(path.resolve())
+    tasks = (StoreTask(location, c, tuple(p.labels), p.x_c_whole, red) for c in p.chunks(todo))
+    per_chunk = p.n_grasps / p.n_chunks
+    with _bar(p.n_grasps, progress) as bar, \
+            closing(run_tasks(write_chunk, tasks, backend=engine, jobs=workers,
+                              address=address)) as results:
+        bar.update(round((p.n_chunks - len(todo)) * per_chunk))
+        for _ in results:
+            bar.update(round(per_chunk))
+
+
+def _count_done(path: Path) -> int:
+    try:
+        return len(store.done(path))
+    except Exception:  # interrupted before the store had its attributes
+        return 0
+
+
 def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
                   resume: bool = False, reduce: str | None = None,
                   reduction: Reduction | None = None, jobs: int | None = None,
@@ -763,25 +785,17 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
         raise InvalidParameterError("x_c", x_c, "swept (a sequence) to reduce over it")
     check_engine(backend, jobs, dask_address)
     check_reachable(backend, dask_address)
-    path, finished, _ = _open_store(out, p, red, resume)
-    todo = [i for i in range(p.n_chunks) if i not in finished]
-    engine, workers = _engine(backend, jobs, dask_address, len(todo))
-    location = str(path.resolve())
-    tasks = (StoreTask(location, c, tuple(p.labels), p.x_c_whole, red) for c in p.chunks(todo))
-    per_chunk = p.n_grasps / p.n_chunks
+    path, todo = store.partial_path(out), list(range(p.n_chunks))
     try:
-        with _bar(p.n_grasps, progress) as bar, \
-                closing(run_tasks(write_chunk, tasks, backend=engine, jobs=workers,
-                                  address=dask_address)) as results:
-            bar.update(round(len(finished) * per_chunk))
-            for _ in results:
-                bar.update(round(per_chunk))
+        path, finished, _ = _open_store(out, p, red, resume)
+        todo = [i for i in range(p.n_chunks) if i not in finished]
+        _run_chunks(path, p, red, todo, backend, jobs, dask_address, progress)
         if todo or path.exists():
             if red is None and "x_c" in p.axes and not p.x_c_whole:
                 _ranges_pass(path, p)
             store.finalize(path, out)
     except KeyboardInterrupt:
-        raise Interrupted(f"interrupted; {len(store.done(path))} of {p.n_chunks} chunks done; "
+        raise Interrupted(f"interrupted; {_count_done(path)} of {p.n_chunks} chunks done; "
                           "rerun with --resume") from None
     return SweepSummary(out, p.n_grasps, p.n_chunks, len(todo), time.perf_counter() - start,
                         red is not None)
