@@ -11,6 +11,7 @@ terminated and joined before :func:`run_tasks` returns control.
 from __future__ import annotations
 
 import json
+import logging
 import os
 import shutil
 import signal
@@ -236,9 +237,10 @@ class LocalDask:
 
     def _start(self, args: list[str]) -> None:
         env = {**os.environ, OWNER_VARIABLE: str(os.getpid())}
-        self.procs.append(subprocess.Popen([sys.executable, "-m", *args], env=env,
-                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                           start_new_session=True))
+        with deferring_signals():  # an interrupt inside Popen would lose the started process
+            self.procs.append(subprocess.Popen([sys.executable, "-m", *args], env=env,
+                                               stdout=subprocess.DEVNULL,
+                                               stderr=subprocess.DEVNULL, start_new_session=True))
 
     def _address(self, info: Path) -> str | None:
         if any(p.poll() is not None for p in self.procs):
@@ -284,14 +286,23 @@ def _dask_client(address: str | None, jobs: int) -> tuple[Any, LocalDask | None]
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise _unreachable(address, exc) from None
     cluster = LocalDask(jobs)
+    client = None
     try:
         client = Client(cluster.address, timeout=START_TIMEOUT)
         _wait_for(lambda: len(client.scheduler_info(n_workers=-1).get("workers", {})) >= jobs,
                   "the local Dask workers")
         return client, cluster
     except BaseException:
+        _quiet_dask()
+        if client is not None:
+            client.close(timeout=JOIN_TIMEOUT)
         cluster.close()
         raise
+
+
+def _quiet_dask() -> None:
+    """Stopping early: the client's complaints about a closing cluster are not news."""
+    logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
 
 
 def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
@@ -317,11 +328,15 @@ def _run_dask(func: Callable[[Any], Any], tasks: Iterator[Any], jobs: int,
             if done:
                 return set(done)
 
+    finished = False
     try:
         for future in _bounded(submit, tasks, IN_FLIGHT * workers, first):
             futures.discard(future)
             yield future.result()
+        finished = True
     finally:
+        if not finished:
+            _quiet_dask()
         try:
             if futures:
                 client.cancel(list(futures), force=True)
