@@ -120,6 +120,11 @@ def write_region(path: str | Path, region: Mapping[str, slice], ds: xr.Dataset) 
             array[tuple(region.get(str(d), slice(None)) for d in var.dims)] = var.values
 
 
+def discard(path: Path) -> None:
+    """Remove a store (or file) if it exists."""
+    _remove(path)
+
+
 def mark_done(path: str | Path, index: int) -> None:
     """Record chunk ``index`` as complete (after its data are written)."""
     (Path(path) / MARKERS / str(index)).touch()

@@ -614,12 +614,14 @@ def write_chunk(task: StoreTask) -> int:
     """Compute one chunk, write its region of the store and mark it done; its index."""
     chunk = task.chunk
     labels = {k: [chunk.choices[k]] for k in task.labels}
-    ds = _dataset(labels, chunk.values, *compute_chunk(chunk), task.ranges, {})
-    if task.reduction is not None:
-        ds = task.reduction.apply(ds)
-    dims = [*task.labels, *chunk.values]
-    store.write_region(task.path, dict(zip(dims, chunk.region, strict=True)), ds)
-    store.mark_done(task.path, chunk.index)
+    outcome, max_force = compute_chunk(chunk)
+    with deferring_signals():  # compiled range and quality kernels; a short, bounded step
+        ds = _dataset(labels, chunk.values, outcome, max_force, task.ranges, {})
+        if task.reduction is not None:
+            ds = task.reduction.apply(ds)
+        dims = [*task.labels, *chunk.values]
+        store.write_region(task.path, dict(zip(dims, chunk.region, strict=True)), ds)
+        store.mark_done(task.path, chunk.index)
     return chunk.index
 
 
@@ -688,6 +690,7 @@ def _open_store(out: Path, p: Plan, reduction: Reduction | None, resume: bool
     if resume and store.resumable(partial, request):
         return partial, store.done(partial), request
     if resume and store.is_complete_for(out, request):
+        store.discard(partial)  # a store interrupted before its metadata: nothing to keep
         return partial, set(range(p.n_chunks)), request
     schema = _schema(p, reduction)
     chunks = dict(zip(p.dims, p.block, strict=True))

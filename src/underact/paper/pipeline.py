@@ -363,8 +363,14 @@ class FigureQueue:
             return
         if kind is None:
             self.pool.shutdown(cancel_futures=True)
-        else:  # an error or an interrupt: stop the workers now
-            terminate_pool(self.pool)
+            return
+        # An error or an interrupt: stop the workers now, and remove the temporary files
+        # of the figures they were writing (io.replacing names them after the worker's pid).
+        pids = list(getattr(self.pool, "_processes", None) or {})
+        terminate_pool(self.pool)
+        for pid in pids:
+            for tmp in self.out.glob(f".*.{pid}.tmp.*"):
+                tmp.unlink(missing_ok=True)
 
     def submit(self, stems: Sequence[str], inputs: FigureInputs) -> None:
         """Start drawing ``stems`` (give the slowest first)."""
