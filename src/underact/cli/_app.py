@@ -10,6 +10,7 @@ from typing import Annotated
 import typer
 
 from .. import __version__
+from ..backends import STOP
 from ..errors import Interrupted, UnderactError
 from ._signals import EXIT_INTERRUPTED, interruptible
 
@@ -56,19 +57,14 @@ def stoppable(message: str = "interrupted") -> Iterator[None]:
     except KeyboardInterrupt as exc:
         typer.echo(f"underact: {exc if isinstance(exc, Interrupted) else message}", err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
-    except SystemError as exc:  # the interrupt surfaced inside a compiled callback
-        if not _caused_by_interrupt(exc):
+    except Exception:
+        # A KeyboardInterrupt raised inside library code can come out as another error
+        # (a SystemError from a compiled callback, a RuntimeError from class creation);
+        # once a stop was requested, any error is the interrupt's.
+        if not STOP.is_set():
             raise
         typer.echo(f"underact: {message}", err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
-
-
-def _caused_by_interrupt(exc: BaseException | None) -> bool:
-    while exc is not None:
-        if isinstance(exc, KeyboardInterrupt):
-            return True
-        exc = exc.__cause__ or exc.__context__
-    return False
 
 
 def run() -> None:
