@@ -34,6 +34,7 @@ from tqdm.auto import tqdm
 from . import __version__, store
 from .backends import (
     BACKENDS,
+    STOP,
     Backend,
     check_engine,
     check_reachable,
@@ -715,6 +716,11 @@ def _run_chunks(path: Path, p: Plan, red: Reduction | None, todo: list[int], bac
             bar.update(round(per_chunk))
 
 
+def _interrupted(path: Path, p: Plan) -> Interrupted:
+    return Interrupted(f"interrupted; {_count_done(path)} of {p.n_chunks} chunks done; "
+                       "rerun with --resume")
+
+
 def _count_done(path: Path) -> int:
     try:
         return len(store.done(path))
@@ -797,8 +803,13 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
             if red is None and "x_c" in p.axes and not p.x_c_whole:
                 _ranges_pass(path, p)
             store.finalize(path, out)
+    except Exception:
+        if not STOP.is_set():
+            raise
+        # A stop was requested and its KeyboardInterrupt came out of library code
+        # (zarr's event loop, a compiled callback) as another error.
+        raise _interrupted(path, p) from None
     except KeyboardInterrupt:
-        raise Interrupted(f"interrupted; {_count_done(path)} of {p.n_chunks} chunks done; "
-                          "rerun with --resume") from None
+        raise _interrupted(path, p) from None
     return SweepSummary(out, p.n_grasps, p.n_chunks, len(todo), time.perf_counter() - start,
                         red is not None)

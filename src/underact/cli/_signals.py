@@ -32,8 +32,9 @@ def _handler(signum: int, frame: FrameType | None) -> None:
     _state["seen"] = True
     if _state["raise"]:
         STOP.set()
-        if not signals_deferred():
-            raise KeyboardInterrupt
+        if signals_deferred():
+            return  # raised at the end of the deferring block
+        raise KeyboardInterrupt
     sys.stderr.write("underact: interrupted\n")
     sys.stderr.flush()
     os._exit(EXIT_INTERRUPTED)
