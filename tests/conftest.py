@@ -92,6 +92,8 @@ def check_stopped(run: Stopped) -> None:
     assert "Traceback" not in run.stderr, run.stderr
     if run.code == 0:  # the signal came after the work
         return
+    if run.code == -signal.SIGINT and run.stderr == "":
+        return  # killed while the interpreter itself starts, before any underact code runs
     assert run.code == 130, (run.code, run.stderr)
     assert run.seconds < STOP_WITHIN, run.seconds
     lines = run.stderr.strip().splitlines()

@@ -219,6 +219,7 @@ class LocalDask:
     """
 
     def __init__(self, jobs: int) -> None:
+        _LIVE.add(self)
         self.folder = Path(tempfile.mkdtemp(prefix="underact-dask-"))
         info = self.folder / "scheduler.json"
         self.procs: list[subprocess.Popen[bytes]] = []
@@ -264,6 +265,25 @@ class LocalDask:
             _signal_session(p.pid, signal.SIGKILL)
             p.wait()
         shutil.rmtree(self.folder, ignore_errors=True)
+        _LIVE.discard(self)
+
+
+#: Local Dask clusters running now, for :func:`emergency_stop`.
+_LIVE: set[LocalDask] = set()
+
+
+def emergency_stop() -> None:
+    """Kill every worker this process started (local pools and Dask clusters), from any thread.
+
+    The last resort of a signal handler when the orderly stop takes too long.
+    """
+    import multiprocessing
+
+    for cluster in list(_LIVE):
+        cluster.close()
+    for child in multiprocessing.active_children():
+        child.kill()
+        child.join(JOIN_TIMEOUT)
 
 
 def _signal_session(pid: int, sig: int) -> None:

@@ -15,14 +15,18 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from types import FrameType
 
-from ..backends import STOP, signals_deferred
+from ..backends import STOP, emergency_stop, signals_deferred
 
 #: Exit status of a program stopped by a signal (128 + SIGINT), whichever signal it was.
 EXIT_INTERRUPTED = 130
+#: Seconds the orderly stop may take before the workers are killed and the program exits.
+FORCE_AFTER = 3.0
 _state = {"raise": False, "seen": False}
 
 
@@ -32,10 +36,20 @@ def _handler(signum: int, frame: FrameType | None) -> None:
     _state["seen"] = True
     if _state["raise"]:
         STOP.set()
+        threading.Thread(target=_watchdog, daemon=True).start()
         if signals_deferred():
             return  # raised at the end of the deferring block
         raise KeyboardInterrupt
     sys.stderr.write("underact: interrupted\n")
+    sys.stderr.flush()
+    os._exit(EXIT_INTERRUPTED)
+
+
+def _watchdog() -> None:
+    """If the orderly stop has not ended the program in time, kill the workers and exit."""
+    time.sleep(FORCE_AFTER)
+    emergency_stop()
+    sys.stderr.write("underact: interrupted (workers killed: they did not stop in time)\n")
     sys.stderr.flush()
     os._exit(EXIT_INTERRUPTED)
 
