@@ -367,16 +367,15 @@ def check_jobs(jobs: object, name: str = "jobs") -> tuple[int, str | None]:
     return int(jobs), None
 
 
-BACKENDS = ("process", "serial", "dask")
+def check_engine(jobs: object, backend: object, dask_address: object = None) -> tuple[int, str | None]:
+    """Backend and worker count of a sweep; the jobs to use and a note if capped.
 
-
-def check_engine(jobs: object, chunk_size: object, backend: object,
-                 dask_address: object = None) -> tuple[int, str | None]:
-    """Backend, worker count and chunk size of a sweep; the jobs to use and a note if capped.
-
-    ``dask_address`` needs ``backend="dask"``; with an address the
+    ``backend`` is one of :data:`underact.backends.BACKENDS`;
+    ``dask_address`` needs ``backend="dask"``, and with an address the
     scheduler's workers run the tasks, so ``jobs`` must stay None.
     """
+    from .backends import BACKENDS
+
     if backend not in BACKENDS:
         raise InvalidParameterError("backend", backend, f"one of {', '.join(BACKENDS)}")
     if dask_address is not None and backend != "dask":
@@ -385,8 +384,6 @@ def check_engine(jobs: object, chunk_size: object, backend: object,
     if dask_address is not None and jobs is not None:
         raise InvalidParameterError("jobs", jobs, "None with a dask_address "
                                     "(the scheduler's workers run the tasks)")
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise InvalidParameterError("chunk_size", chunk_size, "an integer >= 1")
     return check_jobs(jobs)
 
 

@@ -24,13 +24,15 @@ except ImportError:  # pragma: no cover - older typer on click
     from click import exceptions as click_exceptions  # type: ignore[no-redef]
 
 from .. import __version__
+from ..backends import STOP
 from ..core.options import DEFAULT_MECHANICS, MECHANICS, SCENARIOS
-from ..errors import InvalidParameterError, UnderactError
+from ..errors import Interrupted, InvalidParameterError, UnderactError
 from ..validation import LIMITS, check_jobs, flag_for
+from ._signals import EXIT_INTERRUPTED, interruptible
 
 #: Commands in the order a user meets them: one grasp, a sweep, its quality,
 #: the recommendation, the paper, the physics check.
-ORDER = ("grasp", "sweep", "quality", "best", "reproduce", "crosscheck")
+ORDER = ("grasp", "sweep", "quality", "best", "reproduce", "crosscheck", "export-mjcf", "explore")
 
 
 def _one_line(text: str) -> str:
@@ -168,7 +170,7 @@ Jobs = Annotated[int | None, typer.Option(
     help="Worker processes (default: all cores; more than the cores is capped).")]
 Mechanics = Annotated[str, typer.Option(
     "--mechanics", metavar="NAME",
-    help=f"Grasp mechanics: {', '.join(MECHANICS)} (only paper is available so far).")]
+    help=f"Grasp mechanics: {', '.join(MECHANICS)}.")]
 Scenario = Annotated[str, typer.Option(
     "--scenario", metavar="NAME", help=f"Grasp scenario (Section 2.2): {', '.join(SCENARIOS)}.")]
 RestAngles = Annotated[str, typer.Option(
@@ -183,9 +185,39 @@ DistalForce = Annotated[str, typer.Option(
                                            "or paper (OPEN-QUESTIONS 9).")]
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    """Console-script entry point (see :class:`OrderedGroup` for the error handling)."""
+@contextmanager
+def stoppable(message: str = "interrupted") -> Iterator[None]:
+    """Run a command's work so that SIGINT/SIGTERM stop it cleanly: one line, exit 130.
+
+    The work's own cleanup (terminating worker processes) runs first; an
+    :class:`~underact.errors.Interrupted` carries the line to print.
+    """
+    try:
+        with interruptible():
+            yield
+    except KeyboardInterrupt as exc:
+        typer.echo(f"underact: {exc if isinstance(exc, Interrupted) else message}", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    except Exception:
+        # A KeyboardInterrupt raised inside library code can come out as another error
+        # (a SystemError from a compiled callback, a RuntimeError from class creation);
+        # once a stop was requested, any error is the interrupt's.
+        if not STOP.is_set():
+            raise
+        typer.echo(f"underact: {message}", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+
+
+def run(argv: Sequence[str] | None = None) -> None:
+    """Run the app (see :class:`OrderedGroup` for the error handling)."""
     app(args=list(argv) if argv is not None else None, prog_name="underact")
 
 
-__all__ = ["DEFAULT_MECHANICS", "app", "cli_errors", "fail", "main", "note"]
+def main() -> None:
+    """Console-script entry point (see :func:`underact.cli.main`)."""
+    from . import main as cli_main
+
+    cli_main()
+
+
+__all__ = ["DEFAULT_MECHANICS", "app", "cli_errors", "fail", "main", "note", "run", "stoppable"]

@@ -9,7 +9,7 @@ import typer
 
 from ..paper.pipeline import DEFAULT_OUT, reproduce, show_progress
 from ..paper.report import tally
-from ._app import Jobs, Mechanics, Quiet, app, check_mechanics, cli_errors, jobs_option
+from ._app import Jobs, Mechanics, Quiet, app, check_mechanics, cli_errors, jobs_option, stoppable
 
 
 @app.command("reproduce", epilog="Examples:\n\n\b\n  underact reproduce --quick -q -o quick-results")
@@ -24,8 +24,10 @@ def reproduce_command(
     with cli_errors():
         if out.exists() and not out.is_dir():
             raise NotADirectoryError(f"--out = {str(out)!r} is invalid: must be a folder")
-        result = reproduce(out, quick=quick, jobs=jobs_option(jobs), progress=show_progress(quiet),
-                           mechanics=check_mechanics(mechanics))
+        with stoppable(f"interrupted; the sweeps finished so far are cached in {out}: "
+                       "rerun to reuse them"):
+            result = reproduce(out, quick=quick, jobs=jobs_option(jobs),
+                               progress=show_progress(quiet), mechanics=check_mechanics(mechanics))
     reused = [name for name, hit in result.reused.items() if hit]
     if reused:
         typer.echo(f"reused cached sweeps: {', '.join(reused)}")

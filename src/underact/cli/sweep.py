@@ -7,7 +7,6 @@ Defaults are the grids of Dollar & Howe (2011), Section 2.3.
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 from typing import Annotated, cast
 
@@ -17,10 +16,10 @@ import xarray as xr
 
 from ..core.options import DEFAULT_MECHANICS, SCENARIOS
 from ..errors import InvalidParameterError
-from ..io import SUFFIXES, read_dataset, write_dataset
+from ..io import check_output, read_result, write_dataset
 from ..parameters import dollar_howe_2011 as dh
 from ..quality import RANGE_RULES, RangeRule, best, quality
-from ..sweep import BACKENDS, Backend, sweep
+from ..sweep import BACKENDS, REDUCTIONS, Backend, Reduction, sweep_to_file
 from ..validation import (
     LIMITS,
     check,
@@ -42,6 +41,7 @@ from ._app import (
     cli_errors,
     jobs_option,
     number,
+    stoppable,
 )
 
 
@@ -80,13 +80,12 @@ def _offsets(step_text: str, stop_text: str) -> np.ndarray:
     return dh.offsets(step, stop)
 
 
-def _output(path: Path) -> Path:
-    """Refuse an output path that cannot be written, before any work."""
-    if path.suffix not in SUFFIXES:
-        raise InvalidParameterError("--out", str(path), "a file name ending in .nc or .zarr")
-    if not path.parent.is_dir():
-        raise InvalidParameterError("--out", str(path), "a path in an existing folder")
-    return path
+def _count(text: str | None, flag: str) -> int | None:
+    if text is None:
+        return None
+    if not text.isdigit() or int(text) < 1:
+        raise InvalidParameterError(flag, text, "an integer >= 1")
+    return int(text)
 
 
 #: Flags of the sweep API's parameter names in ``underact sweep``.
@@ -117,35 +116,56 @@ def sweep_command(
     backend: Annotated[str, typer.Option(metavar="NAME", help=f"One of {', '.join(BACKENDS)}.")] = "process",
     dask_address: Annotated[str | None, typer.Option(metavar="ADDRESS",
         help="Dask scheduler address, with --backend dask (its workers replace --jobs).")] = None,
+    resume: Annotated[bool, typer.Option(
+        "--resume", help="Complete the partial store of an interrupted run of the same sweep.")] = False,
+    reduce: Annotated[str | None, typer.Option(
+        metavar="NAME", help=f"Keep only a reduction per design and size: {', '.join(REDUCTIONS)}.")] = None,
+    sigma: Annotated[str, typer.Option(metavar="GRID", help="With --reduce quality: sigma/l of the "
+                                                            "object position [l].")] = DEFAULT_SIGMA,
+    targets: Annotated[str, typer.Option(metavar="GRID", help="With --reduce quality: target positions "
+                                                              "x_t/l [l].")] = DEFAULT_TARGETS,
+    range_rule: Annotated[str, typer.Option(metavar="RULE", help="With --reduce quality: grasps inside "
+                                                                 f"the range, {' or '.join(RANGE_RULES)}.")] = "envelope",
+    chunk_size: Annotated[str | None, typer.Option(
+        metavar="N", help="Most grasps per chunk (a task and a Zarr chunk); default about 1/64 of the grid.")] = None,
 ) -> None:
     """Simulate the grasp over a grid of object sizes, offsets and torque ratios.
 
     Grid options take one value, a comma list (0.1,0.5,0.9) or a range
-    start:stop:step (stop included). Model options (--scenario,
+    start:stop:step (stop included). Model options (--scenario, --mechanics,
     --side-contact, --distal-force) take a name or a comma list to sweep them.
+    Chunks are written as they finish; an interrupted sweep is completed by
+    the same command with --resume.
     """
     with cli_errors(SWEEP_FLAGS):
+        check_output(out, "--out")
         proximal, distal = parse_rest_angles(rest_angles, "--rest-angles")
-        _output(out)
-        start = time.perf_counter()
-        ds = sweep(
-            _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
-            _grid_or_scalar(torque_ratio, "--torque-ratio"),
-            scenario=_choices(scenario), mechanics=_choices(check_mechanics(mechanics)),
-            side_contact=_choices(side_contact), distal_force=_choices(distal_force),
-            travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal, rest_distal=distal,
-            stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
-            friction=_grid_or_scalar(friction, "--friction"),
-            skin_stiffness=_grid_or_scalar(skin_stiffness, "--skin-stiffness"),
-            force_limit=_grid_or_scalar(force_limit, "--force-limit"),
-            jobs=jobs_option(jobs), progress=False if quiet else None,
-            backend=cast(Backend, backend), dask_address=dask_address,
-        )
-        elapsed = time.perf_counter() - start
-        write_dataset(ds, out)
-    successes = int(ds["success"].sum())
-    typer.echo(f"wrote {out}: {ds['outcome'].size:,} grasps in {elapsed:.2f} s, "
-               f"{successes:,} successful" + ("" if successes else " (no grasp succeeds)"))
+        reduction = Reduction(tuple(parse_grid(sigma, "--sigma")),
+                              tuple(parse_grid(targets, "--targets")), range_rule)
+        with stoppable():
+            summary = sweep_to_file(
+                out, _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
+                _grid_or_scalar(torque_ratio, "--torque-ratio"),
+                scenario=_choices(scenario), mechanics=_choices(check_mechanics(mechanics)),
+                side_contact=_choices(side_contact), distal_force=_choices(distal_force),
+                travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal,
+                rest_distal=distal,
+                stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
+                friction=_grid_or_scalar(friction, "--friction"),
+                skin_stiffness=_grid_or_scalar(skin_stiffness, "--skin-stiffness"),
+                force_limit=_grid_or_scalar(force_limit, "--force-limit"),
+                jobs=jobs_option(jobs), progress=False if quiet else None,
+                backend=cast(Backend, backend), dask_address=dask_address, resume=resume,
+                reduce=reduce, reduction=reduction if reduce else None,
+                chunk_size=_count(chunk_size, "--chunk-size"),
+            )
+    resumed = summary.chunks - summary.computed
+    kept = f" ({resumed} of {summary.chunks} chunks kept from before)" if resume else ""
+    reduced = " (quality measures only)" if summary.reduced else ""
+    successes = "" if summary.successes is None else (
+        f", {summary.successes:,} successful" + ("" if summary.successes else " (no grasp succeeds)"))
+    typer.echo(f"wrote {out}{reduced}: {summary.grasps:,} grasps in {summary.seconds:.2f} s"
+               f"{successes}{kept}")
 
 
 def _mechanics(ds: xr.Dataset, mechanics: str | None, path: Path) -> xr.Dataset:
@@ -202,7 +222,7 @@ SweepFile = Annotated[Path, typer.Argument(metavar="SWEEP_FILE", help="A sweep f
 def _quality(path: Path, sigma: str, targets: str | None, range_rule: str | None,
              mechanics: str | None) -> tuple[xr.Dataset, bool]:
     """The quality of a sweep file, or the content of a quality file; and which it was."""
-    ds = _mechanics(read_dataset(path), mechanics, path)
+    ds = _mechanics(read_result(path), mechanics, path)
     if "Q" in ds:
         return _from_quality_file(ds, path, targets, range_rule), True
     rule = range_rule or "envelope"
@@ -230,7 +250,7 @@ def quality_command(
     ratio, are flagged in the file (variables no_success, no_range).
     """
     with cli_errors({"x_t": "--targets", "sigma": "--sigma"}):
-        _output(out)
+        check_output(out, "--out")
         qds, was_quality = _quality(sweep_file, sigma, targets, range_rule, mechanics)
         if was_quality:
             raise InvalidParameterError("path", str(sweep_file),

@@ -20,6 +20,7 @@ import xarray as xr
 
 from .. import __version__
 from ..core.outcomes import Outcome, is_enveloped
+from ..io import write_text
 from ..parameters import dollar_howe_2011 as dh
 from ..quality import best, figure12_curves
 from .claims import AVERAGE_GOOD_ABOVE, FAILS, HOLDS, UNDEFINED, ClaimResult
@@ -416,9 +417,9 @@ def write_report(results: Results, figures: Mapping[str, Sequence[Path]],
     """
     content = blocks(results, figures, animations)
     md, page = out / "report.md", out / "report.html"
-    md.write_text(to_markdown(content))
-    page.write_text(to_html(content, out))
-    (out / HEADLINE_FILE).write_text(json.dumps(headline(results), indent=1, sort_keys=True) + "\n")
+    write_text(to_markdown(content), md)
+    write_text(to_html(content, out), page)
+    write_text(json.dumps(headline(results), indent=1, sort_keys=True) + "\n", out / HEADLINE_FILE)
     return md, page
 
 

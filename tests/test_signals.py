@@ -1,0 +1,83 @@
+"""Fault injection: SIGINT/SIGTERM at seeded random moments of ``underact sweep`` in subprocesses.
+
+Each run must end within 5 s of the signal with exit code 130 and one line
+on stderr (or finish normally if the signal came after the work), leave no
+process of its session behind, leave the earlier result at ``--out``
+intact, and a rerun with ``--resume`` must give the uninterrupted result.
+The default suite runs :data:`DEFAULT_RUNS`, the slow suite :data:`SLOW_RUNS`
+more; ``tests/paper/test_pipeline.py`` does the same for ``reproduce``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import itertools
+import random
+import shutil
+import signal
+from pathlib import Path
+
+import pytest
+import xarray as xr
+
+from underact.io import read_dataset
+from underact.parameters import dollar_howe_2011 as dh
+from underact.sweep import parse_grid, sweep_to_file
+
+#: A sweep of ~4 s on one core, in chunks of 20,000 grasps.
+ARGS = ["--radius", "0.1:0.9:0.04", "--xc-step", "0.005", "--torque-ratio", "0.1:3:0.05",
+        "--chunk-size", "20000", "--quiet"]
+GRID = {"r": parse_grid("0.1:0.9:0.04"), "x_c": dh.offsets(0.005), "torque_ratio": parse_grid("0.1:3:0.05")}
+HAS_DASK = importlib.util.find_spec("distributed") is not None
+
+
+#: (backend, signal, to the whole process group, seed of the moment). Even seeds count from the
+#: start of the program (start-up included), odd ones from the moment the sweep's store appears.
+CASES = [("serial", "SIGINT", False, 1), ("process", "SIGINT", True, 3)]
+SLOW_CASES = [(b, s, g, 10 + i) for i, (b, (s, g), _) in enumerate(itertools.product(
+    ("serial", "process", "dask"), (("SIGINT", True), ("SIGTERM", False), ("SIGINT", False)),
+    range(2)))]
+DEFAULT_RUNS, SLOW_RUNS = len(CASES), len(SLOW_CASES)
+
+
+@pytest.fixture(scope="module")
+def earlier(tmp_path_factory) -> tuple[Path, xr.Dataset]:
+    """A complete earlier result of the same request, made in this process."""
+    folder = tmp_path_factory.mktemp("earlier")
+    path = sweep_to_file(folder / "s.zarr", GRID["r"], GRID["x_c"], GRID["torque_ratio"],
+                         chunk_size=20000, backend="serial", progress=False).path
+    return path, read_dataset(path)
+
+
+def _fault(faults, tmp_path: Path, earlier: tuple[Path, xr.Dataset], backend: str, sig: str,
+           group: bool, seed: int) -> None:
+    path, want = earlier
+    out = tmp_path / "s.zarr"
+    shutil.copytree(path, out)
+    after = None if seed % 2 == 0 else out.with_name(out.name + ".partial")
+    delay = random.Random(seed).uniform(0.0, 3.0) if after else random.Random(seed).uniform(0.3, 8.0)
+    args = ["sweep", "--out", str(out), *ARGS, "--backend", backend, "--jobs", "2"]
+    run = faults.interrupt(args, delay, tmp_path, getattr(signal, sig), group, after)
+    print(f"{backend} {sig} group={group} {delay:.2f} s after {'the store' if after else 'start'}: exit {run.code} "
+          f"{run.seconds:.2f} s later, {run.stderr.strip()!r}")
+    faults.check(run)
+    xr.testing.assert_identical(read_dataset(out), want)  # intact, or this run's identical result
+    sweep_to_file(out, GRID["r"], GRID["x_c"], GRID["torque_ratio"], chunk_size=20000,
+                  backend="serial", progress=False, resume=True)
+    xr.testing.assert_identical(read_dataset(out), want)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.zarr"]
+
+
+@pytest.mark.parametrize(("backend", "sig", "group", "seed"), CASES)
+def test_interrupted_sweep_stops_cleanly_and_resumes(faults, tmp_path, earlier, backend, sig, group,
+                                                     seed):
+    _fault(faults, tmp_path, earlier, backend, sig, group, seed)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("backend", "sig", "group", "seed"), SLOW_CASES)
+def test_interrupted_sweep_stops_cleanly_and_resumes_slow(faults, tmp_path, earlier, backend, sig,
+                                                          group, seed):
+    if backend == "dask" and not HAS_DASK:
+        pytest.skip("dask.distributed not installed")
+    _fault(faults, tmp_path, earlier, backend, sig, group, seed)
