@@ -14,7 +14,8 @@ from underact.design import GraspObject, HandDesign
 from underact.figures.animation import animate_grasp, frame_indices
 from underact.simulate import simulate
 
-ARGS = ["--radius", "0.5", "--xc", "0.2", "--torque-ratio", "1.0"]
+# the paper chain: its trace samples the closing densely (the engine keeps its own steps)
+ARGS = ["--radius", "0.5", "--xc", "0.2", "--torque-ratio", "1.0", "--mechanics", "paper"]
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -62,7 +63,7 @@ def test_last_frame_is_the_still_plot(rendered):
 
 
 def test_frames_sample_the_whole_closing():
-    res = simulate(HandDesign(), GraspObject(0.5, 0.2))
+    res = simulate(HandDesign(), GraspObject(0.5, 0.2), mechanics="paper")
     index = frame_indices(res, 10)
     assert index[0] == 0 and index[-1] == res.trace.progress.size - 1
     assert np.all(np.diff(index) > 0)
@@ -74,7 +75,7 @@ def test_frames_sample_the_whole_closing():
 
 @pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg not installed")
 def test_mp4_with_ffmpeg(tmp_path):
-    res = simulate(HandDesign(), GraspObject(0.5, 0.2))
+    res = simulate(HandDesign(), GraspObject(0.5, 0.2), mechanics="paper")
     path = animate_grasp(res, tmp_path / "grasp.mp4", frames=5, dpi=40)
     assert path.stat().st_size > 1000
     if shutil.which("ffprobe"):

@@ -71,7 +71,7 @@ def test_describe_names_the_failing_contact():
     res = run_grasp(Controls(radius=0.1, offset=0.3, torque_ratio=3.0))
     assert res.outcome == Outcome.TIP_CONTACT
     assert tip.startswith("Failure (tip contact)") and "link 4" in tip and "link 3" in tip
-    limit = describe(run_grasp(Controls()))
+    limit = describe(run_grasp(Controls(mechanics="paper")))
     assert limit.startswith("Failure (force limit)") and "2.069" in limit and "link 1" in limit
 
 

@@ -34,7 +34,7 @@ def test_simulate_matches_batch(scenario):
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_simulate_with_the_engine_matches_its_batch(scenario):
-    """A single grasp under the contact engine ends as the same cell of a batch does."""
+    """A single grasp under the contact engine ends exactly as the same cell of a batch does."""
     rng = np.random.default_rng(7)
     travel = 0.05 if scenario == "1a" else 0.0
     r, x, rho = rng.uniform(0.1, 0.9, 12), rng.uniform(-0.6, 0.6, 12), rng.uniform(0.1, 3, 12)
@@ -43,7 +43,7 @@ def test_simulate_with_the_engine_matches_its_batch(scenario):
         res = simulate(HandDesign(torque_ratio=rho[i]), GraspObject(r[i], x[i]), scenario, travel)
         assert res.mechanics == "contacts" and res.outcome == batch.outcome[i]
         if np.isfinite(batch.max_force[i]):
-            assert res.max_force == pytest.approx(batch.max_force[i], rel=1e-12)
+            assert res.max_force == batch.max_force[i]
             assert res.trace.force_magnitude.max() == pytest.approx(res.max_force, rel=1e-12)
 
 

@@ -21,7 +21,8 @@ from underact.sweep import Reduction, plan, sweep, sweep_to_file
 R = [0.1, 0.5, 0.9]
 XC = np.round(np.arange(0.0, 0.9, 0.05), 10)
 TAU = [0.3, 1.0, 2.5]
-KW = {"scenario": ["1", "2"], "side_contact": ["fail", "wrap"], "friction": [0.5, 2.0]}
+KW = {"scenario": ["1", "2"], "side_contact": ["fail", "wrap"], "friction": [0.5, 2.0],
+      "mechanics": "paper"}
 #: Attributes only a file has: the request it was made for and its chunk bookkeeping.
 FILE_ATTRS = ("underact_request", "underact_chunks", "underact_complete")
 

@@ -36,6 +36,8 @@ def check_number(name: str, value: float, *, low: float | None = None, high: flo
 class HandDesign:
     """A two-finger, two-link compliant underactuated hand (Section 2, Table 1).
 
+    The ranges and their reasons are those of :mod:`underact.validation`.
+
     Parameters
     ----------
     rest_angles : (phi1, phi2) [deg]. ``phi1``: proximal link from the palm
@@ -44,12 +46,10 @@ class HandDesign:
     torque_ratio : ``tau_r/k_r`` [-], distal/proximal torque ratio over the
         stiffness ratio (Section 2.3), in [0.001, 1000].
     stiffness_ratio : ``k_r = k2/k1`` [-], in [0.001, 1000]. Matters only when
-        a finger has both links on the object.
+        a finger has both links on the object (or a contact held by both joints).
     skin_stiffness : ``k_s`` [k1/l^2], in [10, 1e9].
     friction : ``mu`` [-], in [0, 10].
     force_limit : limit on ``F_Ru l/k1`` [k1/l], in [1e-6, 1e6].
-
-    The ranges and their reasons are those of :mod:`underact.validation`.
     """
 
     rest_angles: tuple[float, float] = paper.REST_ANGLES_DEG

@@ -197,7 +197,8 @@ def simulate(
     scenario : "1", "1a", "2" or "2b" (see :mod:`underact.core.analytic.chain`).
     travel : forward travel ``y`` after first contact [l], scenario 1a only, in [0, 2].
     samples : number of trace samples over the actuation (>= 2).
-    side_contact, distal_force : options of the paper's chain, see
+    side_contact, distal_force : str
+        Options of the paper's chain, see
         :func:`underact.core.analytic.chain.plan` and ``docs/model.md``.
     mechanics : "paper" (the closed-form event chain of Section 2.2) or
         "contacts" (the contact engine, :mod:`underact.core.engine`).
@@ -272,7 +273,8 @@ def _event_name(code: int, finger: int, link: int, links: tuple[int, ...]) -> st
 
 def _simulate_contacts(hand: HandDesign, obj: GraspObject, scenario: str, travel: float,
                        params: dict[str, Any]) -> GraspResult:
-    """:func:`simulate` under the contact engine: its accepted states are the trace."""
+    """:func:`simulate` under the contact engine: its accepted states are the trace
+    (``samples`` does not apply: see :func:`underact.core.engine.trace_grasp`)."""
     kw = {k: params[k] for k in ("stiffness_ratio", "skin_stiffness", "friction", "force_limit")}
     run = engine.trace_grasp(scenario, obj.radius, obj.offset, hand.torque_ratio,
                              rest1=params["rest1"], rest2=params["rest2"], travel=travel, **kw)

@@ -175,17 +175,18 @@ def compute_chunk(chunk: Chunk) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
     return outcome.reshape(shape), max_force.reshape(shape)
 
 
-def _block(sizes: Mapping[str, int], n_labels: int, target: int, whole: str | None) -> tuple[int, ...]:
-    """Chunk shape: ``whole`` first (if given), then the last axes whole while they fit.
+def _block(sizes: Mapping[str, int], n_labels: int, target: int,
+           whole: tuple[str, ...] = ()) -> tuple[int, ...]:
+    """Chunk shape: the axes ``whole`` whole, then the last axes whole while they fit.
 
     String dimensions get one value per chunk (a task runs one combination).
     """
     names = list(sizes)
     block = dict.fromkeys(names, 1)
     budget = target
-    order = ([whole] if whole else []) + [d for d in reversed(names[n_labels:]) if d != whole]
+    order = list(whole) + [d for d in reversed(names[n_labels:]) if d not in whole]
     for name in order:
-        if name == whole or sizes[name] <= budget:
+        if name in whole or sizes[name] <= budget:
             block[name] = sizes[name]
             budget = max(1, budget // sizes[name])
         else:
@@ -290,8 +291,9 @@ def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
          whole_x_c: bool = False) -> Plan:
     """Validate a sweep request and cut its grid into chunks (parameters of :func:`sweep`).
 
-    ``whole_x_c`` keeps the whole ``x_c`` axis in every chunk even if it is
-    longer than ``chunk_size`` (a reduction over ``x_c`` needs it).
+    ``whole_x_c`` keeps the whole ``x_c`` axis (and the whole torque-ratio
+    axis) in every chunk even if longer than ``chunk_size``: a quality
+    reduction needs each design and size whole.
     """
     choices = {name: _choice(name, v) for name, v in
                dict(scenario=scenario, mechanics=mechanics, side_contact=side_contact,
@@ -309,7 +311,11 @@ def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
     labels = {k: v for k, v in choices.items() if isinstance(v, list)}
     sizes = {**{k: len(v) for k, v in labels.items()}, **{k: a.size for k, a in axes.items()}}
     target = chunk_size or _auto_chunk(math.prod(sizes.values()))
-    whole = "x_c" if "x_c" in axes and (whole_x_c or axes["x_c"].size <= target) else None
+    # A quality reduction needs each design and size whole: every offset (the
+    # range) and every torque ratio (the per-size flags and optima).
+    whole: tuple[str, ...] = ()
+    if "x_c" in axes and (whole_x_c or axes["x_c"].size <= target):
+        whole = ("x_c",) + (("torque_ratio",) if whole_x_c and "torque_ratio" in axes else ())
     return Plan(labels, {k: v for k, v in choices.items() if isinstance(v, str)}, axes,
                 {k: v for k, v in grids.items() if not isinstance(v, np.ndarray)},
                 _block(sizes, len(labels), target, whole))

@@ -681,8 +681,9 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
 @numba.njit(cache=True)
 def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, travel: float,
                  hand: Array, base: Array, k_s: float, mu: float, force_limit: float,
-                 t_end: float, record: bool, trace: Array,
-                 events: Array) -> tuple[int, float, float, int, int, int, float, float, float]:
+                 t_end: float, record: bool, trace: Array, events: Array,
+                 max_step: float = MAX_STEP_FRACTION,
+                 ) -> tuple[int, float, float, int, int, int, float, float, float]:
     """Follow one grasp from first contact to envelopment or failure.
 
     Parameters
@@ -699,6 +700,8 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
     t_end : proximal torque at which actuation ends [k1] (:func:`actuation_end`).
     record, trace, events : when ``record``, fill ``trace`` (rows of
         :data:`TRACE_COLUMNS`) and ``events`` (code, finger, link, phase, progress).
+    max_step : largest step as a fraction of a phase (:data:`MAX_STEP_FRACTION`;
+        smaller for a finer trace).
 
     Returns
     -------
@@ -763,7 +766,7 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
         if outcome >= 0:
             break
         span = travel if phase == 0 else t_end
-        ds_max = span * MAX_STEP_FRACTION
+        ds_max = span * max_step
         ds_min = span * MIN_STEP_FRACTION
         ds = ds_max
         p = 0.0
@@ -997,7 +1000,13 @@ def trace_grasp(scenario: str, r: float, x_c: float, torque_ratio: float, *,
                 rest1: float = REST1, rest2: float = REST2, stiffness_ratio: float = 1.0,
                 skin_stiffness: float = 1000.0, friction: float = 2.0, force_limit: float = 1.0,
                 travel: float = 0.0) -> EngineTrace:
-    """Follow one grasp and keep its path (parameters as :func:`grasp_batch`)."""
+    """Follow one grasp and keep its path (parameters as :func:`grasp_batch`).
+
+    The steps are those of a batch, so the result is the batch's exactly:
+    the path of a grasp with friction depends on its steps (slip and rolling
+    are applied at accepted states), and a finer trace would be another
+    answer, not a finer picture of the same one.
+    """
     check_option("scenario", scenario)
     xc = abs(float(x_c))
     travel = float(travel) if scenario == "1a" else 0.0
@@ -1008,10 +1017,10 @@ def trace_grasp(scenario: str, r: float, x_c: float, torque_ratio: float, *,
     hand, base = paper_hand(rest1, rest2, stiffness_ratio, torque_ratio)
     trace = np.empty((MAX_TRACE, len(TRACE_COLUMNS)))
     events = np.empty((MAX_EVENTS, 5))
-    out = grasp_kernel(SCENARIO_CODES[scenario], shapes.CIRCLE, np.array([float(r)]), xc,
-                       float(y0), travel, hand, base, float(skin_stiffness), float(friction),
-                       float(force_limit), float(actuation_end(rest2, torque_ratio)), True, trace,
-                       events)
+    t_end = float(actuation_end(rest2, torque_ratio))
+    args = (SCENARIO_CODES[scenario], shapes.CIRCLE, np.array([float(r)]), xc, float(y0), travel,
+            hand, base, float(skin_stiffness), float(friction), float(force_limit), t_end)
+    out = grasp_kernel(*args, True, trace, events)
     return EngineTrace(int(out[0]), float(out[1]), int(first), xc, float(y0),
                        trace[:out[3]].copy(), events[:out[4]].copy(), contact_links(out[5]))
 
