@@ -178,11 +178,11 @@ def test_bad_value_is_a_message_and_the_server_keeps_running(page, server):
     _, proc = server
     type_value(page, "torque_ratio", "-1")
     message = wait_for(page, TEXT, "message", until=lambda t: "torque_ratio = -1 " in t)
-    assert "torque_ratio" in message and "invalid" in message and "(0, inf)" in message
+    assert "torque_ratio" in message and "invalid" in message and "[0.001, 1000]" in message
     type_value(page, "torque_ratio", "1.5")
     wait_for(page, TEXT, "message", until=lambda t: t == "")
-    type_value(page, "radius", "5")
-    message = wait_for(page, TEXT, "message", until=lambda t: "object_radius = 5" in t)
+    type_value(page, "radius", "1.5")
+    message = wait_for(page, TEXT, "message", until=lambda t: "object_radius = 1.5" in t)
     assert "half the fingertip gap" in message
     type_value(page, "radius", "0.5")
     wait_for(page, TEXT, "message", until=lambda t: t == "")

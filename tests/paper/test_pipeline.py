@@ -14,6 +14,7 @@ from underact.io import read_dataset, write_dataset
 from underact.paper.claims import CHECKS
 from underact.paper.pipeline import (
     FIGURES,
+    PAPER_OPTIONS,
     QUALITY_FIGURES,
     SWEEP_FIGURES,
     VARIANT_FIGURES,
@@ -180,8 +181,9 @@ def _interrupted_reproduce(faults, quick_run, tmp_path, seed: int, rerun: bool) 
     print(f"reproduce {delay:.2f} s after start: exit {run.code} {run.seconds:.2f} s later, "
           f"{run.stderr.strip()!r}")
     faults.check(run)
-    for req in requests(quick=True) + [r for v in VARIANTS for r in requests(True, VARIANTS[v],
-                                                                              f"-{v}")]:
+    base = dict(PAPER_OPTIONS)
+    for req in requests(True, base) + [r for v in VARIANTS
+                                       for r in requests(True, {**base, **VARIANTS[v]}, f"-{v}")]:
         assert cached(out / f"{req.name}.nc", req) is not None, req.name
     for name, data in before.items():  # intact: the earlier file, or this run's complete one
         now = (out / name).read_bytes()
