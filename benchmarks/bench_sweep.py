@@ -4,8 +4,8 @@ Runs each (scenario, jobs) case in a fresh Python process, so start-up costs
 (process pool, JIT caches) are counted and peak memory is that case's own, and
 prints a table::
 
-    python benchmarks/bench_sweep.py                 # scenarios 1, 1a, 2, 2b; 1 and all cores
-    python benchmarks/bench_sweep.py --scenarios 1 --jobs 1,2
+    python benchmarks/bench_sweep.py                 # both mechanics, scenarios 1, 1a, 2, 2b; 1 and all cores
+    python benchmarks/bench_sweep.py --mechanics contacts --scenarios 1 --jobs 1,2
 
 ``wall s`` is the time of the fastest of ``--repeat`` ``sweep()`` calls
 (process pool start, grid evaluation and Dataset assembly), after an untimed
@@ -28,17 +28,18 @@ import time
 CASES = {"1": 0.0, "1a": 0.09, "2": 0.0, "2b": 0.0}
 
 
-def run_case(scenario: str, jobs: int, repeat: int) -> dict[str, float]:
+def run_case(mechanics: str, scenario: str, jobs: int, repeat: int) -> dict[str, float]:
     """Sweep the default grid ``repeat`` times; the fastest run (runs in the child process)."""
     from underact.parameters import dollar_howe_2011 as dh
     from underact.sweep import sweep
 
-    sweep(0.5, [0.0, 0.1], 1.0, scenario=scenario, backend="serial")  # lazy imports, JIT caches
+    sweep(0.5, [0.0, 0.1], 1.0, scenario=scenario, mechanics=mechanics,
+          backend="serial")  # lazy imports, JIT caches
     walls = []
     for _ in range(repeat):
         start = time.perf_counter()
         ds = sweep(dh.RADII, dh.offsets(), dh.TORQUE_RATIOS, scenario=scenario,
-                   travel=CASES[scenario], jobs=jobs, progress=False)
+                   mechanics=mechanics, travel=CASES[scenario], jobs=jobs, progress=False)
         walls.append(time.perf_counter() - start)
     main = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     worker = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
@@ -46,9 +47,10 @@ def run_case(scenario: str, jobs: int, repeat: int) -> dict[str, float]:
             "peak": main + (jobs * worker if jobs > 1 else 0.0)}
 
 
-def measure(scenario: str, jobs: int, repeat: int) -> dict[str, float]:
+def measure(mechanics: str, scenario: str, jobs: int, repeat: int) -> dict[str, float]:
     """Run :func:`run_case` in a fresh interpreter and return its measurements."""
-    out = subprocess.run([sys.executable, __file__, "--case", scenario, str(jobs), str(repeat)],
+    out = subprocess.run([sys.executable, __file__, "--case", mechanics, scenario, str(jobs),
+                          str(repeat)],
                          check=True, capture_output=True, text=True)
     return json.loads(out.stdout)
 
@@ -56,22 +58,26 @@ def measure(scenario: str, jobs: int, repeat: int) -> dict[str, float]:
 def main() -> None:
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--mechanics", default="paper,contacts")
     parser.add_argument("--scenarios", default=",".join(CASES))
     parser.add_argument("--jobs", default=",".join(dict.fromkeys(["1", str(cores)])))
     parser.add_argument("--repeat", type=int, default=3, help="runs per case; the fastest counts")
-    parser.add_argument("--case", nargs=3, metavar=("SCENARIO", "JOBS", "REPEAT"), help=argparse.SUPPRESS)
+    parser.add_argument("--case", nargs=4, metavar=("MECHANICS", "SCENARIO", "JOBS", "REPEAT"),
+                        help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.case:
-        print(json.dumps(run_case(args.case[0], int(args.case[1]), int(args.case[2]))))
+        print(json.dumps(run_case(args.case[0], args.case[1], int(args.case[2]), int(args.case[3]))))
         return
-    header = f"{'scenario':>8} {'jobs':>4} {'grasps':>8} {'wall s':>7} {'grasps/s':>9} {'per core':>9} {'peak MiB':>8}"
+    header = (f"{'mechanics':>9} {'scenario':>8} {'jobs':>4} {'grasps':>8} {'wall s':>7} "
+              f"{'grasps/s':>9} {'per core':>9} {'peak MiB':>8}")
     print(header)
-    for scenario in args.scenarios.split(","):
-        for jobs in (int(j) for j in args.jobs.split(",")):
-            m = measure(scenario, jobs, args.repeat)
-            rate = m["grasps"] / m["wall"]
-            print(f"{scenario:>8} {jobs:>4} {m['grasps']:>8} {m['wall']:>7.2f} {rate:>9.0f} "
-                  f"{rate / jobs:>9.0f} {m['peak']:>8.0f}", flush=True)
+    for mechanics in args.mechanics.split(","):
+        for scenario in args.scenarios.split(","):
+            for jobs in (int(j) for j in args.jobs.split(",")):
+                m = measure(mechanics, scenario, jobs, args.repeat)
+                rate = m["grasps"] / m["wall"]
+                print(f"{mechanics:>9} {scenario:>8} {jobs:>4} {m['grasps']:>8} {m['wall']:>7.2f} "
+                      f"{rate:>9.0f} {rate / jobs:>9.0f} {m['peak']:>8.0f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -108,7 +108,6 @@ class GraspResult:
             "force_limit": self.hand.force_limit,
             "first_contact": self.first_contact,
             "scenario": self.scenario,
-            "mechanics": self.mechanics,
             "final_contacts": list(self.final_contacts),
             "parameters": {
                 "object_radius": self.obj.radius,
