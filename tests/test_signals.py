@@ -24,9 +24,9 @@ from underact.io import read_dataset
 from underact.parameters import dollar_howe_2011 as dh
 from underact.sweep import parse_grid, sweep_to_file
 
-#: A sweep of ~4 s on one core, in chunks of 20,000 grasps.
+#: A sweep of ~4 s on one core (the paper's chain), in chunks of 20,000 grasps.
 ARGS = ["--radius", "0.1:0.9:0.04", "--xc-step", "0.005", "--torque-ratio", "0.1:3:0.05",
-        "--chunk-size", "20000", "--quiet"]
+        "--chunk-size", "20000", "--quiet", "--mechanics", "paper"]
 GRID = {"r": parse_grid("0.1:0.9:0.04"), "x_c": dh.offsets(0.005), "torque_ratio": parse_grid("0.1:3:0.05")}
 HAS_DASK = importlib.util.find_spec("distributed") is not None
 
@@ -45,7 +45,8 @@ def earlier(tmp_path_factory) -> tuple[Path, xr.Dataset]:
     """A complete earlier result of the same request, made in this process."""
     folder = tmp_path_factory.mktemp("earlier")
     path = sweep_to_file(folder / "s.zarr", GRID["r"], GRID["x_c"], GRID["torque_ratio"],
-                         chunk_size=20000, backend="serial", progress=False).path
+                         chunk_size=20000, backend="serial", progress=False,
+                         mechanics="paper").path
     return path, read_dataset(path)
 
 
@@ -63,7 +64,7 @@ def _fault(faults, tmp_path: Path, earlier: tuple[Path, xr.Dataset], backend: st
     faults.check(run)
     xr.testing.assert_identical(read_dataset(out), want)  # intact, or this run's identical result
     sweep_to_file(out, GRID["r"], GRID["x_c"], GRID["torque_ratio"], chunk_size=20000,
-                  backend="serial", progress=False, resume=True)
+                  backend="serial", progress=False, resume=True, mechanics="paper")
     xr.testing.assert_identical(read_dataset(out), want)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.zarr"]
 
