@@ -22,6 +22,8 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .kinematics import forward
+
 Array = NDArray[np.float64]
 
 #: First-contact features while the hand approaches in its rest shape.
@@ -119,10 +121,9 @@ def finger_points(psi_p: ArrayLike, psi_d: ArrayLike) -> tuple[Array, Array]:
     ``psi_p`` is the absolute proximal angle, ``psi_d`` the relative distal
     angle [rad]. Returns arrays of shape ``batch + (2,)``.
     """
-    psi_p = np.asarray(psi_p, dtype=float)
-    joint = unit(psi_p)
-    tip = joint + unit(psi_p + np.asarray(psi_d, dtype=float))
-    return joint, tip
+    psi_p, psi_d = np.broadcast_arrays(np.asarray(psi_p, dtype=float), np.asarray(psi_d, dtype=float))
+    points = forward(np.stack([psi_p, psi_d], axis=-1))
+    return points[..., 1, :], points[..., 2, :]
 
 
 def segment_distance(p0: Array, p1: Array, c: Array) -> tuple[Array, Array]:
