@@ -32,7 +32,6 @@ from typing import Any, Literal
 from .errors import UnderactError
 
 Backend = Literal["process", "serial", "dask"]
-BACKENDS = ("process", "serial", "dask")
 #: Tasks in flight per worker: enough to keep workers busy, few enough to bound memory.
 IN_FLIGHT = 2
 #: Seconds to wait for a Dask scheduler before giving up.

@@ -33,7 +33,6 @@ from tqdm.auto import tqdm
 
 from . import __version__, store
 from .backends import (
-    BACKENDS,
     STOP,
     Backend,
     check_engine,
@@ -54,7 +53,7 @@ from .core.quality import largest_contiguous_range, run_length
 from .errors import Interrupted, InvalidParameterError
 from .io import check_output
 from .parameters import dollar_howe_2011 as dh
-from .validation import PARAMETERS, check_sweep, parse_grid
+from .validation import BACKENDS, PARAMETERS, check_sweep, parse_grid
 from .validation import sweep_values as _grid
 
 __all__ = ["BACKENDS", "PARAMETERS", "parse_grid", "sweep"]

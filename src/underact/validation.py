@@ -367,15 +367,17 @@ def check_jobs(jobs: object, name: str = "jobs") -> tuple[int, str | None]:
     return int(jobs), None
 
 
+#: Where the tasks of a sweep run (:mod:`underact.backends`).
+BACKENDS = ("process", "serial", "dask")
+
+
 def check_engine(jobs: object, backend: object, dask_address: object = None) -> tuple[int, str | None]:
     """Backend and worker count of a sweep; the jobs to use and a note if capped.
 
-    ``backend`` is one of :data:`underact.backends.BACKENDS`;
+    ``backend`` is one of :data:`BACKENDS`;
     ``dask_address`` needs ``backend="dask"``, and with an address the
     scheduler's workers run the tasks, so ``jobs`` must stay None.
     """
-    from .backends import BACKENDS
-
     if backend not in BACKENDS:
         raise InvalidParameterError("backend", backend, f"one of {', '.join(BACKENDS)}")
     if dask_address is not None and backend != "dask":
