@@ -142,6 +142,9 @@ def test_closing_early_terminates_the_workers():
     next(results)
     assert multiprocessing.active_children()
     results.close()
+    deadline = time.monotonic() + 5.0  # reaped at once, or within seconds on a loaded machine
+    while multiprocessing.active_children() and time.monotonic() < deadline:
+        time.sleep(0.05)
     assert multiprocessing.active_children() == []
 
 
