@@ -398,16 +398,22 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
 
 
 @numba.njit(cache=True)
+def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, cfx: float,
+                   cfy: float, joints: Array) -> tuple[float, float, float]:
+    """The point of link ``j`` of finger ``f`` closest to the object (finger frame) and its distance from the joint [l]."""
+    _, u = _link_gap(kind, sp, q[f], hand[f], j, cfx, cfy, joints)
+    theta = 0.0
+    for i in range(j + 1):
+        theta += q[f, i]
+    return joints[j, 0] + u * np.cos(theta), joints[j, 1] + u * np.sin(theta), u
+
+
+@numba.njit(cache=True)
 def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
                   base: Array, xc: float, yc: float, joints: Array) -> None:
     """Activate a sticking contact on link ``j`` of finger ``f`` at its closest point."""
     cfx = base[f, 1] * (xc - base[f, 0])
-    _, u = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
-    theta = 0.0
-    for i in range(j + 1):
-        theta += q[f, i]
-    px = joints[j, 0] + u * np.cos(theta)
-    py = joints[j, 1] + u * np.sin(theta)
+    px, py, u = _closest_point(kind, sp, q, hand, f, j, cfx, yc, joints)
     ax, ay = shapes.project(kind, sp, cfx, yc, px, py)
     mx, my = shapes.outward_normal(kind, sp, cfx, yc, px, py)
     cs[f, j, _ACT] = 1.0
@@ -496,12 +502,7 @@ def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Arra
         for j in range(cs.shape[1]):
             if cs[f, j, _ACT] == 0.0:
                 continue
-            _, u = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
-            theta = 0.0
-            for i in range(j + 1):
-                theta += q[f, i]
-            px = joints[j, 0] + u * np.cos(theta)
-            py = joints[j, 1] + u * np.sin(theta)
+            px, py, _ = _closest_point(kind, sp, q, hand, f, j, cfx, yc, joints)
             nx, ny = shapes.outward_normal(kind, sp, cfx, yc, px, py)
             ang[k] = np.arctan2(ny, base[f, 1] * nx)
             k += 1
