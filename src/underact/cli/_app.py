@@ -102,9 +102,20 @@ def fail(message: str, code: int = 2) -> None:
     raise typer.Exit(code)
 
 
+#: Notes of the running command, printed once its input has passed every check.
+_NOTES: list[str] = []
+
+
 def note(message: str) -> None:
-    """Print a one-line note to stderr."""
-    typer.echo(f"underact: note: {message}", err=True)
+    """A one-line note for stderr, printed when the command's checks pass (:func:`cli_errors`):
+    a refused command prints its one error line and nothing else."""
+    _NOTES.append(message)
+
+
+def _flush_notes() -> None:
+    for message in _NOTES:
+        typer.echo(f"underact: note: {message}", err=True)
+    _NOTES.clear()
 
 
 @contextmanager
@@ -117,9 +128,15 @@ def cli_errors(flags: Mapping[str, str] | None = None) -> Iterator[None]:
     try:
         yield
     except InvalidParameterError as exc:
+        _NOTES.clear()
         fail(str(InvalidParameterError(flag_for(exc.name, flags), exc.value, exc.allowed)))
     except (UnderactError, OSError, ImportError) as exc:
+        _NOTES.clear()
         fail(str(exc))
+    except BaseException:
+        _NOTES.clear()
+        raise
+    _flush_notes()
 
 
 def jobs_option(jobs: int | None) -> int | None:
