@@ -934,12 +934,12 @@ def paper_hand(rest1: float, rest2: float, stiffness_ratio: float, torque_ratio:
     proximal joint with ``tau`` and the distal with ``tau_r tau = rho k_r tau``.
     """
     hand = np.empty((2, LINKS, 4))
-    hand[:, :, _LEN] = 1.0
-    hand[:, 0, _REST], hand[:, 1, _REST] = rest1, rest2
-    hand[:, 0, _STIFF], hand[:, 1, _STIFF] = 1.0, stiffness_ratio
-    hand[:, 0, _RATIO], hand[:, 1, _RATIO] = 1.0, torque_ratio * stiffness_ratio
-    base = np.array([[0.0, 1.0], [0.0, -1.0]])
-    return hand, base
+    _paper_hand_into(hand, float(rest1), float(rest2), float(stiffness_ratio), float(torque_ratio))
+    return hand, PAPER_BASE.copy()
+
+
+#: Both fingers' base joint at the origin; finger 2 mirrored into its frame.
+PAPER_BASE = np.array([[0.0, 1.0], [0.0, -1.0]])
 
 
 @numba.njit(cache=True)
@@ -961,7 +961,7 @@ def _batch(scenario: int, r: Array, xc: Array, yc: Array, travel: Array, rho: Ar
            live: NDArray[np.bool_], out: Array, mask: NDArray[np.int64]) -> None:
     """Run :func:`grasp_kernel` over flat arrays; ``out`` columns: outcome, force, end, t3, td, a."""
     hand = np.empty((2, LINKS, 4))
-    base = np.array([[0.0, 1.0], [0.0, -1.0]])
+    base = PAPER_BASE
     sp = np.empty(1)
     trace = np.empty((1, len(TRACE_COLUMNS)))
     events = np.empty((1, 5))
