@@ -13,7 +13,15 @@ __all__ = ["app", "main"]
 
 
 def main() -> None:
-    """Console-script entry point."""
+    """Console-script entry point.
+
+    The command line draws into files: it picks matplotlib's file backend
+    unless the user chose one (the library itself leaves the backend alone,
+    so a notebook keeps its own).
+    """
+    import os
+
+    os.environ.setdefault("MPLBACKEND", "Agg")
     from ._signals import install
 
     install()

@@ -12,15 +12,12 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.typing import RcKeyType
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.typing import RcKeyType  # noqa: E402
-
-from ..io import replacing  # noqa: E402
+from ..io import replacing
 
 #: Axis labels of the swept quantities, in the paper's normalised units. Unicode
 #: sub-scripts where they exist: mathtext parsing is a large share of drawing time.
