@@ -177,14 +177,7 @@ def resumable(path: Path, request: Mapping[str, Any]) -> bool:
     ResultFileError
         For a store made for another request, naming what differs.
     """
-    old = stored_request(path)
-    if old is None:
-        return False
-    changed = differences(old, dict(request))
-    if changed:
-        raise ResultFileError(path, f"was made for another request (differs in {', '.join(changed)}); "
-                                    "rerun without --resume to start again")
-    return True
+    return _made_for(path, request, "start again")
 
 
 def is_complete_for(path: Path, request: Mapping[str, Any]) -> bool:
@@ -195,14 +188,19 @@ def is_complete_for(path: Path, request: Mapping[str, Any]) -> bool:
     ResultFileError
         For a result made for another request, naming what differs.
     """
+    return _made_for(path, request, "replace it") and _attributes(path).get(COMPLETE_ATTR) == 1
+
+
+def _made_for(path: Path, request: Mapping[str, Any], rerun: str) -> bool:
+    """Whether ``path`` records ``request`` (False if it records none); another request is refused."""
     old = stored_request(path)
     if old is None:
         return False
     changed = differences(old, dict(request))
     if changed:
         raise ResultFileError(path, f"was made for another request (differs in {', '.join(changed)}); "
-                                    "rerun without --resume to replace it")
-    return _attributes(path).get(COMPLETE_ATTR) == 1
+                                    f"rerun without --resume to {rerun}")
+    return True
 
 
 def finalize(path: Path, out: Path) -> None:
