@@ -26,7 +26,7 @@ def run_kernel(scenario: str, r: float, x_c: float, rho: float, *, mu: float = 2
     hand[:, :, 2] *= scale_k  # joint stiffnesses
     trace = np.empty((en.MAX_TRACE, len(en.TRACE_COLUMNS)))
     events = np.empty((en.MAX_EVENTS, 5))
-    out = en.grasp_kernel(en.SCENARIO_CODES[scenario], shapes.CIRCLE, np.array([r * scale_l]),
+    out = en.grasp_kernel(en.SCENARIO_CODES[scenario], shapes.CIRCLE, np.full((2, 1), r * scale_l),
                           (-x_c if mirror else x_c) * scale_l, float(y0) * scale_l, travel * scale_l,
                           hand, base, k_s * scale_k / scale_l**2, mu, scale_k / scale_l,
                           float(en.actuation_end(PHI2, rho)) * scale_k, True, trace, events)

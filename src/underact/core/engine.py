@@ -102,8 +102,15 @@ EVENT_NAMES = ("start", "make", "release", "slip", "stick", "roll", "enveloped",
 #: Columns of a trace row.
 #: ``q*`` joint angles [rad] (finger frames), ``f*x, f*y`` the force of each link on
 #: the object and ``fx, fy`` their sum [k1/l], ``yc`` the object height [l], hand frame.
-TRACE_COLUMNS = ("phase", "progress", "tau1", "tau3", "q1", "q2", "q3", "q4", "f1x", "f1y", "f2x",
-                 "f2y", "f3x", "f3y", "f4x", "f4y", "fx", "fy", "yc")
+def trace_columns(n: int) -> tuple[str, ...]:
+    """Columns of a trace row of a hand of ``n`` links per finger (joints and links
+    numbered along finger 1, then finger 2)."""
+    links = range(1, 2 * n + 1)
+    return (("phase", "progress", "tau1", f"tau{n + 1}") + tuple(f"q{i}" for i in links)
+            + tuple(f"f{i}{c}" for i in links for c in "xy") + ("fx", "fy", "yc"))
+
+
+TRACE_COLUMNS = trace_columns(LINKS)
 MAX_TRACE = 8192
 MAX_EVENTS = 512
 
@@ -342,7 +349,7 @@ def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: 
     """Value of an event function: positive before the event, <= 0 once it happened."""
     cfx = base[f, 1] * (xc - base[f, 0])
     if ev == EV_MAKE:
-        return _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)[0] + GAP_EPS
+        return _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, joints)[0] + GAP_EPS
     if ev == EV_RELEASE:
         return forces[f, j, 0] + FORCE_EPS
     if ev == EV_SLIP:
@@ -354,7 +361,8 @@ def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: 
     if ev == EV_BASE:
         if j == 0:  # a proximal link pushed back to the palm line
             return q[f, 0]
-        return min(np.hypot(cfx, yc) - sp[0], yc - sp[0])  # object on the base joint or palm
+        return min(shapes.signed_distance(kind, sp[f], cfx, yc, 0.0, 0.0),
+                   yc - shapes.support(kind, sp[f], 0.0, -1.0))  # on the base joint or palm
     return 1.0
 
 
@@ -401,7 +409,7 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
 def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, cfx: float,
                    cfy: float, joints: Array) -> tuple[float, float, float]:
     """The point of link ``j`` of finger ``f`` closest to the object (finger frame) and its distance from the joint [l]."""
-    _, u = _link_gap(kind, sp, q[f], hand[f], j, cfx, cfy, joints)
+    _, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, cfy, joints)
     theta = 0.0
     for i in range(j + 1):
         theta += q[f, i]
@@ -414,8 +422,8 @@ def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, c
     """Activate a sticking contact on link ``j`` of finger ``f`` at its closest point."""
     cfx = base[f, 1] * (xc - base[f, 0])
     px, py, u = _closest_point(kind, sp, q, hand, f, j, cfx, yc, joints)
-    ax, ay = shapes.project(kind, sp, cfx, yc, px, py)
-    mx, my = shapes.outward_normal(kind, sp, cfx, yc, px, py)
+    ax, ay = shapes.project(kind, sp[f], cfx, yc, px, py)
+    mx, my = shapes.outward_normal(kind, sp[f], cfx, yc, px, py)
     cs[f, j, _ACT] = 1.0
     cs[f, j, _U] = u
     cs[f, j, _AX], cs[f, j, _AY] = ax - cfx, ay - yc
@@ -457,19 +465,19 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
                 else:  # the anchor follows along the surface (return mapping)
                     ax = cs[f, j, _AX] + shift * (-my)
                     ay = cs[f, j, _AY] + shift * mx
-                    bx, by = shapes.project(kind, sp, 0.0, 0.0, ax, ay)
-                    nx, ny = shapes.outward_normal(kind, sp, 0.0, 0.0, ax, ay)
+                    bx, by = shapes.project(kind, sp[f], 0.0, 0.0, ax, ay)
+                    nx, ny = shapes.outward_normal(kind, sp[f], 0.0, 0.0, ax, ay)
                     # keep the normal spring length: move along the new normal
                     dn = (ax - bx) * nx + (ay - by) * ny
                     cs[f, j, _AX], cs[f, j, _AY] = bx + dn * nx, by + dn * ny
                     cs[f, j, _MX], cs[f, j, _MY] = nx, ny
-            g, uc = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
+            g, uc = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, joints)
             if abs(uc - u) > ROLL_TOLERANCE:
                 # the contact rolled along the link: new material point, same force
                 fx, fy = forces[f, j, 2], forces[f, j, 3]
                 cx_ = joints[j, 0] + uc * np.cos(theta)
                 cy_ = joints[j, 1] + uc * np.sin(theta)
-                nx, ny = shapes.outward_normal(kind, sp, cfx, yc, cx_, cy_)
+                nx, ny = shapes.outward_normal(kind, sp[f], cfx, yc, cx_, cy_)
                 cs[f, j, _U] = uc
                 cs[f, j, _AX] = cx_ - fx / k_s - cfx
                 cs[f, j, _AY] = cy_ - fy / k_s - yc
@@ -503,7 +511,7 @@ def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Arra
             if cs[f, j, _ACT] == 0.0:
                 continue
             px, py, _ = _closest_point(kind, sp, q, hand, f, j, cfx, yc, joints)
-            nx, ny = shapes.outward_normal(kind, sp, cfx, yc, px, py)
+            nx, ny = shapes.outward_normal(kind, sp[f], cfx, yc, px, py)
             ang[k] = np.arctan2(ny, base[f, 1] * nx)
             k += 1
     if k < 3:
@@ -652,7 +660,7 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
                 if cs[f, j, _ACT] != 0.0:
                     continue
                 speed = _link_speed(phase, f, j, q, q_prev, dp, hand, touching)
-                g, _ = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc, joints)
+                g, _ = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, joints)
                 step = min(step, max(g, reach_step) / speed)
             continue
         # a free finger: march its certified steps ahead in closed form
@@ -665,7 +673,7 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
                 speed = _link_speed(phase, f, j, q, q_prev, dp, hand, False)
                 if speed <= 0.0:
                     continue
-                g, _ = _link_gap(kind, sp, q_free, hand[f], j, cfx, yc, joints)
+                g, _ = _link_gap(kind, sp[f], q_free, hand[f], j, cfx, yc, joints)
                 least = min(least, max(g, 0.0) / speed)
             if least * 4.0 * n <= reach_step or not np.isfinite(least):
                 ahead = max(ahead, reach_step / max(_link_speed(phase, f, n - 1, q, q_prev, dp,
@@ -690,7 +698,8 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
     Parameters
     ----------
     scenario : code of :data:`SCENARIO_CODES`.
-    kind, sp : object shape (:mod:`underact.core.shapes`) and its parameters [l].
+    kind, sp : object shape (:mod:`underact.core.shapes`) and its parameters [l],
+        one row per finger frame (row 1 mirrored in x, :func:`shapes.mirrored`).
     xc, yc0 : object position [l], hand frame, where the approaching hand
         first touched it.
     travel : forward travel after first contact (scenario 1a) [l].
@@ -724,7 +733,7 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
     forces_acc = np.zeros((2, n, 4))
     tau = np.zeros(2)
     found = np.empty((4 * n + 8, 3), dtype=np.int64)
-    reach_step = 0.25 * min(sp[0], 0.2)
+    reach_step = 0.25 * min(shapes.inner_size(kind, sp[0]), 0.2)
     for f in range(2):
         for i in range(n):
             q[f, i] = hand[f, i, _REST]
@@ -743,7 +752,7 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
     for f in range(2):
         cfx = base[f, 1] * (xc - base[f, 0])
         for j in range(n):
-            g, u = _link_gap(kind, sp, q[f], hand[f], j, cfx, yc0, w.joints)
+            g, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc0, w.joints)
             if g <= 1e-9 and not (j > 0 and u <= TIP_TOLERANCE and cs[f, j - 1, _ACT] != 0.0):
                 _make_contact(f, j, kind, sp, q, hand, cs, base, xc, yc0, w.joints)
                 if record:
@@ -962,14 +971,14 @@ def _batch(scenario: int, r: Array, xc: Array, yc: Array, travel: Array, rho: Ar
     """Run :func:`grasp_kernel` over flat arrays; ``out`` columns: outcome, force, end, t3, td, a."""
     hand = np.empty((2, LINKS, 4))
     base = PAPER_BASE
-    sp = np.empty(1)
+    sp = np.empty((2, 1))
     trace = np.empty((1, len(TRACE_COLUMNS)))
     events = np.empty((1, 5))
     for i in range(r.shape[0]):
         if not live[i]:
             continue
         _paper_hand_into(hand, phi1[i], phi2[i], k_r[i], rho[i])
-        sp[0] = r[i]
+        sp[0, 0] = sp[1, 0] = r[i]
         res = grasp_kernel(scenario, shapes.CIRCLE, sp, xc[i], yc[i], travel[i], hand, base,
                            k_s[i], mu[i], limit[i], t_end[i], False, trace, events)
         out[i, 0], out[i, 1], out[i, 2] = res[0], res[1], res[2]
@@ -1019,7 +1028,7 @@ def trace_grasp(scenario: str, r: float, x_c: float, torque_ratio: float, *,
     trace = np.empty((MAX_TRACE, len(TRACE_COLUMNS)))
     events = np.empty((MAX_EVENTS, 5))
     t_end = float(actuation_end(rest2, torque_ratio))
-    args = (SCENARIO_CODES[scenario], shapes.CIRCLE, np.array([float(r)]), xc, float(y0), travel,
+    args = (SCENARIO_CODES[scenario], shapes.CIRCLE, np.full((2, 1), float(r)), xc, float(y0), travel,
             hand, base, float(skin_stiffness), float(friction), float(force_limit), t_end)
     out = grasp_kernel(*args, True, trace, events)
     return EngineTrace(int(out[0]), float(out[1]), int(first), xc, float(y0),

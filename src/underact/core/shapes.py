@@ -58,3 +58,50 @@ def project(kind: int, params: np.ndarray, cx: float, cy: float, x: float,
     """Boundary point of the object nearest to ``(x, y)``."""
     nx, ny = outward_normal(kind, params, cx, cy, x, y)
     return cx + params[0] * nx, cy + params[0] * ny
+
+
+@numba.njit(cache=True)
+def signed_distance(kind: int, params: np.ndarray, cx: float, cy: float, x: float,
+                    y: float) -> float:
+    """Signed distance [l] of ``(x, y)`` from the object (negative inside)."""
+    return np.hypot(x - cx, y - cy) - params[0]
+
+
+@numba.njit(cache=True)
+def support(kind: int, params: np.ndarray, dx: float, dy: float) -> float:
+    """Largest ``(p - reference) . d`` over the object for a unit direction ``d`` [l]."""
+    return params[0]
+
+
+@numba.njit(cache=True)
+def inner_size(kind: int, params: np.ndarray) -> float:
+    """A length no larger than the object's smallest half-width [l]."""
+    return params[0]
+
+
+@numba.njit(cache=True)
+def first_touch_height(kind: int, params: np.ndarray, xc: float, p0x: float, p0y: float,
+                       p1x: float, p1y: float) -> float:
+    """Highest height [l] of the reference point, moving down ``x = xc``, at which the object touches the segment."""
+    best = -np.inf
+    dx, dy = p1x - p0x, p1y - p0y
+    length = np.hypot(dx, dy)
+    ex, ey = dx / length, dy / length
+    nx, ny = -ey, ex
+    if ny < 0:
+        nx, ny = -nx, -ny
+    r = params[0]
+    if ex != 0.0:
+        s = (xc - p0x - r * nx) / ex
+        if 0.0 < s < length:
+            best = p0y + s * ey + r * ny
+    for px, py in ((p0x, p0y), (p1x, p1y)):
+        d = px - xc
+        if abs(d) <= r:
+            best = max(best, py + np.sqrt(r * r - d * d))
+    return best
+
+
+def mirrored(kind: int, params: np.ndarray) -> np.ndarray:
+    """Parameters of the object mirrored in ``x``."""
+    return np.array(params, dtype=float)
