@@ -4,12 +4,14 @@ cluster, and the cost of resuming an interrupted sweep. Prints two tables::
     python benchmarks/bench_scale.py                  # the full 10^8-grasp design sweep
     python benchmarks/bench_scale.py --rest 2 --xc-step 0.005   # a small check (~3.6e5 grasps)
 
-The design sweep: ``--rest`` x ``--rest`` rest angles (proximal 10..55 degrees,
-distal 20..110 degrees), the paper's 59 torque ratios and 9 sizes, x_c from 0
+The design sweep: ``--rest`` x ``--rest`` rest angles (proximal 10..35 degrees,
+distal 10..50 degrees: every pair keeps the fingertips 0.9 l apart, the largest radius), the paper's 59 torque ratios and 9 sizes, x_c from 0
 to 0.85 in steps of ``--xc-step``: 10 x 10 x 59 x 9 x 1701 = 9.0e7 grasps at
 the default step 0.0005 (the issue's "x_c step 0.005" gives 171 offsets, 9.1e6
 grasps). Each case runs in a fresh interpreter (``--case``), so start-up
-costs count and peak memory is its own.
+costs count and peak memory is its own. Both tables run the paper's chain
+(``mechanics="paper"``), the issue's million-grasps-a-second model; the contact
+engine is about 200 times slower (``bench_sweep.py``).
 
 - ``wall s``: :func:`underact.sweep.sweep_to_file` with ``reduce="quality"``,
   store creation to the consolidated ``.zarr``.
@@ -51,8 +53,8 @@ def grid(rest: int, xc_step: float) -> dict[str, object]:
     from underact.parameters import dollar_howe_2011 as dh
 
     return {"r": dh.RADII, "x_c": dh.offsets(xc_step), "torque_ratio": dh.TORQUE_RATIOS,
-            "rest_proximal": np.round(np.linspace(10, 55, rest), 6),
-            "rest_distal": np.round(np.linspace(20, 110, rest), 6)}
+            "rest_proximal": np.round(np.linspace(10, 35, rest), 6),
+            "rest_distal": np.round(np.linspace(10, 50, rest), 6)}
 
 
 def run_case(out: str, backend: str, jobs: int, address: str | None, rest: int,
@@ -62,8 +64,8 @@ def run_case(out: str, backend: str, jobs: int, address: str | None, rest: int,
 
     g = grid(rest, xc_step)
     start = time.perf_counter()
-    s = sweep_to_file(out, g.pop("r"), g.pop("x_c"), g.pop("torque_ratio"), reduce="quality",
-                      backend=backend, jobs=jobs, dask_address=address, progress=False, **g)
+    s = sweep_to_file(out, g.pop("r"), g.pop("x_c"), g.pop("torque_ratio"), reduce="quality", mechanics="paper",
+                      backend=backend, jobs=None if address else jobs, dask_address=address, progress=False, **g)
     wall = time.perf_counter() - start
     worker = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     if backend == "dask":
@@ -145,7 +147,7 @@ def sweep_args(args: argparse.Namespace, out: Path) -> list[str]:
     ratios (the CLI fixes the rest angles), on the process backend with 2 workers."""
     ratios = ",".join(f"{k:g}" for k in [0.5 + 1.5 * i / max(1, args.rest - 1) for i in range(args.rest)])
     return ["--out", str(out), "--xc-step", str(args.xc_step), "--radius", "0.1:0.9:0.1",
-            "--stiffness-ratio", ratios, "--quiet", "--jobs", "2",
+            "--stiffness-ratio", ratios, "--mechanics", "paper", "--quiet", "--jobs", "2",
             *([] if args.raw else ["--reduce", "quality"])]
 
 
