@@ -127,3 +127,175 @@ class GraspObject:
                 f"within (-{limit:.4g}, {limit:.4g}) l for radius {self.radius:g} (otherwise the object misses the hand)",
             )
 
+
+
+def _angles_deg(value: Any, name: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(name, value, "a sequence of angles in degrees") from None
+    return values
+
+
+def _per_link(name: str, value: Any, count: int) -> tuple[float, ...]:
+    try:
+        values = tuple(value) if not isinstance(value, (int, float)) else (value,) * count
+    except TypeError:
+        raise InvalidParameterError(name, value, f"{count} numbers") from None
+    if len(values) != count:
+        raise InvalidParameterError(name, value, f"{count} numbers, one per "
+                                    f"{'link' if name != 'torque_ratios' else 'distal joint'}")
+    return tuple(check(name, v) for v in values)
+
+
+@dataclass(frozen=True)
+class Finger:
+    """One finger of two or three links on spring joints, driven by the hand's one tendon.
+
+    Parameters
+    ----------
+    rest_angles : rest angle of each joint [deg]: the proximal link's from
+        the palm line in (0, 90), each other link's relative to the link
+        before it in [0, 180).
+    link_lengths : [l], proximal first, each in [0.05, 20].
+    stiffnesses : joint stiffnesses [k1], each in [0.001, 1000]; the paper's
+        ``k_r`` is the second over the first.
+    torque_ratios : the paper's ``tau_r/k_r`` of each distal joint [-], in
+        [0.001, 1000]: joint ``j`` gets ``rho_j k_j/k_1`` times the proximal torque.
+
+    The paper's finger is ``Finger()``: 25/45 deg, unit links, ``k_r = 1``,
+    ``tau_r/k_r = 1``.
+    """
+
+    rest_angles: tuple[float, ...] = paper.REST_ANGLES_DEG
+    link_lengths: tuple[float, ...] = (1.0, 1.0)
+    stiffnesses: tuple[float, ...] = (1.0, paper.STIFFNESS_RATIO)
+    torque_ratios: tuple[float, ...] = (1.0,)
+
+    def __post_init__(self) -> None:
+        angles = _angles_deg(self.rest_angles, "rest_angles")
+        n = len(angles)
+        if n not in (2, 3):
+            raise InvalidParameterError("rest_angles", self.rest_angles,
+                                        "two or three angles (one per link) in degrees")
+        checked = [check("phi1", angles[0], as_name="rest_angles")]
+        checked += [check("rest_distal", a, as_name="rest_angles") for a in angles[1:]]
+        object.__setattr__(self, "rest_angles", tuple(checked))
+        object.__setattr__(self, "link_lengths", _per_link("link_lengths", self.link_lengths, n))
+        object.__setattr__(self, "stiffnesses", _per_link("stiffnesses", self.stiffnesses, n))
+        object.__setattr__(self, "torque_ratios",
+                           _per_link("torque_ratios", self.torque_ratios, n - 1))
+
+    @property
+    def links(self) -> int:
+        """Number of links."""
+        return len(self.rest_angles)
+
+    def joints_at_rest(self) -> Any:
+        """(n + 1, 2) joint positions and fingertip at rest, finger frame [l]."""
+        import numpy as np
+
+        theta = np.cumsum(np.radians(self.rest_angles))
+        steps = np.asarray(self.link_lengths)[:, None] * np.stack([np.cos(theta), np.sin(theta)], 1)
+        return np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
+
+
+@dataclass(frozen=True)
+class Hand:
+    """Any two-finger hand of the contact engine (:mod:`underact.core.hand`).
+
+    Parameters
+    ----------
+    fingers : (finger 1, finger 2), each a :class:`Finger` with the same
+        number of links; finger 1 is on the ``+x`` side, finger 2 described
+        in its mirrored frame (equal fingers are mirror images).
+    palm_width : distance between the two base joints [l], in [0, 4]; the
+        paper's hand has one base joint (0).
+    skin_stiffness, friction, force_limit : as :class:`HandDesign`.
+
+    ``Hand()`` is the paper's hand; :meth:`from_design` converts a :class:`HandDesign`.
+    """
+
+    fingers: tuple[Finger, Finger] = (Finger(), Finger())
+    palm_width: float = 0.0
+    skin_stiffness: float = paper.SKIN_STIFFNESS
+    friction: float = paper.FRICTION
+    force_limit: float = paper.FORCE_LIMIT
+
+    def __post_init__(self) -> None:
+        fingers = tuple(self.fingers)
+        if len(fingers) != 2 or not all(isinstance(f, Finger) for f in fingers):
+            raise InvalidParameterError("fingers", self.fingers, "two Finger objects")
+        if fingers[0].links != fingers[1].links:
+            raise InvalidParameterError("fingers", f"{fingers[0].links} and {fingers[1].links} links",
+                                        "fingers of the same number of links")
+        object.__setattr__(self, "fingers", fingers)
+        for name in ("palm_width", "skin_stiffness", "friction", "force_limit"):
+            object.__setattr__(self, name, check(name, getattr(self, name)))
+        if self.fingertip_gap <= 0:
+            raise InvalidParameterError(
+                "fingers", self.fingers, "fingers whose tips stay apart at rest "
+                f"(here the fingertips are {self.fingertip_gap:.3g} l apart: the fingers cross)")
+
+    @classmethod
+    def from_design(cls, design: HandDesign, palm_width: float = 0.0) -> Hand:
+        """The paper's symmetric hand of a :class:`HandDesign`."""
+        finger = Finger(design.rest_angles, (1.0, 1.0), (1.0, design.stiffness_ratio),
+                        (design.torque_ratio,))
+        return cls((finger, finger), palm_width, design.skin_stiffness, design.friction,
+                   design.force_limit)
+
+    @classmethod
+    def symmetric(cls, finger: Finger, palm_width: float = 0.0, **kwargs: float) -> Hand:
+        """Two mirror-image fingers ``finger``."""
+        return cls((finger, finger), palm_width, **kwargs)
+
+    @property
+    def links(self) -> int:
+        """Links per finger."""
+        return self.fingers[0].links
+
+    @property
+    def symmetric_hand(self) -> bool:
+        """Whether the two fingers are mirror images (results then mirror-symmetric in ``x_c``)."""
+        return self.fingers[0] == self.fingers[1]
+
+    def tips(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Fingertips at rest, hand frame [l]."""
+        out = []
+        for f, sign in ((0, 1.0), (1, -1.0)):
+            tip = self.fingers[f].joints_at_rest()[-1]
+            out.append((sign * (0.5 * self.palm_width + tip[0]), float(tip[1])))
+        return out[0], out[1]
+
+    @property
+    def fingertip_gap(self) -> float:
+        """Distance in ``x`` between the fingertips at rest [l]."""
+        (x1, _), (x2, _) = self.tips()
+        return x1 - x2
+
+    @property
+    def reach(self) -> float:
+        """Largest ``|x|`` of any point of the hand at rest [l]."""
+        reach = 0.5 * self.palm_width
+        for finger in self.fingers:
+            reach = max(reach, 0.5 * self.palm_width + float(finger.joints_at_rest()[:, 0].max()))
+        return reach
+
+    def core_arrays(self) -> tuple[Any, Any, Any]:
+        """``(hand, base, rho)`` of :func:`underact.core.hand.hand_batch` (radians, core units)."""
+        import numpy as np
+
+        from .core import hand as core_hand
+
+        lengths = [f.link_lengths for f in self.fingers]
+        rest = np.radians([f.rest_angles for f in self.fingers])
+        stiff = [f.stiffnesses for f in self.fingers]
+        rho = np.array([f.torque_ratios for f in self.fingers])
+        hand, base = core_hand.hand_arrays(lengths, rest, stiff, rho, self.palm_width)
+        return hand, base, rho
+
+    def engine_options(self) -> dict[str, float]:
+        """Skin, friction and force limit as keyword arguments of the core."""
+        return {"skin_stiffness": self.skin_stiffness, "friction": self.friction,
+                "force_limit": self.force_limit}

@@ -53,7 +53,7 @@ from .core.quality import largest_contiguous_range, run_length
 from .errors import Interrupted, InvalidParameterError
 from .io import check_output
 from .parameters import dollar_howe_2011 as dh
-from .validation import BACKENDS, PARAMETERS, check_sweep, parse_grid
+from .validation import BACKENDS, MAX_STORE_GRASPS, PARAMETERS, check_sweep, parse_grid
 from .validation import sweep_values as _grid
 
 __all__ = ["BACKENDS", "PARAMETERS", "parse_grid", "sweep"]
@@ -287,12 +287,14 @@ def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
          side_contact: str | Sequence[str] = "fail",
          distal_force: str | Sequence[str] = "derived",
          chunk_size: int | None = None,
-         whole_x_c: bool = False) -> Plan:
+         whole_x_c: bool = False,
+         max_grasps: int | None = None) -> Plan:
     """Validate a sweep request and cut its grid into chunks (parameters of :func:`sweep`).
 
     ``whole_x_c`` keeps the whole ``x_c`` axis (and the whole torque-ratio
     axis) in every chunk even if longer than ``chunk_size``: a quality
-    reduction needs each design and size whole.
+    reduction needs each design and size whole. ``max_grasps``: the largest
+    grid accepted (default :data:`underact.validation.MAX_GRASPS`).
     """
     choices = {name: _choice(name, v) for name, v in
                dict(scenario=scenario, mechanics=mechanics, side_contact=side_contact,
@@ -302,7 +304,7 @@ def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
                   stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness,
                   friction=friction, force_limit=force_limit)
     grids = {name: _grid(name, v) for name, v in values.items()}
-    check_sweep(choices, grids)
+    check_sweep(choices, grids, max_grasps=max_grasps)
     if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(chunk_size, int)
                                    or chunk_size < 1):
         raise InvalidParameterError("chunk_size", chunk_size, "None (automatic) or an integer >= 1")
@@ -710,7 +712,8 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
     if reduce is not None and reduce not in REDUCTIONS:
         raise InvalidParameterError("reduce", reduce, f"one of {', '.join(REDUCTIONS)} or None")
     red = (reduction or Reduction()) if reduce else None
-    p = plan(r, x_c, torque_ratio, chunk_size=chunk_size, whole_x_c=red is not None, **parameters)
+    p = plan(r, x_c, torque_ratio, chunk_size=chunk_size, whole_x_c=red is not None,
+             max_grasps=MAX_STORE_GRASPS, **parameters)
     if red is not None and "x_c" not in p.axes:
         raise InvalidParameterError("x_c", x_c, "swept (a sequence) to reduce over it")
     check_engine(backend, jobs, dask_address)

@@ -48,7 +48,19 @@ anything, not where results look odd:
 * ``link_length`` l in [1e-4, 10] m, ``proximal_stiffness``/``distal_stiffness``
   in [1e-6, 1e4] N m/rad, SI ``skin_stiffness`` > 0 N/m: micro-grippers to
   industrial hands; zero is refused, never replaced by a default.
-* Grids: at most :data:`MAX_GRASPS` grasps per sweep, checked before any
+* Any hand (:class:`underact.design.Hand`): ``link_lengths`` in [0.05, 20] l
+  (the unit is any length, conventionally finger 1's proximal link; a link
+  below 1/20 of it is a knuckle, not a link); ``stiffnesses`` in [1e-3, 1e3]
+  k1 and ``torque_ratios`` in [1e-3, 1e3] as the paper's ratios; rest angles
+  as ``phi1`` for the proximal joint and ``phi2`` for every other
+  (``rest_distal``); ``palm_width`` in [0, 4] l (two hands' reach); two or
+  three links per finger; the fingertips apart at rest.
+* Object shapes (:mod:`underact.objects`): semi-axes in [0.001, 2) l as
+  radii; polygon vertices within 2 l of the reference point, convex, at
+  least three; ``corner_radius`` in [1e-6, 2] l (every shape's corners are
+  rounded: a skin contact needs a normal).
+* Grids: at most :data:`MAX_GRASPS` grasps per sweep held in memory and
+  :data:`MAX_STORE_GRASPS` per sweep written to a store, checked before any
   array is allocated, with the time and memory it would take.
 * ``jobs``: an integer >= 1; more than the available cores is capped to them
   (with a note): extra processes only compete for the same cores.
@@ -69,6 +81,10 @@ from .errors import InvalidParameterError
 
 #: Largest grid of one sweep [grasps]: 1 GB of results, minutes on a laptop.
 MAX_GRASPS = 100_000_000
+#: Largest grid of one sweep written chunk by chunk to a store
+#: (:func:`underact.sweep.sweep_to_file`), whose memory is bounded by a chunk:
+#: 10^10 grasps, days on a laptop and hours on a cluster.
+MAX_STORE_GRASPS = 10_000_000_000
 #: Serial cost of one grasp of the paper's chain [s] (benchmarks/bench_sweep.py,
 #: scenario 1 on the paper grid: 3.7 us) and memory of its results [bytes]:
 #: outcome (1), success (1) and max_force (8), plus the evaluation buffers (9).
@@ -156,6 +172,14 @@ LIMITS: dict[str, Limit] = {lim.name: lim for lim in (
     _limit("force_limit", "--force-limit", "k1/l", 1e-6, 1e6),
     _limit("sigma", "--sigma", "l", 1e-3, 1e3),
     _limit("x_t", "--targets", "l", -2.0, 2.0),
+    _limit("link_lengths", "--link-lengths", "l", 0.05, 20.0),
+    _limit("stiffnesses", "--stiffnesses", "k1", 1e-3, 1e3),
+    _limit("torque_ratios", "--torque-ratios", "", 1e-3, 1e3),
+    _limit("rest_distal", "--rest-angles", "deg", 0.0, 180.0, high_open=True),
+    _limit("palm_width", "--palm-width", "l", 0.0, 4.0),
+    _limit("semi_axis", "--axes", "l", 1e-3, 2.0, high_open=True),
+    _limit("corner_radius", "--corner-radius", "l", 1e-6, 2.0),
+    _limit("vertex", "--vertices", "l", -2.0, 2.0),
     _limit("link_length", "--link-length", "m", 1e-4, 10.0),
     _limit("proximal_stiffness", "--proximal-stiffness", "N m/rad", 1e-6, 1e4),
     _limit("distal_stiffness", "--distal-stiffness", "N m/rad", 1e-6, 1e4),
@@ -336,11 +360,13 @@ def estimate(grasps: float, jobs: int = 1) -> str:
             f"core{'s' if jobs > 1 else ''} and {_size(grasps * BYTES_PER_GRASP)} of memory")
 
 
-def check_grid_size(grasps: int, jobs: int = 1, name: str = "grid") -> None:
-    """Refuse a sweep of more than :data:`MAX_GRASPS` grasps, with its cost."""
-    if grasps > MAX_GRASPS:
+def check_grid_size(grasps: int, jobs: int = 1, name: str = "grid", *,
+                    limit: int | None = None) -> None:
+    """Refuse a sweep of more than ``limit`` (default :data:`MAX_GRASPS`) grasps, with its cost."""
+    limit = MAX_GRASPS if limit is None else limit
+    if grasps > limit:
         raise InvalidParameterError(name, f"{grasps:,} grasps",
-                                    f"at most {MAX_GRASPS:,} grasps per sweep ({estimate(grasps, jobs)}); "
+                                    f"at most {limit:,} grasps per sweep ({estimate(grasps, jobs)}); "
                                     "split it or use coarser steps")
 
 
@@ -390,13 +416,14 @@ def check_engine(jobs: object, backend: object, dask_address: object = None) -> 
 
 
 def check_sweep(choices: Mapping[str, str | Sequence[str]],
-                grids: Mapping[str, NDArray[np.float64] | float]) -> None:
+                grids: Mapping[str, NDArray[np.float64] | float], *,
+                max_grasps: int | None = None) -> None:
     """Checks across the parameters of one sweep, before any work.
 
     * travel > 0 only when every scenario is 1a (the others ignore it);
     * every rest-angle pair keeps the fingertips apart, and every radius
       passes between the fingertips of every swept hand (as for one grasp);
-    * the grid has at most :data:`MAX_GRASPS` grasps.
+    * the grid has at most ``max_grasps`` (default :data:`MAX_GRASPS`) grasps.
     """
     scenarios = [choices["scenario"]] if isinstance(choices["scenario"], str) else list(choices["scenario"])
     travel = np.atleast_1d(grids["travel"])
@@ -412,7 +439,7 @@ def check_sweep(choices: Mapping[str, str | Sequence[str]],
     check_fits(float(np.max(grids["r"])), gap, "r", f" with rest angles {phi1:g}/{phi2:g} deg")
     n = math.prod(np.size(v) for v in grids.values())
     n *= math.prod(1 if isinstance(v, str) else len(v) for v in choices.values())
-    check_grid_size(n)
+    check_grid_size(n, limit=max_grasps)
 
 
 def hand_reach(phi1: float, phi2: float) -> float:

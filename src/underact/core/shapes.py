@@ -23,7 +23,9 @@ import numba
 import numpy as np
 
 CIRCLE = 0
-SHAPE_NAMES = ("circle",)
+ELLIPSE = 1
+POLYGON = 2
+SHAPE_NAMES = ("circle", "ellipse", "polygon")
 
 
 @numba.njit(cache=True)
