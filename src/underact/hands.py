@@ -134,6 +134,12 @@ class HandGrasp:
                 "events": [[p, name] for p, name in self.events],
                 "trace": {"columns": list(self.columns), "rows": self.rows.tolist()}}
 
+    def plot(self, **kwargs: Any) -> Any:
+        """Draw the grasp and its force history (see :func:`underact.figures.hand.plot_hand_grasp`)."""
+        from .figures.hand import plot_hand_grasp
+
+        return plot_hand_grasp(self, **kwargs)
+
 
 def _mask_links(mask: int, n: int) -> tuple[tuple[int, int], ...]:
     return tuple((b // n + 1, b % n + 1) for b in range(2 * n) if mask >> b & 1)

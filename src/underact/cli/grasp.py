@@ -1,25 +1,33 @@
-"""``underact grasp``: simulate one grasp and print, save or draw it."""
+"""``underact grasp``: simulate one grasp and print, save or draw it.
+
+The paper's hand on a circle by default (:func:`underact.simulate.simulate`);
+any hand on any object (:func:`underact.hands.grasp`, the contact engine)
+when an option of :mod:`underact.cli._hand` is given (``--object``,
+``--palm-width``, ``--link-lengths``, ``--stiffnesses``, ``--torque-ratios``,
+finger 2's ``--rest-angles2``... or three rest angles).
+"""
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any, get_args
 
 import typer
 
 from ..core.options import DEFAULT_MECHANICS
-from ..design import GraspObject, HandDesign
+from ..design import Finger, GraspObject, Hand, HandDesign
 from ..errors import InvalidParameterError
 from ..io import replacing, write_text
 from ..parameters import dollar_howe_2011 as paper
 from ..simulate import GraspResult, simulate
 from ..units import HandHardware
 from ..validation import check, parse_rest_angles
+from . import _hand
 from ._app import (
     DistalForce,
     Mechanics,
-    RestAngles,
     Scenario,
     SideContact,
     app,
@@ -27,6 +35,9 @@ from ._app import (
     cli_errors,
     number,
 )
+
+if TYPE_CHECKING:
+    from ..hands import HandGrasp
 
 
 def summary(result: GraspResult, hardware: HandHardware | None = None) -> str:
@@ -74,10 +85,134 @@ def hardware_of(hand: HandDesign, link_length: str | None,
 paper_hardware = HandHardware()
 
 
+#: Options of any hand and object, by parameter name: giving any runs :func:`underact.hands.grasp`.
+HAND_OPTIONS = ("object_", "palm_width", "link_lengths", "stiffnesses", "torque_ratios",
+                "rest_angles2", "link_lengths2", "stiffnesses2", "torque_ratios2")
+#: The flags of :data:`HAND_OPTIONS` (for the messages that name them).
+HAND_FLAGS = ("--object", "--palm-width", "--link-lengths", "--stiffnesses", "--torque-ratios",
+              "--rest-angles2", "--link-lengths2", "--stiffnesses2", "--torque-ratios2")
+
+
+def _finger(rest_angles: str, link_lengths: str | None, stiffnesses: str | None,
+            torque_ratios: str | None, torque_ratio: float, stiffness_ratio: float) -> Finger:
+    """A finger of option texts (:func:`underact.cli._hand.finger`); without ``--stiffnesses``
+    its joints are ``1, k_r, k_r...`` [k1] (``--stiffness-ratio``), without ``--torque-ratios``
+    each distal joint's ratio is ``--torque-ratio``."""
+    n = len(rest_angles.split(","))
+    if stiffnesses is None:
+        stiffnesses = ",".join(["1"] + [repr(stiffness_ratio)] * (n - 1))
+    if torque_ratios is None:
+        torque_ratios = ",".join([repr(torque_ratio)] * (n - 1))
+    return _hand.finger(rest_angles, link_lengths, stiffnesses, torque_ratios)
+
+
+def general_hand(texts: dict[str, str | None], palm_width: str | None, *, torque_ratio: float,
+                 stiffness_ratio: float, skin_stiffness: float, friction: float,
+                 force_limit: float) -> Hand:
+    """The :class:`~underact.design.Hand` of the command's option texts.
+
+    ``texts`` holds ``rest_angles``, ``link_lengths``, ``stiffnesses``,
+    ``torque_ratios`` and the same names with ``2`` (finger 2's; None:
+    finger 1's). A bad finger-2 value is named by its ``...2`` flag.
+    """
+    names = ("rest_angles", "link_lengths", "stiffnesses", "torque_ratios")
+    scalars = {"torque_ratio": torque_ratio, "stiffness_ratio": stiffness_ratio}
+    first = {k: texts[k] for k in names}
+    f1 = _finger(first["rest_angles"] or "25,45", first["link_lengths"], first["stiffnesses"],
+                 first["torque_ratios"], **scalars)
+    given = {k: texts[k + "2"] for k in names if texts.get(k + "2") is not None}
+    f2 = f1
+    if given:
+        second = {**first, **given}
+        try:
+            f2 = _finger(second["rest_angles"] or "25,45", second["link_lengths"],
+                         second["stiffnesses"], second["torque_ratios"], **scalars)
+        except InvalidParameterError as exc:
+            if exc.name in given:
+                raise InvalidParameterError("--" + exc.name.replace("_", "-") + "2", exc.value,
+                                            exc.allowed) from None
+            raise
+    width = 0.0 if palm_width is None else check("palm_width", palm_width)
+    try:
+        return Hand((f1, f2), width, skin_stiffness, friction, force_limit)
+    except InvalidParameterError as exc:
+        if exc.name == "fingers" and f1.links != f2.links and "rest_angles" in given:
+            raise InvalidParameterError("--rest-angles2", texts["rest_angles2"],
+                                        f"{f1.links} angles, as many as finger 1's links") from None
+        raise
+
+
+def _values(values: tuple[float, ...], unit: str = "") -> str:
+    return "/".join(f"{v:g}" for v in values) + unit
+
+
+def hand_summary(result: HandGrasp, hardware: HandHardware | None = None, travel: float = 0.0) -> str:
+    """A readable multi-line summary of a grasp of any hand (forces also in newtons with ``hardware``)."""
+    h = result.hand
+    simulated = math.isfinite(result.max_force)
+    force = f"{result.max_force:.4g}" if simulated else "not simulated"
+    mirror = "mirror images" if h.symmetric_hand else "two different fingers"
+    lines = [
+        f"underact {_version()} - scenario {result.scenario} grasp of any hand (units: l, k1, k1/l)",
+        f"  object       {result.shape.label}, x_c/l = {result.offset:g}"
+        + (f", travel y/l = {travel:g}" if result.scenario == "1a" else ""),
+        f"  hand         {h.links} links per finger, palm width {h.palm_width:g} l, {mirror}"
+        + (" (the paper's hand)" if h == Hand() else "")
+        + f"; k_s = {h.skin_stiffness:g}, mu = {h.friction:g}",
+    ]
+    for k, f in enumerate(h.fingers if not h.symmetric_hand else h.fingers[:1]):
+        name = f"finger {k + 1}" if not h.symmetric_hand else "each finger"
+        lines.append(f"    {name:<12} rest angles {_values(f.rest_angles, ' deg')}, "
+                     f"links {_values(f.link_lengths)} l, stiffnesses {_values(f.stiffnesses)} k1, "
+                     f"tau_r/k_r {_values(f.torque_ratios)}")
+    if math.isfinite(result.contact_height):
+        touched = "the palm" if not result.rows.size else f"finger {result.first_finger + 1}"
+        lines.append(f"  first contact {touched}, object at height y_c/l = {result.contact_height:.4g}")
+    else:
+        lines.append("  first contact none (the object misses the hand)")
+    lines += [
+        f"  outcome      {result.outcome.name.lower()} ({'success' if result.success else 'failure'})",
+        f"  max F_Ru l/k1 {force} (limit {h.force_limit:g})",
+    ]
+    if hardware is not None and simulated:
+        lines.append(
+            f"  in hardware  l = {hardware.link_length * 1e3:g} mm, k1 = {hardware.proximal_stiffness:g} N m/rad: "
+            f"x_c = {hardware.to_metres(result.offset) * 1e3:.4g} mm, "
+            f"max F_Ru = {hardware.to_newtons(result.max_force):.4g} N "
+            f"(limit {hardware.to_newtons(h.force_limit):.4g} N)")
+    contacts = ", ".join(f"finger {f} link {j}" for f, j in result.final_contacts) or "none"
+    lines.append(f"  final contacts {contacts}")
+    if result.events:
+        lines.append("  events (tau/k1):")
+        lines += [f"    {p:8.4f}  {name}" for p, name in result.events]
+    return "\n".join(lines)
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+def _given(ctx: typer.Context, name: str) -> bool:
+    """Whether option ``name`` was given on the command line (not left at its default)."""
+    source = ctx.get_parameter_source(name)
+    return source is not None and source.name in ("COMMANDLINE", "ENVIRONMENT", "PROMPT")
+
+
+def _refuse_both(ctx: typer.Context, name: str, flag: str, value: str, other: str, why: str) -> None:
+    if _given(ctx, name):
+        raise InvalidParameterError(flag, value, f"left out with {other} ({why})")
+
+
 @app.command(epilog="Examples:\n\n\b\n  underact grasp -r 0.5 --xc 0.1 --torque-ratio 1.5\n"
                     "  underact grasp -r 0.7 --scenario 2 --json\n"
-                    "  underact grasp -r 0.5 --xc 0.1 --link-length 0.075 --proximal-stiffness 0.1")
+                    "  underact grasp -r 0.5 --xc 0.1 --link-length 0.075 --proximal-stiffness 0.1\n"
+                    "  underact grasp --object ellipse:0.6,0.35,20 --palm-width 0.3 --xc 0.1\n"
+                    "  underact grasp --rest-angles 25,30,30 --link-lengths 0.7,0.7,0.6 --object polygon:6,0.5\n"
+                    "  underact grasp -r 0.45 --xc -0.25 --rest-angles2 35,40 --link-lengths2 1.2,0.9")
 def grasp(
+    ctx: typer.Context,
     radius: Annotated[str, number("object_radius")] = "0.5",
     xc: Annotated[str, typer.Option("--xc", metavar="NUMBER",
                                     help="Object offset from the centerline x_c/l [l]; the object "
@@ -86,7 +221,7 @@ def grasp(
     scenario: Scenario = "1",
     mechanics: Mechanics = DEFAULT_MECHANICS,
     travel: Annotated[str, number("travel")] = "0",
-    rest_angles: RestAngles = "25,45",
+    rest_angles: _hand.RestAngles = "25,45",
     stiffness_ratio: Annotated[str, number("stiffness_ratio")] = f"{paper.STIFFNESS_RATIO:g}",
     friction: Annotated[str, number("friction")] = f"{paper.FRICTION:g}",
     skin_stiffness: Annotated[str, number("skin_stiffness")] = f"{paper.SKIN_STIFFNESS:g}",
@@ -110,8 +245,24 @@ def grasp(
         "--proximal-stiffness", metavar="NUMBER",
         help="Proximal joint stiffness k1 [N m/rad], in [1e-6, 1e4], to report in SI units "
              "(default with --link-length: 0.1).")] = None,
+    object_: Annotated[str | None, get_args(_hand.ObjectOption)[1]] = None,
+    palm_width: Annotated[str | None, get_args(_hand.PalmWidth)[1]] = None,
+    link_lengths: Annotated[str | None, get_args(_hand.LinkLengths)[1]] = None,
+    stiffnesses: Annotated[str | None, get_args(_hand.Stiffnesses)[1]] = None,
+    torque_ratios: Annotated[str | None, get_args(_hand.TorqueRatios)[1]] = None,
+    rest_angles2: _hand.RestAngles2 = None,
+    link_lengths2: _hand.LinkLengths2 = None,
+    stiffnesses2: _hand.Stiffnesses2 = None,
+    torque_ratios2: _hand.TorqueRatios2 = None,
 ) -> None:
-    """Simulate one quasi-static grasp of a circular object (Dollar & Howe 2011, Section 2)."""
+    """Simulate one quasi-static grasp (Dollar & Howe 2011, Section 2): the paper's hand on a
+    circle, or any hand on any object with --object, --palm-width, --link-lengths,
+    --stiffnesses, --torque-ratios, finger 2's --rest-angles2... or three rest angles (the
+    contact engine)."""
+    options = locals()
+    if any(options[name] is not None for name in HAND_OPTIONS) or len(rest_angles.split(",")) == 3:
+        _grasp_any_hand(ctx, options)
+        return
     with cli_errors():
         hand = HandDesign(
             rest_angles=parse_rest_angles(rest_angles), torque_ratio=check("torque_ratio", torque_ratio),
@@ -158,4 +309,87 @@ def grasp(
 
         animate_grasp(result, animate, frames=frames)
         if not as_json:
+            typer.echo(f"  animation written to {animate}")
+
+
+def _grasp_any_hand(ctx: typer.Context, o: dict[str, Any]) -> None:
+    """``underact grasp`` for any hand (:func:`underact.hands.grasp`) from its options ``o``."""
+    from ..hands import grasp as hand_grasp
+    from ..objects import Circle
+
+    flags = {**_hand.FLAGS, "x_c": "--xc", "object_offset": "--xc"}
+    if o["object_"] is None:
+        flags.update(object_radius="--radius", radius="--radius")
+    out, plot, animate = o["out"], o["plot"], o["animate"]
+    with cli_errors(flags):
+        if o["mechanics"] != "contacts":
+            check_mechanics(o["mechanics"])
+            given = [f for n, f in zip(HAND_OPTIONS, HAND_FLAGS, strict=True) if o[n] is not None]
+            raise InvalidParameterError(
+                "--mechanics", o["mechanics"],
+                f"contacts with {', '.join(given) or 'three rest angles'} (the paper's chain "
+                "grasps a circle with the paper's hand only)")
+        for name, flag in (("side_contact", "--side-contact"), ("distal_force", "--distal-force")):
+            if _given(ctx, name) and o[name] != {"side_contact": "fail", "distal_force": "derived"}[name]:
+                raise InvalidParameterError(flag, o[name], "left at its default with the contact engine "
+                                            "(a rule of the paper's chain)")
+        if o["object_"] is not None:
+            _refuse_both(ctx, "radius", "--radius", o["radius"], "--object", "the object is --object's")
+        if o["torque_ratios"] is not None:
+            _refuse_both(ctx, "torque_ratio", "--torque-ratio", o["torque_ratio"], "--torque-ratios",
+                         "which sets each distal joint's ratio")
+        if o["stiffnesses"] is not None:
+            _refuse_both(ctx, "stiffness_ratio", "--stiffness-ratio", o["stiffness_ratio"],
+                         "--stiffnesses", "which sets each joint's stiffness")
+        scenario = o["scenario"]
+        travel = check("travel", o["travel"])
+        offset = check("object_offset", o["xc"])
+        hand = general_hand(
+            {k: o[k] for k in ("rest_angles", "link_lengths", "stiffnesses", "torque_ratios",
+                               "rest_angles2", "link_lengths2", "stiffnesses2", "torque_ratios2")},
+            o["palm_width"], torque_ratio=check("torque_ratio", o["torque_ratio"]),
+            stiffness_ratio=check("stiffness_ratio", o["stiffness_ratio"]),
+            skin_stiffness=check("skin_stiffness", o["skin_stiffness"]),
+            friction=check("friction", o["friction"]), force_limit=check("force_limit", o["force_limit"]))
+        shape = (_hand.build_object(o["object_"]) if o["object_"] is not None
+                 else Circle(check("object_radius", o["radius"])))
+        hardware = hardware_of(HandDesign(stiffness_ratio=check("stiffness_ratio", o["stiffness_ratio"]),
+                                          skin_stiffness=hand.skin_stiffness),
+                               o["link_length"], o["proximal_stiffness"])
+        for name, path in (("out", out), ("plot", plot), ("animate", animate)):
+            if path is not None and not path.parent.is_dir():
+                raise InvalidParameterError(name, str(path), "a file in an existing folder")
+        if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
+            raise InvalidParameterError("plot", str(plot), "a file name ending in .png or .svg")
+        if animate is not None:
+            from ..figures.animation import check_animation_file
+
+            check_animation_file(animate, o["frames"])
+        result = hand_grasp(hand, shape, offset, scenario, travel=travel)
+    record = {**result.to_dict(), "travel": travel, "mechanics": "contacts", "success": result.success}
+    if hardware is not None and record["max_unbalanced_force"] is not None:
+        record["hardware"] = {"link_length_m": hardware.link_length,
+                              "proximal_stiffness_Nm_per_rad": hardware.proximal_stiffness,
+                              "max_force_N": hardware.to_newtons(result.max_force)}
+    if o["as_json"]:
+        typer.echo(json.dumps({k: v for k, v in record.items() if k != "trace"}, indent=2, allow_nan=False))
+    else:
+        typer.echo(hand_summary(result, hardware, travel))
+    if out is not None:
+        write_text(json.dumps(record, indent=1, allow_nan=False), out)
+    if plot is not None:
+        from ..figures import metadata
+
+        fig = result.plot()
+        parameters = {k: v for k, v in record.items() if k not in ("trace", "events")}
+        with replacing(plot) as tmp:
+            fig.savefig(tmp, metadata=metadata(plot.suffix.lstrip(".").lower(),
+                                               f"grasp of any hand: {json.dumps(parameters)}"))
+        if not o["as_json"]:
+            typer.echo(f"  plot written to {plot}")
+    if animate is not None:
+        from ..figures.animation import animate_grasp
+
+        animate_grasp(result, animate, frames=o["frames"])
+        if not o["as_json"]:
             typer.echo(f"  animation written to {animate}")

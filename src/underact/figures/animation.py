@@ -1,9 +1,12 @@
 """Animations of one grasp: the closing sequence, the forces growing, the events labelled.
 
-Each frame is one instant of :class:`underact.figures.grasp.SummaryDrawing`,
-the drawing of the still figure (:func:`underact.figures.grasp.draw_summary`),
-with one arrow scale for the whole grasp, so the last frame is the still
-drawing of the final state (``underact grasp --plot``). GIF files are written
+Each frame is one instant of a :class:`underact.figures.grasp.SummaryDrawing`,
+the drawing of the still figure: :func:`underact.figures.grasp.draw_summary`
+for the paper's hand (:class:`~underact.simulate.GraspResult`),
+:class:`underact.figures.hand.HandDrawing` for any hand
+(:class:`~underact.hands.HandGrasp`), with one arrow scale for the whole
+grasp, so the last frame is the still drawing of the final state
+(``underact grasp --plot``). GIF files are written
 with Pillow (the fixed parts of the figure are drawn once, only each instant's
 artists per frame), MP4 files with ffmpeg when it is installed.
 """
@@ -16,15 +19,19 @@ from typing import TYPE_CHECKING
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import animation
+from matplotlib.figure import Figure
+from numpy.typing import ArrayLike
 from PIL import Image
 
-from .. import __version__
 from ..errors import InvalidParameterError
 from ..parameters.dollar_howe_2011 import CITATION
 from .grasp import SUMMARY_SIZE, SummaryDrawing
 
 if TYPE_CHECKING:
+    from ..hands import HandGrasp
     from ..simulate import GraspResult
+
+    Grasp = GraspResult | HandGrasp
 
 #: Animation file formats by suffix.
 FORMATS = ("gif", "mp4")
@@ -33,13 +40,39 @@ FRAMES = 30
 FPS = 10
 
 
-def frame_indices(result: GraspResult, frames: int) -> np.ndarray:
+def summary_drawing(fig: Figure, result: Grasp, scale: float | None = None) -> SummaryDrawing:
+    """The drawing of ``result`` on ``fig``: the paper hand's summary for a
+    :class:`~underact.simulate.GraspResult`, :class:`~underact.figures.hand.HandDrawing` for a
+    :class:`~underact.hands.HandGrasp`."""
+    from ..hands import HandGrasp
+
+    if isinstance(result, HandGrasp):
+        from .hand import HandDrawing
+
+        return HandDrawing(fig, result, scale)
+    return SummaryDrawing(fig, result, scale)
+
+
+def frame_indices(result: Grasp | ArrayLike, frames: int) -> np.ndarray:
     """Trace samples drawn by ``frames`` frames: evenly spaced in progress, first and final state included.
 
-    The trace has the contact events among its samples, so each frame shows
-    the nearest sample at or after its instant.
+    ``result`` is a grasp or the progress [k1] of its samples. The trace has
+    the contact events among its samples, so each frame shows the nearest
+    sample at or after its instant.
     """
-    progress = result.trace.progress
+    from ..hands import HandGrasp
+    from ..simulate import GraspResult
+
+    if isinstance(result, HandGrasp):
+        from .hand import instants
+
+        progress = instants(result)[:, result.columns.index("progress")]
+    elif isinstance(result, GraspResult):
+        progress = np.asarray(result.trace.progress)
+    else:
+        progress = np.asarray(result, dtype=float)
+    if np.any(np.diff(progress) < 0):  # a travel then an actuation, each from 0 (scenario 1a)
+        progress = np.cumsum(np.r_[0.0, np.maximum(np.diff(progress), 0.0)])
     targets = np.linspace(0.0, float(progress[-1]), frames)
     index = np.minimum(np.searchsorted(progress, targets), progress.size - 1)
     index[-1] = progress.size - 1
@@ -91,13 +124,14 @@ def _gif_frames(drawing: SummaryDrawing, index: np.ndarray) -> list[Image.Image]
     return frames
 
 
-def animate_grasp(result: GraspResult, path: Path | str, *, frames: int = FRAMES, fps: int = FPS,
+def animate_grasp(result: Grasp, path: Path | str, *, frames: int = FRAMES, fps: int = FPS,
                   dpi: float | None = None) -> Path:
     """Write an animation of ``result``'s closing sequence to ``path`` (.gif, or .mp4 with ffmpeg).
 
     Parameters
     ----------
-    result : the simulated grasp.
+    result : the simulated grasp: the paper hand's
+        (:func:`underact.simulate.simulate`) or any hand's (:func:`underact.hands.grasp`).
     path : output file; its suffix picks the format.
     frames : number of frames (>= 1), evenly spaced over the actuation.
     fps : frames per second (>= 1).
@@ -118,11 +152,10 @@ def animate_grasp(result: GraspResult, path: Path | str, *, frames: int = FRAMES
         or .mp4 (or .mp4 without ffmpeg).
     """
     path = check_animation_file(path, frames, fps)
-    parameters = result.to_dict(trace=False)["parameters"]
-    comment = f"underact {__version__} grasp animation, scenario {result.scenario}: {parameters}"
-    index = frame_indices(result, int(frames))
     fig = plt.figure(figsize=SUMMARY_SIZE, dpi=dpi)
-    drawing = SummaryDrawing(fig, result)
+    drawing = summary_drawing(fig, result)
+    comment = drawing.comment()
+    index = frame_indices(drawing.progress, int(frames))
     if _format(path) == "gif":
         images = _gif_frames(drawing, index)
         images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0,

@@ -11,6 +11,7 @@ the still ``--plot`` is its last instant, each animation frame one instant.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -36,6 +37,8 @@ FORCE_COLOUR = "#c0392b"
 ARROW_LENGTH = 0.4
 #: Size of the summary figure (grasp beside force history) [in].
 SUMMARY_SIZE = (10.0, 4.5)
+#: Look of the object (a patch's keyword arguments).
+OBJECT_STYLE: dict[str, Any] = {"fc": "#f2d7a6", "ec": "#8a6d3b", "lw": 1.5, "alpha": 0.9}
 
 
 def hand_points(angles: np.ndarray, side: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
@@ -84,10 +87,15 @@ def _index(result: GraspResult, index: int) -> int:
     return index % n
 
 
+def last_event(events: Sequence[tuple[float, str]], progress: float) -> str:
+    """Name of the last of ``events`` (progress [k1], name) reached at ``progress`` ("" if none)."""
+    reached = [name for p, name in events if p <= progress]
+    return reached[-1] if reached else ""
+
+
 def latest_event(result: GraspResult, progress: float) -> str:
     """Name of the last event of ``result`` reached at ``progress`` [k1] ("" if none)."""
-    reached = [e.name for e in result.events if e.progress <= progress]
-    return reached[-1] if reached else ""
+    return last_event([(e.progress, e.name) for e in result.events], progress)
 
 
 def grasp_scene(result: GraspResult, index: int = -1) -> GraspScene:
@@ -135,14 +143,15 @@ def _title(result: GraspResult) -> str:
             f"scenario {result.scenario}\n{result.outcome.name.lower()}, max F_Ru l/k1 = {peak}")
 
 
-def grasp_axes(ax: Axes, result: GraspResult) -> None:
-    """The parts of the grasp drawing that stay put: palm line, limits, ticks, labels, title."""
+def scene_axes(ax: Axes, title: str, xlim: tuple[float, float], ylim: tuple[float, float]) -> None:
+    """The fixed frame of a drawing of a hand: the palm line (``y = 0``) with the palm's side
+    shaded below it, equal scales, limits [l], ticks every link length, labels and ``title``."""
     ax.axhline(0.0, color="0.6", lw=1, zorder=0)
-    ax.fill_between([-2.2, 2.2], -0.12, 0.0, color="0.9", zorder=0)
-    ax.set_title(_title(result), fontsize=9)
+    ax.fill_between([xlim[0] - 0.1, xlim[1] + 0.1], -0.12, 0.0, color="0.9", zorder=0)
+    ax.set_title(title, fontsize=9)
     ax.set_aspect("equal")
-    ax.set_xlim(-2.1, 2.1)
-    ax.set_ylim(-0.15, max(2.1, result.object_center[1] + result.obj.radius + 0.1))
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
     # Ticks every link length: drawing tick labels is most of a frame's cost.
     ax.xaxis.set_major_locator(MultipleLocator(1.0))
     ax.yaxis.set_major_locator(MultipleLocator(1.0))
@@ -150,23 +159,50 @@ def grasp_axes(ax: Axes, result: GraspResult) -> None:
     ax.set_ylabel("y / l")
 
 
+def grasp_axes(ax: Axes, result: GraspResult) -> None:
+    """The parts of the grasp drawing that stay put: palm line, limits, ticks, labels, title."""
+    scene_axes(ax, _title(result), (-2.1, 2.1),
+               (-0.15, max(2.1, result.object_center[1] + result.obj.radius + 0.1)))
+
+
+def draw_fingers(ax: Axes, fingers: Sequence[np.ndarray] | np.ndarray, colours: Sequence[str] = FINGER_COLOURS,
+                 labels: Sequence[str] = ("finger 1", "finger 2"), **style: Any) -> list[Artist]:
+    """Each finger's links as one thick line through its (m, 2) joints and tip [l], with a white
+    dot on each joint; ``style`` overrides the line's look. Returns the artists, each finger's
+    line then its joints."""
+    artists: list[Artist] = []
+    line = {"lw": 4, "solid_capstyle": "round", **style}
+    for pts, colour, label in zip(fingers, colours, labels, strict=True):
+        artists += ax.plot(pts[:, 0], pts[:, 1], "-", color=colour, label=label, **line)
+        artists += ax.plot(pts[:-1, 0], pts[:-1, 1], "o", color="white", mec=colour, ms=7, mew=2,
+                           alpha=style.get("alpha"), zorder=style.get("zorder"))
+    return artists
+
+
+def draw_arrows(ax: Axes, arrows: Sequence[tuple[np.ndarray, np.ndarray, str, float]],
+                scale: float) -> list[Artist]:
+    """Force arrows ``(start [l], force [k1/l], colour, line width)``, ``scale`` [l per k1/l] long."""
+    return [ax.annotate("", xy=tuple(start + scale * force), xytext=tuple(start),
+                        arrowprops={"arrowstyle": "-|>", "color": colour, "lw": width})
+            for start, force, colour, width in arrows]
+
+
+def instant_label(ax: Axes, progress: float, event: str) -> Artist:
+    """The instant's progress [k1] and latest event, in the top left corner."""
+    return ax.text(0.02, 0.98, f"τ/k1 = {progress:.3f}\n{event}", transform=ax.transAxes,
+                   va="top", ha="left", fontsize=8, color="0.25")
+
+
 def grasp_instant(ax: Axes, result: GraspResult, index: int, scale: float) -> list[Artist]:
     """Draw the hand, the object and the forces at trace sample ``index``; return the artists."""
     scene = grasp_scene(result, index)
-    artists: list[Artist] = [ax.add_patch(Circle(tuple(scene.centre), scene.radius, fc="#f2d7a6",
-                                                 ec="#8a6d3b", lw=1.5, alpha=0.9))]
-    for pts, colour, label in ((scene.finger1, FINGER_COLOURS[0], "finger 1"),
-                               (scene.finger2, FINGER_COLOURS[1], "finger 2")):
-        artists += ax.plot(pts[:, 0], pts[:, 1], "-", color=colour, lw=4, solid_capstyle="round", label=label)
-        artists += ax.plot(pts[:2, 0], pts[:2, 1], "o", color="white", mec=colour, ms=7, mew=2)
+    artists: list[Artist] = [ax.add_patch(Circle(tuple(scene.centre), scene.radius, **OBJECT_STYLE))]
+    artists += draw_fingers(ax, (scene.finger1, scene.finger2))
     arrows = [(point, force, FORCE_COLOUR, 1.5) for _, point, force in scene.contacts]
     if np.linalg.norm(scene.force) > 0:
         arrows.append((scene.centre, scene.force, "black", 2.0))
-    for start, force, colour, width in arrows:
-        artists.append(ax.annotate("", xy=tuple(start + scale * force), xytext=tuple(start),
-                                   arrowprops={"arrowstyle": "-|>", "color": colour, "lw": width}))
-    artists.append(ax.text(0.02, 0.98, f"τ/k1 = {scene.progress:.3f}\n{scene.event}",
-                           transform=ax.transAxes, va="top", ha="left", fontsize=8, color="0.25"))
+    artists += draw_arrows(ax, arrows, scale)
+    artists.append(instant_label(ax, scene.progress, scene.event))
     return artists
 
 
@@ -199,22 +235,54 @@ def _history_top(result: GraspResult) -> float:
     return max(float(np.max(t.force_magnitude)), float(np.max(t.normal)), result.hand.force_limit)
 
 
-def history_axes(ax: Axes, result: GraspResult) -> Legend:
-    """The parts of the force history that stay put: limits of the whole grasp, the force limit,
-    labels and the legend (returned)."""
-    t = result.trace
-    handles = [Line2D([], [], color="black", lw=2, label="|F_Ru| l/k1")]
-    handles += [Line2D([], [], lw=1, color=colour, label=f"F_N link {k + 1}")
-                for k, colour in enumerate(LINK_COLOURS) if np.any(t.normal[:, k] > 0)]
-    handles.append(ax.axhline(result.hand.force_limit, color=FORCE_COLOUR, ls="--", lw=1, label="force limit"))
-    end, top = max(float(t.progress[-1]), 1e-3), _history_top(result)
+def history_frame(ax: Axes, curves: Sequence[tuple[str, str, float]], force_limit: float,
+                  end: float, top: float, xlabel: str) -> Legend:
+    """The fixed frame of a force history: limits (progress up to ``end`` [k1], forces up to
+    ``top`` [k1/l]), the force limit, labels and a legend of ``curves`` (label, colour, line
+    width), which is returned."""
+    handles: list[Artist] = [Line2D([], [], color=colour, lw=width, label=label)
+                             for label, colour, width in curves]
+    handles.append(ax.axhline(force_limit, color=FORCE_COLOUR, ls="--", lw=1, label="force limit"))
+    end = max(end, 1e-3)
     ax.set_xlim(-0.02 * end, end * 1.02)
     ax.set_ylim(-0.03 * top, 1.08 * top)
     ax.xaxis.set_major_locator(MaxNLocator(5))
     ax.yaxis.set_major_locator(MaxNLocator(5))
-    ax.set_xlabel("actuator torque τ/k1 (finger 2 proximal) [rad]")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("force [k1/l]")
     return ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.03, 0.92))
+
+
+def mark_events(ax: Axes, events: Sequence[tuple[float, str]], progress: float,
+                top: float) -> list[Artist]:
+    """A vertical line and a label at each of ``events`` (progress [k1], name) reached at
+    ``progress``, labels hanging from ``top`` [k1/l]; events at the same progress share one
+    line and one label (their names joined by " / ")."""
+    groups: list[tuple[float, list[str]]] = []
+    for p, name in events:
+        if p > progress:
+            continue
+        if groups and abs(p - groups[-1][0]) <= 1e-9 * max(1.0, abs(p)):
+            groups[-1][1].append(name)
+        else:
+            groups.append((p, [name]))
+    artists: list[Artist] = []
+    for p, names in groups:
+        artists.append(ax.axvline(p, color="0.7", lw=0.8))
+        artists.append(ax.text(p, top, " " + " / ".join(names), rotation=90, va="top", fontsize=7,
+                               color="0.4"))
+    return artists
+
+
+def history_axes(ax: Axes, result: GraspResult) -> Legend:
+    """The parts of the force history that stay put: limits of the whole grasp, the force limit,
+    labels and the legend (returned)."""
+    t = result.trace
+    curves = [("|F_Ru| l/k1", "black", 2.0)]
+    curves += [(f"F_N link {k + 1}", colour, 1.0)
+               for k, colour in enumerate(LINK_COLOURS) if np.any(t.normal[:, k] > 0)]
+    return history_frame(ax, curves, result.hand.force_limit, float(t.progress[-1]),
+                         _history_top(result), "actuator torque τ/k1 (finger 2 proximal) [rad]")
 
 
 def history_instant(ax: Axes, result: GraspResult, index: int) -> list[Artist]:
@@ -222,13 +290,8 @@ def history_instant(ax: Axes, result: GraspResult, index: int) -> list[Artist]:
     i = _index(result, index)
     t = result.trace
     upto = slice(0, i + 1)
-    artists: list[Artist] = []
-    top = 1.08 * _history_top(result)
-    for e in result.events:
-        if e.progress <= t.progress[i]:
-            artists.append(ax.axvline(e.progress, color="0.7", lw=0.8))
-            artists.append(ax.text(e.progress, top, " " + e.name, rotation=90, va="top", fontsize=7,
-                                   color="0.4"))
+    artists = mark_events(ax, [(e.progress, e.name) for e in result.events], float(t.progress[i]),
+                          1.08 * _history_top(result))
     artists += ax.plot(t.progress[upto], t.force_magnitude[upto], color="black", lw=2)
     for k, colour in enumerate(LINK_COLOURS):
         if np.any(t.normal[:, k] > 0):
@@ -260,25 +323,58 @@ class SummaryDrawing:
 
     The axes, limits, labels and legend are drawn once (fixed layout, no
     layout engine); :meth:`show` replaces the artists of one instant. The
-    still figure is one instant (the last); an animation shows one per frame.
+    still figure is one instant (the last); an animation shows one per frame
+    (:mod:`underact.figures.animation` animates any subclass: one that
+    overrides :attr:`progress`, :meth:`comment`, :meth:`default_scale`,
+    :meth:`draw_fixed` and :meth:`draw_instant` draws another kind of grasp,
+    as :class:`underact.figures.hand.HandDrawing` does).
     """
 
-    def __init__(self, fig: Figure, result: GraspResult, scale: float | None = None) -> None:
+    def __init__(self, fig: Figure, result: Any, scale: float | None = None,
+                 axes: Sequence[Axes] | None = None) -> None:
         self.fig, self.result = fig, result
-        self.scale = force_scale(result) if scale is None else scale
-        self.grasp_ax, self.history_ax = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.1, 1]})
-        fig.subplots_adjust(left=0.06, right=0.98, bottom=0.12, top=0.88, wspace=0.2)
-        grasp_axes(self.grasp_ax, result)
+        self.scale = self.default_scale() if scale is None else scale
+        if axes is None:
+            axes = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.1, 1]})
+            fig.subplots_adjust(left=0.06, right=0.98, bottom=0.12, top=0.88, wspace=0.2)
+        #: The grasp's axes and the force history's (``axes``, or two new ones beside each other).
+        self.grasp_ax: Axes = axes[0]
+        self.history_ax: Axes = axes[1]
         #: Drawn above the instant's curves, so redrawn after them when only those are drawn.
-        self.legend = history_axes(self.history_ax, result)
+        self.legend = self.draw_fixed()
         self.artists: list[Artist] = []
+
+    @property
+    def progress(self) -> np.ndarray:
+        """Progress [k1] of each instant that :meth:`show` can draw."""
+        return np.asarray(self.result.trace.progress)
+
+    def comment(self) -> str:
+        """What an animation file records about the grasp: version and parameters."""
+        from .. import __version__
+
+        parameters = self.result.to_dict(trace=False)["parameters"]
+        return f"underact {__version__} grasp animation, scenario {self.result.scenario}: {parameters}"
+
+    def default_scale(self) -> float:
+        """Arrow scale [l per k1/l] of the whole grasp (:func:`force_scale`)."""
+        return force_scale(self.result)
+
+    def draw_fixed(self) -> Legend:
+        """Draw what stays put on both axes; return the history's legend."""
+        grasp_axes(self.grasp_ax, self.result)
+        return history_axes(self.history_ax, self.result)
+
+    def draw_instant(self, index: int) -> list[Artist]:
+        """Draw instant ``index`` on both axes; return its artists."""
+        return (grasp_instant(self.grasp_ax, self.result, index, self.scale)
+                + history_instant(self.history_ax, self.result, index))
 
     def show(self, index: int) -> list[Artist]:
         """Replace the instant drawn by trace sample ``index``; return its artists, in drawing order."""
         for artist in self.artists:
             artist.remove()
-        self.artists = (grasp_instant(self.grasp_ax, self.result, index, self.scale)
-                        + history_instant(self.history_ax, self.result, index))
+        self.artists = self.draw_instant(index)
         return sorted(self.artists, key=lambda a: a.get_zorder()) + [self.legend]
 
 
