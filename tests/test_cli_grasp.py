@@ -70,3 +70,103 @@ def test_grasp_in_hardware_units():
     assert out.returncode == 0, out.stderr
     d = json.loads(out.stdout)
     assert d["hardware"]["max_force_N"] == pytest.approx(d["max_force"] * 0.1 / 0.075, rel=1e-12)
+
+
+# --------------------------------------------------------------------------- any hand
+
+
+def test_palm_width_ellipse_grasp(tmp_path):
+    png = tmp_path / "palm.png"
+    out = run("grasp", "--palm-width", "0.3", "--object", "ellipse:0.6,0.35,20", "--xc", "0.1",
+              "--plot", str(png))
+    assert out.returncode == 0, out.stderr
+    assert "any hand" in out.stdout and "palm width 0.3 l" in out.stdout
+    assert "ellipse 0.6x0.35 at 20 deg" in out.stdout
+    for key in ("outcome", "max F_Ru", "first contact finger", "final contacts", "events"):
+        assert key in out.stdout
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and b"underact " in data and b"palm_width" in data
+
+
+def test_three_link_grasp_json():
+    out = run("grasp", "--rest-angles", "25,30,30", "--link-lengths", "0.7,0.7,0.6",
+              "--object", "polygon:6,0.5", "--xc", "0.1", "--json")
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
+    fingers = json.loads(d["hand"]["fingers"])
+    assert [f["rest_angles_deg"] for f in fingers] == [[25.0, 30.0, 30.0]] * 2
+    assert fingers[0]["torque_ratios"] == [1.0, 1.0] and fingers[0]["stiffnesses"] == [1.0, 1.0, 1.0]
+    assert d["object"] == "6-gon" and d["mechanics"] == "contacts" and "trace" not in d
+    assert d["success"] == (d["outcome"] == "success")
+
+
+def test_json_file_round_trips(tmp_path):
+    """The file holds what the grasp of its own parameters gives again, trace included."""
+    from underact.design import Finger, Hand
+    from underact.hands import grasp
+
+    path = tmp_path / "grasp.json"
+    out = run("grasp", "--palm-width", "0.2", "--rest-angles2", "30,40", "--link-lengths2", "1.1,0.9",
+              "-r", "0.45", "--xc", "-0.1", "--torque-ratio", "1.5", "--out", str(path))
+    assert out.returncode == 0, out.stderr
+    d = json.loads(path.read_text())
+    fingers = [Finger(f["rest_angles_deg"], f["link_lengths"], f["stiffnesses"], f["torque_ratios"])
+               for f in json.loads(d["hand"]["fingers"])]
+    assert [f.torque_ratios for f in fingers] == [(1.5,), (1.5,)]  # --torque-ratio sets both fingers
+    h = d["hand"]
+    hand = Hand(tuple(fingers), h["palm_width"], h["skin_stiffness"], h["friction"], h["force_limit"])
+    again = json.loads(json.dumps(grasp(hand, d["shape_params"][0], d["offset"], d["scenario"]).to_dict()))
+    assert {k: v for k, v in d.items() if k not in ("travel", "mechanics", "success")} == again
+    assert d["trace"]["rows"] and d["underact_version"]
+
+
+def test_paper_hand_through_either_path_agrees():
+    """--palm-width 0 is the paper's hand: the same engine result as the paper path's contacts."""
+    old = json.loads(run("grasp", "-r", "0.5", "--xc", "0.1", "--json").stdout)
+    new = json.loads(run("grasp", "-r", "0.5", "--xc", "0.1", "--palm-width", "0", "--json").stdout)
+    assert new["outcome"] == old["outcome"]
+    assert new["max_unbalanced_force"] == pytest.approx(old["max_force"], rel=1e-12)
+
+
+def test_torque_ratio_is_the_distal_ratio():
+    one = json.loads(run("grasp", "--palm-width", "0.1", "--torque-ratio", "1.7", "--json").stdout)
+    many = json.loads(run("grasp", "--palm-width", "0.1", "--torque-ratios", "1.7", "--json").stdout)
+    assert one == many
+
+
+def test_any_hand_animation(tmp_path):
+    gif = tmp_path / "grasp.gif"
+    out = run("grasp", "--palm-width", "0.3", "--xc", "0.1", "--animate", str(gif), "--frames", "3")
+    assert out.returncode == 0, out.stderr
+    assert "animation written" in out.stdout and gif.read_bytes()[:3] == b"GIF"
+
+
+@pytest.mark.parametrize(
+    ("args", "name"),
+    [
+        (["--palm-width", "-1"], "--palm-width"),
+        (["--palm-width", "x"], "--palm-width"),
+        (["--object", "ellipse:0.5"], "--object"),
+        (["--object", "blob:1"], "--object"),
+        (["--object", "ellipse:0.5,-0.3"], "--object"),
+        (["--palm-width", "0.2", "--mechanics", "paper"], "--mechanics"),
+        (["--object", "circle:0.5", "--radius", "0.4"], "--radius"),
+        (["--torque-ratios", "1", "--torque-ratio", "2"], "--torque-ratio"),
+        (["--stiffnesses", "1,1", "--stiffness-ratio", "2"], "--stiffness-ratio"),
+        (["--link-lengths", "1,0"], "--link-lengths"),
+        (["--link-lengths2", "1,x"], "--link-lengths2"),
+        (["--rest-angles2", "25,45,10"], "--rest-angles2"),
+        (["--rest-angles", "25,30,30", "--link-lengths", "1,1"], "--link-lengths"),
+        (["--rest-angles", "25,30,30,30"], "--rest-angles"),
+        (["--palm-width", "0.2", "--xc", "9"], "--xc"),
+        (["--palm-width", "0.2", "--side-contact", "wrap"], "--side-contact"),
+        (["--palm-width", "0.2", "--travel", "0.2"], "travel"),
+        (["--palm-width", "0.2", "--plot", "x.pdf"], "--plot"),
+    ],
+)
+def test_any_hand_bad_input_is_one_line(args, name):
+    out = run("grasp", *args)
+    assert out.returncode == 2, out.stdout
+    assert "Traceback" not in out.stderr
+    lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and name in lines[0], lines
