@@ -281,9 +281,14 @@ def hand_force_scale(result: HandGrasp) -> float:
 
 
 def hand_label(hand: Hand) -> str:
-    """A short name of ``hand``: ``paper hand`` or its links, palm width and asymmetry."""
-    if hand == Hand():
-        return "paper hand"
+    """A short name of ``hand``: ``paper hand`` (with its torque and stiffness ratios where not
+    the paper's 1) or its links, palm width and asymmetry."""
+    f = hand.fingers[0]
+    if (hand.symmetric_hand and hand.palm_width == 0 and f.rest_angles == Finger().rest_angles
+            and f.link_lengths == (1.0, 1.0) and f.stiffnesses[0] == 1.0):
+        extra = [f"τr/kr = {f.torque_ratios[0]:g}"] if f.torque_ratios[0] != 1 else []
+        extra += [f"kr = {f.stiffnesses[1]:g}"] if f.stiffnesses[1] != 1 else []
+        return ", ".join(["paper hand", *extra])
     label = f"{hand.links} links, palm {hand.palm_width:g} l"
     return label if hand.symmetric_hand else label + ", asymmetric"
 
