@@ -126,14 +126,19 @@ def test_ellipse_outline_drawn_at_its_position(angle, half):
     np.testing.assert_allclose((X / 0.6) ** 2 + (Y / 0.3) ** 2, 1.0, atol=1e-9)
 
 
-def test_polygon_outline_holds_its_corners():
+def test_polygon_outline_at_its_position():
+    """A hexagon of corners on radius 0.5, rounded by 0.01, at (-0.1, 0.6): every outline point
+    is 0.01 from the sharp hexagon's sides (the rounded shape is the points within 0.01 of it)."""
     hexagon = regular_polygon(6, 0.5, 0.0, corner_radius=0.01)
     (patch,) = draw_object(hexagon, -0.1, 0.6)
     xy = patch.get_xy() - [-0.1, 0.6]
-    r = np.hypot(xy[:, 0], xy[:, 1])
-    # the rounded hexagon lies between its inscribed circle and corners, rounding included
-    assert r.max() == pytest.approx(0.5 + 0.01, abs=1e-6)
-    assert r.min() == pytest.approx(0.5 * math.cos(math.pi / 6) + 0.01, abs=1e-6)
+    corners = np.array(hexagon.vertices)
+    a, b = corners, np.roll(corners, -1, axis=0)
+    d = b - a
+    u = np.clip(np.einsum("pkj,kj->pk", xy[:, None, :] - a, d) / np.einsum("kj,kj->k", d, d), 0.0, 1.0)
+    nearest = a + u[..., None] * d
+    gap = np.hypot(*(xy[:, None, :] - nearest).transpose(2, 0, 1)).min(axis=1)
+    np.testing.assert_allclose(gap, 0.01, atol=1e-9)
 
 
 def test_link_colours_extend_the_paper_hand_colours():

@@ -454,16 +454,20 @@ def plot_hand_grasp(result: HandGrasp, ax: Axes | Sequence[Axes] | None = None, 
 
 
 def gallery_grasps() -> list[HandGrasp]:
-    """The grasps of the docs' gallery (docs/img/any-hand.png): the paper hand on a circle, a palm
-    of 0.3 l on an ellipse, an asymmetric hand off centre, a three-link hand on a hexagon."""
+    """The grasps of the docs' gallery (docs/img/any-hand.png), each a success: the paper hand
+    (τr/kr = 1.6) on a circle, a palm of 0.3 l on an ellipse, an asymmetric hand off centre, a
+    three-link hand on a hexagon."""
+    from ..design import HandDesign
     from ..hands import grasp
 
-    three = Finger((25.0, 30.0, 30.0), (0.7, 0.7, 0.6), (1.0, 1.0, 1.0), (1.0, 1.0))
-    uneven = Hand((Finger((25.0, 45.0)), Finger((35.0, 40.0), (1.2, 0.9), (1.0, 1.5), (1.3,))))
-    return [grasp(Hand(), Circle(0.5), 0.1),
-            grasp(Hand.symmetric(Finger(), 0.3), Ellipse(0.6, 0.35, 20.0), 0.1),
-            grasp(uneven, Circle(0.45), -0.25),
-            grasp(Hand.symmetric(three, 0.2), regular_polygon(6, 0.5), 0.1)]
+    uneven = Hand((Finger((25.0, 45.0), torque_ratios=(2.0,)),
+                   Finger((35.0, 45.0), (1.2, 0.8), torque_ratios=(2.0,))))
+    palm = Hand.symmetric(Finger(torque_ratios=(2.5,)), 0.3)
+    three = Hand.symmetric(Finger((25.0, 30.0, 30.0), (0.7, 0.7, 0.6), (1.0, 1.0, 1.0), (1.0, 1.0)))
+    return [grasp(Hand.from_design(HandDesign(torque_ratio=1.6)), Circle(0.5), 0.3),
+            grasp(palm, Ellipse(0.7, 0.45, -20.0), 0.15),
+            grasp(uneven, Circle(0.5), -0.25),
+            grasp(three, regular_polygon(6, 0.6), 0.2)]
 
 
 def gallery(results: Sequence[HandGrasp] | None = None, *, fig: Figure | None = None,
