@@ -74,6 +74,18 @@ GRASP = {
     "--proximal-stiffness": grids(["0.1", "0", "1"]),
     "--json": st.none(),
     "--bogus": numbers(),
+    # any hand and object (underact.hands.grasp)
+    "--object": st.one_of(st.sampled_from(["circle:0.5", "ellipse:0.6,0.35,20", "polygon:6,0.5",
+                                           "square:0.4", "0.5", "ellipse:0.5", "blob:1", ""]),
+                          st.builds(lambda kind, values: f"{kind}:{values}",
+                                    st.sampled_from(["circle", "ellipse", "polygon", "square"]),
+                                    st.lists(numbers(), min_size=1, max_size=3).map(",".join))),
+    "--palm-width": grids(["0", "0.3", "4", "-1"]),
+    "--link-lengths": grids(["1,1", "0.7,0.7,0.6", "1,0"]),
+    "--stiffnesses": grids(["1,1", "1,2", "1,1,1"]),
+    "--torque-ratios": grids(["1", "1.5", "1,1"]),
+    "--rest-angles2": grids(["30,40", "25,30,30"]),
+    "--link-lengths2": grids(["1.2,0.9", "1,1,1"]),
 }
 SWEEP = {
     **HAND,
