@@ -7,7 +7,7 @@ import math
 import numba
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull, QhullError
 
@@ -390,6 +390,7 @@ def test_polygon_distance_against_brute_force(poly, p):
 
 @HSET
 @given(shapes_any, points, points)
+@example((P, np.array([3.0, 0.25, 0.0, 0.3, 0.3, 0.3, 0.0, 0.5])), (0.0, 0.0), (0.0, 0.25))  # below a corner
 def test_normal_is_the_gradient_and_projection_is_nearest(shape, ref, p):
     """outward_normal is the finite-difference gradient of signed_distance (off the inner ridge);
     project(p) is on the boundary and p - project(p) is sd(p) times the normal."""
@@ -406,13 +407,15 @@ def test_normal_is_the_gradient_and_projection_is_nearest(shape, ref, p):
     h = 1e-6
     near = [shapes.outward_normal(kind, params, *ref, x + ex, y + ey)
             for ex, ey in ((h, 0), (-h, 0), (0, h), (0, -h))]
-    smooth = all(abs(qx - nx) + abs(qy - ny) < 1e-4 for qx, qy in near)
-    assume(smooth)
+    spread = max(abs(qx - nx) + abs(qy - ny) for qx, qy in near)
+    assume(spread < 1e-4)  # off the inner ridge, where the gradient jumps
     gx = (shapes.signed_distance(kind, params, *ref, x + h, y)
           - shapes.signed_distance(kind, params, *ref, x - h, y)) / (2 * h)
     gy = (shapes.signed_distance(kind, params, *ref, x, y + h)
           - shapes.signed_distance(kind, params, *ref, x, y - h)) / (2 * h)
-    assert (gx, gy) == pytest.approx((nx, ny), abs=1e-6)
+    # a central difference is the gradient's mean over [p - h, p + h]: within its spread there
+    # (the gradient is only Lipschitz where a side meets a rounded corner)
+    assert (gx, gy) == pytest.approx((nx, ny), abs=1e-7 + spread)
 
 
 @HSET
@@ -465,9 +468,9 @@ def test_mirrored_shape(shape, p, seg, xc):
     x, y = p
     assert shapes.signed_distance(kind, mir, 0.0, 0.0, -x, y) == pytest.approx(
         shapes.signed_distance(kind, params, 0.0, 0.0, x, y), abs=1e-13)
-    nx, ny = shapes.outward_normal(kind, params, 0.0, 0.0, x, y)
-    mx, my = shapes.outward_normal(kind, mir, 0.0, 0.0, -x, y)
-    if shapes.signed_distance(kind, params, 0.0, 0.0, x, y) > 1e-6:  # unique nearest point
+    if shapes.signed_distance(kind, params, 0.0, 0.0, x, y) > 1e-6:  # a unique nearest point
+        nx, ny = shapes.outward_normal(kind, params, 0.0, 0.0, x, y)
+        mx, my = shapes.outward_normal(kind, mir, 0.0, 0.0, -x, y)
         assert (mx, my) == pytest.approx((-nx, ny), abs=1e-9)
     (a0, a1), (b0, b1) = seg
     assert shapes.segment_gap(kind, mir, 0.0, 0.0, -a0, a1, -b0, b1)[0] == pytest.approx(
