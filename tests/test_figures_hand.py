@@ -273,3 +273,20 @@ def test_gallery_has_four_panels():
     titles = [ax.get_title() for ax in shown]
     assert "paper hand" in titles[0] and "ellipse" in titles[1]
     assert "asymmetric" in titles[2] and "6-gon" in titles[3] and "3 links" in titles[3]
+
+
+def test_contact_arrows_start_on_an_ellipse():
+    """The palm hand on an ellipse 0.7 x 0.45 turned -20 deg: each red arrow starts on it."""
+    shape = Ellipse(0.7, 0.45, -20.0)
+    g = grasp(Hand.symmetric(Finger(torque_ratios=(2.5,)), 0.3), shape, 0.15)
+    fig, ax = plt.subplots()
+    plot_hand_grasp(g, ax=ax)
+    red = [a for a in _arrows(ax) if a.arrow_patch.get_edgecolor()[:3] == to_rgb(FORCE_COLOUR)]
+    forces = g.rows[-1, [g.columns.index(f"f{i}{c}") for i in range(1, 5) for c in "xy"]].reshape(4, 2)
+    assert len(red) == np.count_nonzero(np.any(forces, axis=1)) > 0  # a link made at the end has no force yet
+    yc = g.rows[-1, g.columns.index("yc")]
+    t = math.radians(shape.angle)
+    for arrow in red:
+        d = np.array(arrow.xyann) - [g.offset, yc]
+        X, Y = d @ [math.cos(t), math.sin(t)], d @ [-math.sin(t), math.cos(t)]
+        assert (X / 0.7) ** 2 + (Y / 0.45) ** 2 == pytest.approx(1.0, abs=1e-6)

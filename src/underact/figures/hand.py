@@ -147,14 +147,7 @@ def draw_hand(hand: Hand, q: ArrayLike | None = None, ax: Axes | None = None, *,
 
 def outline(shape: Shape, x: float = 0.0, y: float = 0.0, n: int = OUTLINE_POINTS) -> np.ndarray:
     """``n`` points [l] of ``shape``'s boundary, counter-clockwise, with its reference point at (x, y)."""
-    if hasattr(core_shapes, "outline"):
-        points = core_shapes.outline(int(shape.kind), shape.params, n)
-    elif shape.kind == core_shapes.CIRCLE:  # until the shapes' outlines are in core
-        t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-        points = shape.params[0] * np.stack([np.cos(t), np.sin(t)], axis=-1)
-    else:
-        raise NotImplementedError(f"no outline of {shape.label} yet")
-    return points + np.array([x, y], dtype=float)
+    return core_shapes.outline(int(shape.kind), shape.params, n) + np.array([x, y], dtype=float)
 
 
 def draw_object(shape: Shape, x: float, y: float, ax: Axes | None = None, **style: Any) -> list[Artist]:
