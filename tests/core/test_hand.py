@@ -162,3 +162,64 @@ def test_three_link_free_finger_follows_its_torque_ratios():
         ratio = 1.0 if j == 0 else rho[1, j - 1] * stiff[1, j] / stiff[1, 0]
         expect = rest[1, j] + tau * ratio / stiff[1, j]
         assert np.allclose(rows[:, cols[f"q{4 + j}"]], expect, atol=1e-12)
+
+
+def test_round_ellipse_is_the_circle():
+    """An ellipse of equal semi-axes, at any angle, grasps as the circle of that radius."""
+    hand, base = paper_arrays(1.2, palm=0.1)
+    xc = np.arange(-1.0, 1.0001, 0.1)
+    c = circle_batch("1", hand, base, 1.2, 0.5, xc)
+    for angle in (0.0, 0.7):
+        e = ch.hand_batch("1", hand, base, 1.2, shapes.ELLIPSE,
+                          shapes.ellipse_params(0.5, 0.5, angle), xc)
+        assert np.array_equal(e.outcome, c.outcome)
+        assert np.allclose(e.max_force, c.max_force, rtol=1e-9, atol=1e-12, equal_nan=True)
+
+
+def square(half: float, rc: float):
+    v = np.array([[half, half], [-half, half], [-half, -half], [half, -half]])
+    return shapes.polygon_params(v, rc)
+
+
+def test_square_first_contact_and_envelopment_by_hand():
+    """A square of half-width h = 0.4 (corners rounded by rc = 0.01) at the centre of the
+    paper's hand (tau_r/k_r = 1, k_r = 1, k_s = 1000).
+
+    First contact: its bottom corners meet the proximal links (lines y = +-x tan phi1 through
+    the base joint) when the rounded corner at (h, y_c - h) is rc from the line:
+    y_c = h (1 + tan phi1) + rc / cos phi1 = 0.4 * 1.466308 + 0.011034 = 0.597557, on both
+    fingers at once (links 1 and 3), at a = h cos phi1 + (y_c - h) sin phi1 = 0.44601 from
+    the base joint.
+
+    Closing: the proximal links press on the corners (turning Delta psi = F_N / (a k_s) into
+    the skin), so F_N = (tau - Delta psi) / a; the distal links swing freely,
+    q2 = phi2 + tau, until each touches a top corner, whose centre C = (h, y_c + h)
+    = (0.4, 0.997557) is at d = |C - J| = 0.76608 from the knuckle J in direction
+    alpha = 131.36 deg: the link's absolute angle is then alpha - asin(rc / d) = 130.61 deg
+    = phi1 + Delta psi + q2, so tau = 130.61 - 25 - 45 deg - Delta psi = 1.0527 rad
+    (Delta psi = 0.0053). Four contacts, normals down-right, down-left and up: enveloped by
+    links 1, 2, 3, 4. The unbalanced force is the proximal links' wedge push,
+    2 F_N cos phi1 = 2 (1.0527 - 0.0053) / 0.44601 * 0.90631 = 4.257 up and 0 sideways: over
+    the force limit 1 (force_limit).
+    """
+    hand, base = paper_arrays(1.0)
+    sp, _ = ch.shape_rows(shapes.POLYGON, square(0.4, 0.01))
+    y, f, feature = ch.first_touch(shapes.POLYGON, sp, hand, base, 0.0, np.empty((3, 2)))
+    assert y == pytest.approx(0.4 * (1 + np.tan(PHI1)) + 0.01 / np.cos(PHI1), abs=1e-12)
+    assert y == pytest.approx(0.597557, abs=1e-6)
+    a = 0.4 * np.cos(PHI1) + (y - 0.4) * np.sin(PHI1)
+    jx, jy = np.cos(PHI1), np.sin(PHI1)
+    d = np.hypot(0.4 - jx, y + 0.4 - jy)
+    theta = np.arctan2(y + 0.4 - jy, 0.4 - jx) - np.arcsin(0.01 / d)
+    dpsi = 0.0053
+    tau = theta - PHI1 - PHI2 - dpsi
+    force = 2 * (tau - dpsi) / a * np.cos(PHI1)
+    assert (tau, force) == pytest.approx((1.0527, 4.257), abs=2e-3)
+    g = ch.hand_batch("1", hand, base, 1.0, shapes.POLYGON, square(0.4, 0.01), [0.0])
+    assert g.outcome[0] == Outcome.FORCE_LIMIT
+    assert g.final_contacts[0] == 0b1111
+    assert g.end_progress[0] == pytest.approx(tau, rel=3e-3)
+    assert g.max_force[0] == pytest.approx(force, rel=3e-3)
+    t = ch.hand_trace("1", hand, base, 1.0, shapes.POLYGON, square(0.4, 0.01), 0.0)
+    cols = {c: k for k, c in enumerate(en.trace_columns(2))}
+    assert abs(t.rows[-1, cols["fx"]]) < 1e-9
