@@ -45,6 +45,12 @@ anything, not where results look odd:
 * ``x_t`` targets on the hand: ``|x_t|`` at most the hand's reach at rest
   (1.248 l for the paper's hand, never more than 2 l; the paper's targets
   reach 0.85).
+* Design search (:mod:`underact.objectset`, :mod:`underact.optimize`):
+  ``x_c_step`` in [0.001, 0.5] l (the grid of the successful range: below
+  1e-3 l a design costs thousands of grasps per object, above 0.5 l the range
+  is one or two points); ``range_weight`` w in [0, 1] (range against force;
+  the paper's Q is w = 1/2); object ``weights`` positive and finite
+  (frequencies, normalised to sum to 1).
 * ``link_length`` l in [1e-4, 10] m, ``proximal_stiffness``/``distal_stiffness``
   in [1e-6, 1e4] N m/rad, SI ``skin_stiffness`` > 0 N/m: micro-grippers to
   industrial hands; zero is refused, never replaced by a default.
@@ -180,6 +186,9 @@ LIMITS: dict[str, Limit] = {lim.name: lim for lim in (
     _limit("semi_axis", "--axes", "l", 1e-3, 2.0, high_open=True),
     _limit("corner_radius", "--corner-radius", "l", 1e-6, 2.0),
     _limit("vertex", "--vertices", "l", -2.0, 2.0),
+    _limit("x_c_step", "--xc-step", "l", 1e-3, 0.5),
+    _limit("range_weight", "--range-weight", "", 0.0, 1.0),
+    _limit("object_weight", "--weights", "", 0.0, math.inf, low_open=True, high_open=True),
     _limit("link_length", "--link-length", "m", 1e-4, 10.0),
     _limit("proximal_stiffness", "--proximal-stiffness", "N m/rad", 1e-6, 1e4),
     _limit("distal_stiffness", "--distal-stiffness", "N m/rad", 1e-6, 1e4),

@@ -233,3 +233,142 @@ def overall_quality(q_range: ArrayLike, q_force: ArrayLike) -> Array:
     with np.errstate(invalid="ignore", divide="ignore"):
         q = q_range / q_force
     return np.where(q_range == 0, 0.0, q)
+
+
+# --- Two-sided ranges: hands that are not mirror symmetric -------------------------------
+
+
+def contiguous_run(mask: ArrayLike, anchor: int) -> tuple[int, int]:
+    """Start and stop (exclusive) of the run of accepted grasps that contains ``anchor``.
+
+    The generalisation of :func:`run_length` to a grid on both sides of the
+    centre: for a hand that is not mirror symmetric the successful range is an
+    interval ``[x_lo, x_hi]`` whose ends are found separately. Example:
+    ``mask = [F, T, T, T, F, T]`` with ``anchor = 2`` gives ``(1, 4)``.
+
+    Parameters
+    ----------
+    mask : array_like of bool
+        Accepted grasps along an increasing 1-D grid of offsets.
+    anchor : int
+        Index of the grid point the run must contain (the centre, ``x_c = 0``).
+
+    Returns
+    -------
+    (int, int)
+        ``start, stop`` with ``mask[start:stop]`` all True; ``(anchor, anchor)``
+        (empty) when ``mask[anchor]`` is False.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    if mask.ndim != 1 or not 0 <= anchor < mask.size:
+        raise InvalidParameterError("anchor", anchor, f"an index of the 1-D grid [0, {mask.size})")
+    if not mask[anchor]:
+        return anchor, anchor
+    rejected = np.flatnonzero(~mask)
+    below, above = rejected[rejected < anchor], rejected[rejected > anchor]
+    start = int(below[-1]) + 1 if below.size else 0
+    stop = int(above[0]) if above.size else mask.size
+    return start, stop
+
+
+def interval_range_quality(x_lo: ArrayLike, x_hi: ArrayLike, x_t: ArrayLike,
+                           sigma: ArrayLike) -> Array:
+    """Probability of an object inside the range ``[x_lo, x_hi]``: ``Q_xcmax`` of Section 3.1.1.
+
+    ``Phi((x_hi - x_t)/sigma) - Phi((x_lo - x_t)/sigma)``; with ``x_lo = -x_cmax``
+    and ``x_hi = x_cmax`` it is :func:`range_quality`, with the same arithmetic
+    (equal to the last bit). Example: ``[-0.2, 0.5]``, ``x_t = 0.1``,
+    ``sigma = 0.5`` gives ``Phi(0.8) - Phi(-0.6) = 0.7881446 - 0.2742531 = 0.5138915``.
+
+    Parameters
+    ----------
+    x_lo, x_hi : array_like
+        Ends of the successful range [l], ``x_lo <= x_hi``; NaN (no range) gives 0.
+    x_t : array_like
+        Target position ``x_t/l`` [l].
+    sigma : array_like
+        Standard deviation ``sigma/l`` [l], > 0.
+
+    Returns
+    -------
+    ndarray
+        ``Q_xcmax`` [-], the inputs broadcast together.
+    """
+    x_lo, x_hi = np.asarray(x_lo, dtype=float), np.asarray(x_hi, dtype=float)
+    x_t, sigma = np.asarray(x_t, dtype=float), np.asarray(sigma, dtype=float)
+    q = ndtr((x_hi - x_t) / sigma) - ndtr((x_lo - x_t) / sigma)
+    return np.where(np.isnan(x_lo) | np.isnan(x_hi), 0.0, q)
+
+
+def interval_force_quality(max_force: ArrayLike, x_c: ArrayLike, start: int, stop: int,
+                           x_t: ArrayLike, sigma: ArrayLike) -> Array:
+    """``Q_FRu`` over the range ``[x_c[start], x_c[stop - 1]]`` of any hand (Section 3.1.1).
+
+    ``int F_Ru z dx / int z dx`` by the trapezoid rule on the grid points of
+    the run, without the mirror fold of :func:`force_quality` (the forces on
+    both sides are the hand's own). For a symmetric hand on a grid mirrored
+    about 0 it equals :func:`force_quality` to rounding. A one-point run gives
+    its force; an empty run NaN.
+
+    Parameters
+    ----------
+    max_force : array_like
+        ``F_Ru l/k1`` [k1/l] at each grid point, 1-D; values outside the run are ignored.
+    x_c : array_like
+        Increasing offsets [l], 1-D, the same length.
+    start, stop : int
+        The run, from :func:`contiguous_run`.
+    x_t : array_like
+        Target positions ``x_t/l`` [l].
+    sigma : array_like
+        Standard deviations ``sigma/l`` [l], > 0.
+
+    Returns
+    -------
+    ndarray
+        ``Q_FRu`` [k1/l] of shape ``broadcast(x_t, sigma).shape``.
+    """
+    x_c = np.asarray(x_c, dtype=float)
+    force = np.asarray(max_force, dtype=float)
+    x_t, sigma = np.broadcast_arrays(np.asarray(x_t, dtype=float), np.asarray(sigma, dtype=float))
+    n = stop - start
+    if n <= 0:
+        return np.full(x_t.shape, np.nan)
+    if n == 1:
+        return np.full(x_t.shape, force[start])
+    x = x_c[start:stop]
+    trap = trapezoid_weights(x, n)
+    weight = gaussian_weight(x[:, None], x_t.ravel(), sigma.ravel())
+    return ((force[start:stop] * trap) @ weight / (trap @ weight)).reshape(x_t.shape)
+
+
+def blended_quality(q_range: ArrayLike, q_force: ArrayLike, range_weight: float) -> Array:
+    """Overall quality with range and force weighted by ``w``: ``Q_xcmax^(2w) / Q_FRu^(2(1-w))``.
+
+    The paper's remark that the relative weighting of ``Q_FRu`` and
+    ``Q_xcmax`` "might be varied based on the specific scenario" (Section
+    3.1.1) and that massive objects favour range over low force (Section 4).
+    ``w = 1/2`` is :func:`overall_quality` exactly; ``w = 1`` ranks by range
+    alone (``Q_xcmax^2``), ``w = 0`` by force alone (``1/Q_FRu^2``). As for
+    ``Q``, the value is 0 where ``Q_xcmax == 0``.
+
+    Parameters
+    ----------
+    q_range : array_like
+        ``Q_xcmax`` [-].
+    q_force : array_like
+        ``Q_FRu`` [k1/l].
+    range_weight : float
+        ``w`` in [0, 1].
+
+    Returns
+    -------
+    ndarray
+        The blended quality [l^(2(1-w))/k1^(2(1-w))].
+    """
+    q_range = np.asarray(q_range, dtype=float)
+    q_force = np.asarray(q_force, dtype=float)
+    w = float(range_weight)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        q = q_range ** (2.0 * w) / q_force ** (2.0 * (1.0 - w))
+    return np.where(q_range == 0, 0.0, q)
