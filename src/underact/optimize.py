@@ -1,0 +1,597 @@
+"""Design search: the hand that grasps an object set best under a position error.
+
+The paper chooses one design variable, the torque ratio, by inspecting the
+quality ``Q`` over a grid (Figs. 11, 12). :func:`optimise` searches several
+at once for the best set quality (:func:`underact.objectset.set_quality`):
+the torque ratio ``tau_r/k_r``, the rest angles, the stiffness ratio
+``k_r``, the distal/proximal link-length ratio, the palm width and the
+target ``x_t``. A :class:`DesignSpace` holds their bounds (a variable is
+fixed where its bounds are equal) and builds the mirror-symmetric hand of a
+design.
+
+The search
+----------
+1. **Coarse**: ``coarse`` points of a scrambled Sobol sequence (seeded) over
+   the free variables, scaled to the unit cube.
+2. **Local**: Nelder-Mead (or Powell) within the bounds, from the best
+   ``starts`` coarse points, at most ``refine`` evaluations in all.
+3. The result is the best design evaluated in either stage (ties: the
+   first), so it is at least as good as every coarse point, and as the
+   paper's design when that lies in the space (it is evaluated first).
+
+*The objective is piecewise constant in places.* The range ends lie on the
+``x_c`` grid and outcomes switch at thresholds, so ``Q_xcmax`` moves in
+steps and a design can sit on a plateau. The search copes by (a) never
+using derivatives (Nelder-Mead and Powell only compare values), (b) starting
+the local simplex at the size of the coarse sample spacing, not an
+infinitesimal one, so its first steps cross plateaus, (c) starting from
+several coarse points, and (d) keeping the best point seen rather than the
+local method's last one. A local method that finds only equal values stops
+there; a finer ``x_c_step`` makes the steps smaller at the cost of more
+grasps. Evaluations are cached, so a repeated point costs nothing.
+
+Designs that are not hands (fingers that cross at rest) or whose target is
+off the hand have quality 0 and are recorded as infeasible.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+import warnings
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import closing
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import minimize
+from scipy.stats import qmc
+from tqdm.auto import tqdm
+
+from . import __version__
+from .backends import run_tasks
+from .core.options import check_option
+from .design import Finger, Hand
+from .errors import InvalidParameterError
+from .objectset import ObjectSet, SetQuality, set_quality
+from .parameters import dollar_howe_2011 as paper
+from .quality import RANGE_RULES
+from .validation import LIMITS, check, check_jobs
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One design variable: its limit (:data:`underact.validation.LIMITS`), unit and paper value."""
+
+    name: str
+    limit: str  #: key of LIMITS
+    symbol: str  #: as printed
+    units: str  #: "" for dimensionless
+    paper: float  #: the paper's value (Section 2, Table 1)
+
+
+#: The design variables, in the order of :class:`DesignSpace`.
+VARIABLES: dict[str, Variable] = {v.name: v for v in (
+    Variable("torque_ratio", "torque_ratio", "tau_r/k_r", "", 1.0),
+    Variable("rest_proximal", "phi1", "phi1", "deg", paper.REST_ANGLES_DEG[0]),
+    Variable("rest_distal", "phi2", "phi2", "deg", paper.REST_ANGLES_DEG[1]),
+    Variable("stiffness_ratio", "stiffness_ratio", "k_r", "", paper.STIFFNESS_RATIO),
+    Variable("link_ratio", "link_lengths", "l2/l1", "", 1.0),
+    Variable("palm_width", "palm_width", "w/l", "l", 0.0),
+    Variable("target", "x_t", "x_t/l", "l", 0.0),
+)}
+
+#: The paper's design (25/45 deg, tau_r/k_r = 1, k_r = 1, equal links, one base joint,
+#: aimed at the centre).
+PAPER_DESIGN: dict[str, float] = {name: v.paper for name, v in VARIABLES.items()}
+
+Bounds = tuple[float, float]
+
+
+def _bounds(name: str, value: Any) -> Bounds:
+    """``(lower, upper)`` from a pair or one number (fixed), each inside the variable's limit."""
+    limit = LIMITS[VARIABLES[name].limit]
+    allowed = f"lower <= upper (or one value), each {limit.allowed}"
+    if isinstance(value, str):
+        raise InvalidParameterError(name, value, allowed)
+    try:
+        pair = (value, value) if np.ndim(value) == 0 else tuple(value)
+    except TypeError:
+        raise InvalidParameterError(name, value, allowed) from None
+    if len(pair) != 2:
+        raise InvalidParameterError(name, value, allowed)
+    lo, hi = (limit.check(v, name) for v in pair)
+    if lo > hi:
+        raise InvalidParameterError(name, value, allowed)
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class DesignSpace:
+    """Bounds of the design variables; a variable is fixed where its bounds are equal.
+
+    Each field is ``(lower, upper)`` or one number (fixed). The hand of a
+    design is mirror symmetric: two equal two-link fingers.
+
+    Parameters
+    ----------
+    torque_ratio : the paper's ``tau_r/k_r`` [-], in [0.001, 1000].
+    rest_proximal : ``phi1`` [deg] from the palm line, in (0, 90).
+    rest_distal : ``phi2`` [deg] relative to the proximal link, in [0, 180).
+    stiffness_ratio : ``k_r = k2/k1`` [-], in [0.001, 1000].
+    link_ratio : distal over proximal link length [-] (the proximal link is
+        1 l), in [0.05, 20].
+    palm_width : distance between the base joints [l], in [0, 4].
+    target : target position ``x_t/l`` [l], in [-2, 2] and on the hand
+        (designs whose reach is shorter are infeasible).
+    skin_stiffness, friction, force_limit : fixed hand parameters, as
+        :class:`underact.design.Hand` (the paper's by default).
+
+    The default frees the torque ratio (0.2-3), the rest angles (10-60 and
+    10-90 deg) and the link ratio (0.6-1.4); the paper's values fix the rest.
+    """
+
+    torque_ratio: Bounds | float = (0.2, 3.0)
+    rest_proximal: Bounds | float = (10.0, 60.0)
+    rest_distal: Bounds | float = (10.0, 90.0)
+    stiffness_ratio: Bounds | float = paper.STIFFNESS_RATIO
+    link_ratio: Bounds | float = (0.6, 1.4)
+    palm_width: Bounds | float = 0.0
+    target: Bounds | float = 0.0
+    skin_stiffness: float = paper.SKIN_STIFFNESS
+    friction: float = paper.FRICTION
+    force_limit: float = paper.FORCE_LIMIT
+
+    def __post_init__(self) -> None:
+        for name in VARIABLES:
+            object.__setattr__(self, name, _bounds(name, getattr(self, name)))
+        for name in ("skin_stiffness", "friction", "force_limit"):
+            object.__setattr__(self, name, check(name, getattr(self, name)))
+
+    @property
+    def bounds(self) -> dict[str, Bounds]:
+        """``(lower, upper)`` of every variable."""
+        return {name: getattr(self, name) for name in VARIABLES}
+
+    @property
+    def free(self) -> tuple[str, ...]:
+        """The variables searched (lower < upper), in :data:`VARIABLES` order."""
+        return tuple(n for n, (lo, hi) in self.bounds.items() if lo < hi)
+
+    def design(self, u: Sequence[float] | Array) -> dict[str, float]:
+        """The design at a point ``u`` of the unit cube of the free variables."""
+        u = np.asarray(u, dtype=float)
+        out = {}
+        free = self.free
+        for name, (lo, hi) in self.bounds.items():
+            if name in free:
+                t = float(np.clip(u[free.index(name)], 0.0, 1.0))
+                out[name] = lo + t * (hi - lo)
+            else:
+                out[name] = lo
+        return out
+
+    def unit(self, design: Mapping[str, float]) -> Array:
+        """The point of the unit cube of a design (its free variables)."""
+        return np.array([(design[n] - self.bounds[n][0]) / (self.bounds[n][1] - self.bounds[n][0])
+                         for n in self.free])
+
+    def contains(self, design: Mapping[str, float]) -> bool:
+        """Whether every variable of ``design`` is inside its bounds."""
+        return all(lo <= design[n] <= hi for n, (lo, hi) in self.bounds.items())
+
+    def hand(self, design: Mapping[str, float]) -> Hand:
+        """The mirror-symmetric hand of a design; InvalidParameterError if it is not a hand."""
+        finger = Finger(rest_angles=(design["rest_proximal"], design["rest_distal"]),
+                        link_lengths=(1.0, design["link_ratio"]),
+                        stiffnesses=(1.0, design["stiffness_ratio"]),
+                        torque_ratios=(design["torque_ratio"],))
+        return Hand.symmetric(finger, design["palm_width"], skin_stiffness=self.skin_stiffness,
+                              friction=self.friction, force_limit=self.force_limit)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v
+                for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """What a design is judged on: the arguments of :func:`underact.objectset.set_quality`."""
+
+    object_set: ObjectSet
+    sigma: float
+    scenario: str = "1"
+    x_c_step: float = 0.02
+    range_weight: float | None = None
+    range_rule: str = "envelope"
+
+    def quality(self, hand: Hand, x_t: float) -> SetQuality:
+        return set_quality(hand, self.object_set, self.sigma, x_t=x_t, scenario=self.scenario,
+                           x_c_step=self.x_c_step, range_weight=self.range_weight,
+                           range_rule=self.range_rule)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One evaluated design."""
+
+    index: int  #: order of evaluation
+    stage: str  #: "paper", "coarse" or "refine"
+    design: dict[str, float]
+    value: float  #: set quality (0 when infeasible)
+    q_range: float  #: weighted Q_xcmax [-]
+    feasible: bool
+    grasps: int = 0  #: grasps simulated
+    note: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"index": self.index, "stage": self.stage, "design": dict(self.design),
+                "value": self.value if math.isfinite(self.value) else None,
+                "q_range": self.q_range, "feasible": self.feasible, "grasps": self.grasps,
+                "note": self.note}
+
+
+@dataclass(frozen=True)
+class _Task:
+    index: int
+    stage: str
+    space: DesignSpace
+    problem: Problem
+    design: dict[str, float]
+    hand: Hand | None = None  #: evaluate this hand instead of the space's (the paper's)
+
+
+def evaluate(task: _Task) -> tuple[Evaluation, SetQuality | None]:
+    """The set quality of one design (a pure, picklable task of :func:`underact.backends.run_tasks`)."""
+    try:
+        hand = task.space.hand(task.design) if task.hand is None else task.hand
+        q = task.problem.quality(hand, task.design["target"])
+    except InvalidParameterError as exc:
+        if exc.name not in ("fingers", "rest_angles", "x_t"):
+            raise
+        return Evaluation(task.index, task.stage, task.design, 0.0, 0.0, False, 0, str(exc)), None
+    value = q.value if not math.isnan(q.value) else 0.0
+    return Evaluation(task.index, task.stage, task.design, value, q.q_range, True, q.grasps), q
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """Result of :func:`optimise`: the best design, the paper's, and every point evaluated."""
+
+    space: DesignSpace
+    problem: Problem
+    seed: int
+    method: str
+    best: Evaluation
+    quality: SetQuality  #: of the best design
+    paper: SetQuality  #: of the paper's design (25/45 deg, tau_r/k_r = 1, x_t = 0) on the same set
+    evaluations: tuple[Evaluation, ...]
+    seconds: float
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def design(self) -> dict[str, float]:
+        """The best design's variables."""
+        return dict(self.best.design)
+
+    @property
+    def hand(self) -> Hand:
+        """The best design's hand."""
+        return self.quality.hand
+
+    @property
+    def improvement(self) -> float:
+        """Best set quality over the paper design's; inf when the paper's is 0."""
+        return self.quality.value / self.paper.value if self.paper.value > 0 else math.inf
+
+    @property
+    def grasps(self) -> int:
+        """Grasps simulated in the whole search."""
+        return sum(e.grasps for e in self.evaluations)
+
+    def summary(self) -> str:
+        """The design and its quality next to the paper design's, as text."""
+        free = self.space.free
+        rows = [("variable", "best", "paper", "bounds")]
+        for name, v in VARIABLES.items():
+            lo, hi = self.space.bounds[name]
+            bounds = f"{lo:g}-{hi:g}" if name in free else "fixed"
+            rows.append((f"{v.symbol}" + (f" [{v.units}]" if v.units else ""),
+                         f"{self.best.design[name]:.4g}", f"{v.paper:g}", bounds))
+        rows += [("set quality", f"{self.quality.value:.4g}", f"{self.paper.value:.4g}", ""),
+                 ("P(in range)", f"{self.quality.q_range:.3f}", f"{self.paper.q_range:.3f}", "")]
+        widths = [max(len(r[i]) for r in rows) for i in range(4)]
+        lines = ["  ".join(c.ljust(w) if i == 0 else c.rjust(w)
+                           for i, (c, w) in enumerate(zip(r, widths, strict=True))) for r in rows]
+        p = self.problem
+        weight = "Q (the paper's)" if p.range_weight is None else f"range weight {p.range_weight:g}"
+        head = (f"design search: {len(p.object_set)} objects, sigma/l = {p.sigma:g}, scenario "
+                f"{p.scenario}, {weight}; {len(self.evaluations)} designs, "
+                f"{self.grasps:,} grasps in {self.seconds:.1f} s (seed {self.seed})")
+        return "\n".join([head, *lines, *self.notes])
+
+    def to_dict(self) -> dict[str, Any]:
+        """Parameters, best and paper designs, every evaluation, the version (JSON-ready)."""
+        p = self.problem
+        return {"underact_version": __version__,
+                "parameters": {"space": self.space.to_dict(), "object_set": p.object_set.to_dict(),
+                               "sigma": p.sigma, "scenario": p.scenario, "x_c_step": p.x_c_step,
+                               "range_weight": p.range_weight, "range_rule": p.range_rule,
+                               "seed": self.seed, "method": self.method},
+                "best": {"design": self.design, "quality": self.quality.to_dict()},
+                "paper": {"design": dict(PAPER_DESIGN), "quality": self.paper.to_dict()},
+                "improvement": self.improvement if math.isfinite(self.improvement) else None,
+                "evaluations": [e.to_dict() for e in self.evaluations],
+                "grasps": self.grasps, "seconds": self.seconds, "notes": list(self.notes)}
+
+
+def _count(name: str, value: Any, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
+        raise InvalidParameterError(name, value, f"an integer >= {low}")
+    return int(value)
+
+
+METHODS = ("Nelder-Mead", "Powell")
+
+
+def _sobol(d: int, n: int, seed: int) -> Array:
+    """``n`` points of a scrambled Sobol sequence in ``[0, 1]^d`` (any ``n``; balanced for powers of 2)."""
+    sampler = qmc.Sobol(d, scramble=True, seed=seed)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # balance properties need n = 2^m
+        return sampler.random(n)
+
+
+class _Search:
+    """Evaluations in order, cached by point, with a progress bar."""
+
+    def __init__(self, space: DesignSpace, problem: Problem, bar: tqdm) -> None:
+        self.space, self.problem, self.bar = space, problem, bar
+        self.evaluations: list[Evaluation] = []
+        self.qualities: dict[int, SetQuality] = {}
+        self.cache: dict[tuple[float, ...], float] = {}
+
+    def record(self, e: Evaluation, q: SetQuality | None) -> None:
+        self.evaluations.append(e)
+        if q is not None:
+            self.qualities[e.index] = q
+        if e.stage != "paper":
+            self.cache[tuple(np.round(self.space.unit(e.design), 12))] = e.value
+        self.bar.update(1)
+
+    def task(self, stage: str, design: dict[str, float], hand: Hand | None = None) -> _Task:
+        return _Task(len(self.evaluations), stage, self.space, self.problem, design, hand)
+
+    def run(self, tasks: list[_Task], backend: str, jobs: int) -> None:
+        base = len(self.evaluations)
+        done: dict[int, tuple[Evaluation, SetQuality | None]] = {}
+        # indices follow the task list, whatever order the workers finish in
+        tasks = [_Task(base + i, t.stage, t.space, t.problem, t.design, t.hand)
+                 for i, t in enumerate(tasks)]
+        with closing(run_tasks(evaluate, tasks, backend=backend, jobs=jobs)) as results:
+            for e, q in results:
+                done[e.index] = (e, q)
+        for i in range(base, base + len(tasks)):
+            self.record(*done[i])
+
+    def objective(self, budget: list[int]) -> Callable[[Array], float]:
+        def f(u: Array) -> float:
+            key = tuple(np.round(np.clip(u, 0.0, 1.0), 12))
+            if key in self.cache:
+                return -self.cache[key]
+            if budget[0] <= 0:
+                return math.inf  # the budget is spent: no new point can win
+            budget[0] -= 1
+            e, q = evaluate(self.task("refine", self.space.design(np.clip(u, 0.0, 1.0))))
+            self.record(e, q)
+            return -e.value
+        return f
+
+
+def _starts(coarse: Sequence[Evaluation], space: DesignSpace, starts: int) -> list[Array]:
+    """The best coarse points with a positive quality (ties: the first), distinct."""
+    ranked = sorted((e for e in coarse if e.value > 0), key=lambda e: (-e.value, e.index))
+    points: list[Array] = []
+    for e in ranked:
+        u = space.unit(e.design)
+        if not any(np.allclose(u, p, atol=1e-9) for p in points):
+            points.append(u)
+        if len(points) == starts:
+            break
+    return points
+
+
+def _simplex(u0: Array, delta: float) -> Array:
+    """An initial simplex at ``u0``: one step ``delta`` along each axis, inwards at a bound."""
+    d = u0.size
+    pts = [u0.copy()]
+    for i in range(d):
+        p = u0.copy()
+        p[i] = u0[i] + delta if u0[i] + delta <= 1.0 else u0[i] - delta
+        pts.append(p)
+    return np.array(pts)
+
+
+def _refine(search: _Search, u0: Array, budget: int, delta: float, method: str) -> None:
+    left = [budget]
+    f = search.objective(left)
+    bounds = [(0.0, 1.0)] * u0.size
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        if method == "Nelder-Mead":
+            minimize(f, u0, method="Nelder-Mead", bounds=bounds,
+                     options={"initial_simplex": _simplex(u0, delta), "maxfev": budget,
+                              "xatol": 1e-3, "fatol": 1e-9})
+        else:
+            minimize(f, u0, method="Powell", bounds=bounds,
+                     options={"direc": np.eye(u0.size) * delta, "maxfev": budget,
+                              "xtol": 1e-3, "ftol": 1e-9})
+
+
+def _best(evaluations: Sequence[Evaluation]) -> Evaluation:
+    """The highest value; ties go to the earliest."""
+    return max(evaluations, key=lambda e: (e.value, -e.index))
+
+
+def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: float, *,
+             scenario: str = "1", seed: int = 0, coarse: int = 64, refine: int = 64,
+             starts: int = 2, x_c_step: float = 0.02, range_weight: float | None = None,
+             range_rule: str = "envelope", method: str = "Nelder-Mead", jobs: int = 1,
+             backend: str = "serial", progress: bool | None = None) -> DesignResult:
+    """The design of ``space`` with the best set quality on ``object_set`` (Section 3.1.1).
+
+    Parameters
+    ----------
+    space : DesignSpace
+        Bounds of the design variables.
+    object_set : ObjectSet or sequence of shapes/radii
+        The objects and their frequencies.
+    sigma : float
+        Standard deviation of the object position ``sigma/l`` [l].
+    scenario : str
+        Grasp scenario (Section 2.2).
+    seed : int
+        Seed of the Sobol scrambling; the result is a function of it.
+    coarse : int
+        Coarse sample points, >= 1 (a power of 2 keeps the Sobol balance).
+    refine : int
+        Most evaluations of the local refinement, >= 0, shared by the starts.
+    starts : int
+        Coarse points the refinement starts from, >= 1.
+    x_c_step : float
+        Offset grid step of the range [l] (:func:`underact.objectset.set_quality`).
+    range_weight : float, optional
+        None: the paper's ``Q``; ``w`` in [0, 1]: range against force.
+    range_rule : {"envelope", "strict"}
+        Grasps inside the range.
+    method : {"Nelder-Mead", "Powell"}
+        Local method (derivative-free, within the bounds).
+    jobs : int
+        Worker processes for the coarse points (``backend="process"``).
+    backend : {"serial", "process"}
+        Where the coarse points run (:func:`underact.backends.run_tasks`); the
+        refinement is sequential.
+    progress : bool, optional
+        A progress bar on stderr; default only when stderr is a terminal.
+
+    Returns
+    -------
+    DesignResult
+        Best design (variables and hand), its set quality, the paper
+        design's on the same set, every evaluation, the seed.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a bad argument, naming it.
+    """
+    if not isinstance(space, DesignSpace):
+        raise InvalidParameterError("space", space, "a DesignSpace")
+    if not isinstance(object_set, ObjectSet):
+        object_set = ObjectSet(tuple(object_set))
+    problem = Problem(object_set, check("sigma", sigma), scenario, check("x_c_step", x_c_step),
+                      None if range_weight is None else check("range_weight", range_weight),
+                      range_rule)
+    check_option("scenario", scenario)
+    if range_rule not in RANGE_RULES:
+        raise InvalidParameterError("range_rule", range_rule, f"one of {', '.join(RANGE_RULES)}")
+    seed = _count("seed", seed, 0)
+    coarse, refine, starts = _count("coarse", coarse, 1), _count("refine", refine, 0), _count("starts", starts, 1)
+    if method not in METHODS:
+        raise InvalidParameterError("method", method, f"one of {', '.join(METHODS)}")
+    if backend not in ("serial", "process"):
+        raise InvalidParameterError("backend", backend, "serial or process")
+    workers, _ = check_jobs(_count("jobs", jobs, 1))
+    show = sys.stderr.isatty() if progress is None else bool(progress)
+    start = time.perf_counter()
+    free = space.free
+    notes: list[str] = []
+    with tqdm(total=1 + (coarse if free else 1) + (refine if free else 0), unit="design",
+              file=sys.stderr, disable=not show, desc="design") as bar:
+        search = _Search(space, problem, bar)
+        paper_in_space = space.contains(PAPER_DESIGN)
+        search.record(*evaluate(search.task("paper", dict(PAPER_DESIGN), Hand(
+            skin_stiffness=space.skin_stiffness, friction=space.friction,
+            force_limit=space.force_limit))))
+        if not free:
+            points = np.zeros((1, 0))
+        else:
+            points = _sobol(len(free), coarse, seed)
+        tasks = [search.task("coarse", space.design(u)) for u in points]
+        search.run(tasks, backend if workers > 1 else "serial", workers)
+        coarse_evals = [e for e in search.evaluations if e.stage == "coarse"]
+        if free and refine:
+            begin = _starts(coarse_evals, space, starts)
+            if not begin:
+                notes.append("no coarse design has a positive quality: no refinement "
+                             "(widen the bounds or raise coarse)")
+            delta = 0.5 * coarse ** (-1.0 / len(free))
+            spent = 0
+            for i, u0 in enumerate(begin):
+                share = (refine - spent) // (len(begin) - i)
+                before = len(search.evaluations)
+                _refine(search, u0, share, delta, method)
+                spent += len(search.evaluations) - before
+        bar.total = len(search.evaluations)
+        bar.refresh()
+    evaluations = tuple(search.evaluations)
+    candidates = [e for e in evaluations if e.stage != "paper" or paper_in_space]
+    best = _best(candidates)
+    paper_quality = search.qualities[0]
+    quality = search.qualities.get(best.index)
+    if quality is None:  # every design infeasible: report the first, with no range
+        notes.append("no feasible design in the space")
+        quality = paper_quality
+    if best.stage == "paper":
+        notes.append("the paper's design is the best evaluated")
+    return DesignResult(space, problem, seed, method, best, quality, paper_quality, evaluations,
+                        time.perf_counter() - start, tuple(notes))
+
+
+def landscape_slice(result: DesignResult, x: str, y: str, n: int = 9, *,
+                    jobs: int = 1, backend: str = "serial") -> tuple[Array, Array, Array]:
+    """Set quality on an ``n`` x ``n`` grid of two free variables, the others at the optimum.
+
+    Returns
+    -------
+    (xs, ys, values)
+        The grid values of ``x`` and ``y`` (each of its bounds, ``n`` points)
+        and the set quality, shape ``(n, n)`` (rows ``y``, columns ``x``; 0
+        where infeasible).
+    """
+    space, best = result.space, result.design
+    for name in (x, y):
+        if name not in space.free:
+            raise InvalidParameterError("pair", name, f"a free variable: {', '.join(space.free)}")
+    if x == y:
+        raise InvalidParameterError("pair", (x, y), "two different variables")
+    n = _count("n", n, 2)
+    xs = np.linspace(*space.bounds[x], n)
+    ys = np.linspace(*space.bounds[y], n)
+    tasks = [_Task(i * n + j, "slice", space, result.problem, {**best, x: float(xv), y: float(yv)})
+             for i, yv in enumerate(ys) for j, xv in enumerate(xs)]
+    values = np.zeros(n * n)
+    with closing(run_tasks(evaluate, tasks, backend=backend, jobs=jobs)) as results:
+        for e, _q in results:
+            values[e.index] = e.value
+    return xs, ys, values.reshape(n, n)
+
+
+def _iter_pairs(free: Sequence[str]) -> Iterator[tuple[str, str]]:
+    for i, a in enumerate(free):
+        for b in free[i + 1:]:
+            yield a, b
+
+
+def pairs(space: DesignSpace, most: int = 6) -> list[tuple[str, str]]:
+    """Pairs of free variables for the landscape (the first ``most``)."""
+    return list(_iter_pairs(space.free))[:most]
+
+
+__all__ = ["METHODS", "PAPER_DESIGN", "VARIABLES", "DesignResult", "DesignSpace", "Evaluation",
+           "Problem", "Variable", "evaluate", "landscape_slice", "optimise", "pairs"]

@@ -1,0 +1,164 @@
+"""Design search: known optima, the best of every coarse point, determinism and bad bounds."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from underact.design import Finger, Hand
+from underact.errors import InvalidParameterError
+from underact.objectset import ObjectSet, set_quality
+from underact.optimize import (
+    PAPER_DESIGN,
+    DesignSpace,
+    landscape_slice,
+    optimise,
+    pairs,
+)
+
+#: Only the torque ratio free; the rest the paper's.
+PAPER_FINGER = {"rest_proximal": 25.0, "rest_distal": 45.0, "link_ratio": 1.0}
+
+
+def _brute(ratios, r, sigma):
+    return np.array([set_quality(Hand.symmetric(Finger(torque_ratios=(t,))), r, sigma).value
+                     for t in ratios])
+
+
+def test_boundary_optimum_with_good_sensing():
+    """sigma/l = 0.05, r/l = 0.5: the range always covers the error, and the force falls with the
+    torque ratio (Section 3.1), so Q rises across [0.5, 1.5] (brute force, step 0.05): the best
+    design is the upper bound."""
+    ratios = np.round(np.arange(0.5, 1.5001, 0.05), 10)
+    brute = _brute(ratios, 0.5, 0.05)
+    assert np.all(np.diff(brute) > 0)
+    res = optimise(DesignSpace(torque_ratio=(0.5, 1.5), **PAPER_FINGER), [0.5], 0.05, coarse=8, refine=16)
+    assert res.design["torque_ratio"] == 1.5
+    assert res.quality.value == pytest.approx(brute[-1], rel=1e-12)
+
+
+def test_interior_optimum_before_the_range_collapses():
+    """sigma/l = 0.3, r/l = 0.5: Q rises with the torque ratio until, just above 0.98, the range
+    from the centre shrinks (0.2430 at 0.98 on a 0.02 grid, 0.1466 at 1.0). The search finds that
+    edge: at least the grid's best, between 0.98 and 1.0."""
+    ratios = np.round(np.arange(0.6, 1.2001, 0.02), 10)
+    brute = _brute(ratios, 0.5, 0.3)
+    k = int(np.argmax(brute))
+    assert ratios[k] == 0.98 and brute[k] == pytest.approx(0.2430, abs=1e-4)
+    res = optimise(DesignSpace(torque_ratio=(0.6, 1.2), **PAPER_FINGER), [0.5], 0.3, coarse=16, refine=24)
+    assert res.quality.value >= brute[k]
+    assert 0.98 <= res.design["torque_ratio"] < 1.0
+
+
+@pytest.fixture(scope="module")
+def search():
+    space = DesignSpace(torque_ratio=(0.5, 2.0), rest_proximal=(15, 40), rest_distal=45.0,
+                        link_ratio=1.0)
+    return space, optimise(space, ObjectSet([0.4, 0.7], [1, 2]), 0.3, seed=3, coarse=16, refine=16)
+
+
+def test_best_of_every_point_and_the_paper(search):
+    space, res = search
+    coarse = [e for e in res.evaluations if e.stage == "coarse"]
+    assert len(coarse) == 16 and {e.stage for e in res.evaluations} == {"paper", "coarse", "refine"}
+    assert all(res.quality.value >= e.value for e in res.evaluations)
+    assert space.contains(PAPER_DESIGN) and res.quality.value >= res.paper.value
+    assert res.evaluations[0].stage == "paper" and res.paper.value == res.evaluations[0].value
+    # the reported quality is the best design's, recomputed independently
+    again = set_quality(space.hand(res.design), ObjectSet([0.4, 0.7], [1, 2]), 0.3)
+    assert again.value == res.quality.value == res.best.value
+    assert res.paper.value == set_quality(Hand(), ObjectSet([0.4, 0.7], [1, 2]), 0.3).value
+    assert all(space.contains(e.design) for e in res.evaluations[1:])
+
+
+def test_deterministic_for_a_seed(search):
+    space, res = search
+    again = optimise(space, ObjectSet([0.4, 0.7], [1, 2]), 0.3, seed=3, coarse=16, refine=16)
+    assert [e.design for e in again.evaluations] == [e.design for e in res.evaluations]
+    assert again.quality.value == res.quality.value
+    other = optimise(space, ObjectSet([0.4, 0.7], [1, 2]), 0.3, seed=4, coarse=16, refine=0)
+    assert other.evaluations[1].design != res.evaluations[1].design
+
+
+def test_processes_give_the_serial_result(search):
+    space, res = search
+    par = optimise(space, ObjectSet([0.4, 0.7], [1, 2]), 0.3, seed=3, coarse=16, refine=16,
+                   jobs=2, backend="process")
+    assert [(e.design, e.value) for e in par.evaluations] == [(e.design, e.value) for e in res.evaluations]
+
+
+def test_result_record(search):
+    _, res = search
+    d = json.loads(json.dumps(res.to_dict()))
+    assert d["underact_version"] and d["parameters"]["seed"] == 3
+    assert d["parameters"]["space"]["torque_ratio"] == [0.5, 2.0]
+    assert len(d["evaluations"]) == len(res.evaluations)
+    assert d["best"]["quality"]["value"] == res.quality.value
+    text = res.summary()
+    assert "tau_r/k_r" in text and "paper" in text and "fixed" in text
+
+
+def test_space_maps_the_unit_cube_and_builds_the_hand():
+    space = DesignSpace(torque_ratio=(0.5, 1.5), rest_proximal=20.0, rest_distal=(30, 60),
+                        stiffness_ratio=2.0, link_ratio=0.8, palm_width=(0.0, 0.4), target=0.1)
+    assert space.free == ("torque_ratio", "rest_distal", "palm_width")
+    d = space.design([0.5, 0.0, 1.0])
+    assert d == {"torque_ratio": 1.0, "rest_proximal": 20.0, "rest_distal": 30.0,
+                 "stiffness_ratio": 2.0, "link_ratio": 0.8, "palm_width": 0.4, "target": 0.1}
+    np.testing.assert_allclose(space.unit(d), [0.5, 0.0, 1.0])
+    hand = space.hand(d)
+    f = hand.fingers[0]
+    assert hand.symmetric_hand and hand.palm_width == 0.4
+    assert f.rest_angles == (20.0, 30.0) and f.link_lengths == (1.0, 0.8)
+    assert f.stiffnesses == (1.0, 2.0) and f.torque_ratios == (1.0,)
+
+
+def test_no_free_variable_evaluates_the_one_design():
+    space = DesignSpace(torque_ratio=1.2, rest_proximal=25.0, rest_distal=45.0, link_ratio=1.0)
+    res = optimise(space, [0.5], 0.3, coarse=4)
+    assert [e.stage for e in res.evaluations] == ["paper", "coarse"]
+    assert res.design["torque_ratio"] == 1.2
+
+
+def test_infeasible_designs_score_zero():
+    """Rest angles 80-89/80-89 deg: cos(phi1) + cos(phi1 + phi2) < 0, the fingers cross."""
+    space = DesignSpace(torque_ratio=1.0, rest_proximal=(80, 89), rest_distal=(80, 89), link_ratio=1.0)
+    res = optimise(space, [0.5], 0.3, coarse=4, refine=4)
+    assert all(not e.feasible and e.value == 0 for e in res.evaluations[1:])
+    assert "cross" in res.evaluations[1].note
+    assert any("no coarse design" in n for n in res.notes)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    ({"torque_ratio": (3.0, 0.2)}, "torque_ratio"), ({"torque_ratio": (0.0, 2.0)}, "torque_ratio"),
+    ({"rest_proximal": (0.0, 30.0)}, "rest_proximal"), ({"rest_distal": (10, 200)}, "rest_distal"),
+    ({"stiffness_ratio": (1, float("nan"))}, "stiffness_ratio"), ({"link_ratio": (0.01, 1)}, "link_ratio"),
+    ({"palm_width": (-1, 1)}, "palm_width"), ({"target": (0, 3)}, "target"),
+    ({"torque_ratio": (1, 2, 3)}, "torque_ratio"), ({"torque_ratio": "1:2"}, "torque_ratio")])
+def test_bad_bounds_name_the_parameter(kwargs, name):
+    with pytest.raises(InvalidParameterError, match=f"^{name} "):
+        DesignSpace(**kwargs)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    ({"seed": -1}, "seed"), ({"coarse": 0}, "coarse"), ({"refine": -1}, "refine"),
+    ({"method": "BFGS"}, "method"), ({"sigma": 0}, "sigma"), ({"x_c_step": 1.0}, "x_c_step"),
+    ({"range_weight": 2.0}, "range_weight"), ({"scenario": "9"}, "scenario")])
+def test_bad_arguments_name_the_parameter(kwargs, name):
+    args = {"sigma": 0.3, **kwargs}
+    with pytest.raises(InvalidParameterError, match=f"^{name} "):
+        optimise(DesignSpace(), [0.5], args.pop("sigma"), **args)
+
+
+def test_landscape_slice(search):
+    space, res = search
+    assert pairs(space) == [("torque_ratio", "rest_proximal")]
+    xs, ys, values = landscape_slice(res, "torque_ratio", "rest_proximal", 3)
+    np.testing.assert_allclose(xs, [0.5, 1.25, 2.0])
+    np.testing.assert_allclose(ys, [15, 27.5, 40])
+    design = {**res.design, "torque_ratio": 2.0, "rest_proximal": 15.0}
+    assert values[0, 2] == set_quality(space.hand(design), ObjectSet([0.4, 0.7], [1, 2]), 0.3).value
+    with pytest.raises(InvalidParameterError, match="^pair "):
+        landscape_slice(res, "torque_ratio", "link_ratio")
