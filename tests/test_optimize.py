@@ -162,3 +162,25 @@ def test_landscape_slice(search):
     assert values[0, 2] == set_quality(space.hand(design), ObjectSet([0.4, 0.7], [1, 2]), 0.3).value
     with pytest.raises(InvalidParameterError, match="^pair "):
         landscape_slice(res, "torque_ratio", "link_ratio")
+
+
+def test_landscape_figure(search):
+    """One panel per pair of free variables; the best design starred where the result says."""
+    import matplotlib.pyplot as plt
+
+    from underact.figures.design import landscape
+
+    space, res = search
+    xs, ys, values = landscape_slice(res, "torque_ratio", "rest_proximal", 3)
+    fig = landscape(res, slices={("torque_ratio", "rest_proximal"): (xs, ys, values)})
+    panels = [a for a in fig.axes if a.get_visible() and a.get_label() != "<colorbar>"]
+    assert len(panels) == 1
+    star, cross = (tuple(c.get_offsets()[0]) for c in panels[0].collections[-2:])
+    assert star == (res.design["torque_ratio"], res.design["rest_proximal"])
+    assert cross == (1.0, 25.0)  # the paper's design
+    wide = optimise(DesignSpace(link_ratio=1.0), [0.5], 0.3, coarse=8, refine=0)
+    assert sum(a.get_visible() and a.get_xlabel() != "" for a in landscape(wide).axes) == 3
+    one = optimise(DesignSpace(torque_ratio=(0.6, 1.2), **PAPER_FINGER), [0.5], 0.3, coarse=4, refine=0)
+    fig2, ax = plt.subplots()
+    assert landscape(one, ax=ax) is fig2 and ax.get_legend() is not None
+    plt.close("all")

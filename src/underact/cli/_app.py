@@ -31,8 +31,9 @@ from ..validation import LIMITS, check_jobs, flag_for
 from ._signals import EXIT_INTERRUPTED, interruptible
 
 #: Commands in the order a user meets them: one grasp, a sweep, its quality,
-#: the recommendation, the paper, the physics check.
-ORDER = ("grasp", "sweep", "quality", "best", "reproduce", "crosscheck", "export-mjcf", "explore")
+#: the recommendation, a design of one's own, the paper, the physics check.
+ORDER = ("grasp", "sweep", "quality", "best", "design", "reproduce", "crosscheck", "export-mjcf",
+         "explore")
 
 
 def _one_line(text: str) -> str:

@@ -2,4 +2,4 @@
 
 from __future__ import annotations
 
-from . import crosscheck, explore, export_mjcf, grasp, reproduce, sweep  # noqa: F401
+from . import crosscheck, design, explore, export_mjcf, grasp, reproduce, sweep  # noqa: F401

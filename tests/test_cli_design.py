@@ -1,0 +1,93 @@
+"""``underact design``: a small search end to end, its files, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from underact import __version__
+from underact.cli import app
+
+runner = CliRunner()
+#: One size, only the torque ratio free: a search of a few seconds.
+SMALL = ["design", "--radius", "0.5", "--sigma", "0.3", "--torque-ratio", "0.6:1.2",
+         "--rest-proximal", "25", "--rest-distal", "45", "--link-ratio", "1",
+         "--coarse", "4", "--budget", "10", "--quiet"]
+
+
+def test_small_search_prints_and_writes(tmp_path):
+    out = tmp_path / "hand"
+    result = runner.invoke(app, [*SMALL, "--out", str(out)])
+    assert result.exit_code == 0, result.stdout + result.stderr
+    text = result.stdout
+    assert "set quality" in text and "paper design (25/45 deg" in text and "circle r=0.5" in text
+    d = json.loads((out / "design.json").read_text())
+    assert d["underact_version"] == __version__
+    assert d["parameters"]["space"]["torque_ratio"] == [0.6, 1.2]
+    assert d["parameters"]["sigma"] == 0.3 and d["parameters"]["seed"] == 0
+    assert len(d["evaluations"]) <= 11
+    best = d["best"]["quality"]["value"]
+    assert best >= max(e["value"] for e in d["evaluations"] if e["stage"] == "coarse")
+    assert (out / "landscape.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert f"{best:.4g}" in text
+
+
+def test_objects_and_weights():
+    args = ["design", "--objects", "circle:0.4,circle:0.6", "--weights", "1,3", "--sigma", "0.3",
+            "--torque-ratio", "1", "--rest-proximal", "25", "--rest-distal", "45", "--link-ratio", "1",
+            "--coarse", "1", "--budget", "1", "-q"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.stdout + result.stderr
+    assert "0.25" in result.stdout and "0.75" in result.stdout
+
+
+@pytest.mark.parametrize(("args", "flag"), [
+    (["--torque-ratio", "3:0.2"], "--torque-ratio"),
+    (["--torque-ratio", "a:b"], "--torque-ratio"),
+    (["--rest-proximal", "0:30"], "--rest-proximal"),
+    (["--rest-distal", "1:2:3"], "--rest-distal"),
+    (["--target", "0:9"], "--target"),
+    (["--sigma", "0"], "--sigma"),
+    (["--weights", "1,2"], "--weights"),
+    (["--coarse", "0"], "--coarse"),
+    (["--budget", "3"], "--budget"),
+    (["--seed", "-1"], "--seed"),
+    (["--range-weight", "2"], "--range-weight"),
+    (["--xc-step", "0"], "--xc-step"),
+    (["--method", "BFGS"], "--method"),
+    (["--scenario", "7"], "scenario"),
+    (["--slices", "1"], "--slices"),
+    (["--link-length", "0.05"], "--force-budget"),
+    (["--link-length", "50", "--force-budget", "20"], "--link-length"),
+])
+def test_bad_input_is_one_line_naming_the_flag(args, flag):
+    result = runner.invoke(app, [*SMALL, *args])
+    assert result.exit_code == 2, result.stdout
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and flag in lines[0] and "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize(("args", "flag"), [
+    ([], "--objects"), (["--radius", "0.5", "--objects", "0.5"], "--objects"),
+    (["--radius", "5"], "--radius"), (["--objects", "blob:1"], "--objects"),
+    (["--objects", "circle:5"], "--objects")])
+def test_objects_are_required_and_checked(args, flag):
+    result = runner.invoke(app, ["design", "--sigma", "0.3", *args])
+    assert result.exit_code == 2
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and flag in lines[0]
+
+
+def test_spec_sheet_options():
+    """With --link-length and --force-budget: the spec sheet when underact.hardware is there,
+    otherwise one line saying it is missing (before any search)."""
+    result = runner.invoke(app, [*SMALL, "--link-length", "0.05", "--force-budget", "20"])
+    try:
+        import underact.hardware  # noqa: F401
+    except ImportError:
+        assert result.exit_code == 2 and "underact.hardware" in result.stderr
+        assert result.stdout == ""
+    else:
+        assert result.exit_code == 0, result.stdout + result.stderr
