@@ -57,6 +57,7 @@ def test_objects_and_weights():
     (["--range-weight", "2"], "--range-weight"),
     (["--xc-step", "0"], "--xc-step"),
     (["--method", "BFGS"], "--method"),
+    (["--range-rule", "loose"], "--range-rule"),
     (["--scenario", "7"], "scenario"),
     (["--slices", "1"], "--slices"),
     (["--link-length", "0.05"], "--force-budget"),

@@ -229,7 +229,8 @@ def test_help_shows_units_and_no_bool_metavar():
 def test_commands_listed_in_order():
     text = help_text()
     names = [ln.split()[0] for ln in text.split("Commands:")[1].strip().splitlines()]
-    assert names == ["grasp", "sweep", "quality", "best", "reproduce", "crosscheck", "export-mjcf", "explore"]
+    assert names == ["grasp", "sweep", "quality", "best", "design", "reproduce", "crosscheck", "export-mjcf",
+                     "explore"]
 
 
 @pytest.mark.parametrize(("command", "options"), [

@@ -9,8 +9,8 @@ weighted by the distribution of the expected object size, if known" (Section
 range, ``Q_xcmax``, ``Q_FRu`` and ``Q`` of :mod:`underact.core.quality`; for
 the set, their mean weighted by the frequencies.
 
-Choices
--------
+**Choices.**
+
 * **The range of any hand.** For a mirror-symmetric hand (equal fingers) the
   range is the paper's: ``x_cmax`` is the end of the contiguous run of
   accepted grasps from the centre, the interval ``[-x_cmax, x_cmax]``, from
@@ -282,7 +282,8 @@ class SetQuality:
 
     def table(self) -> str:
         """The per-object measures as a text table."""
-        rows = [("object", "weight", "x_lo/l", "x_hi/l", "Q_xcmax", "Q_FRu", "Q")]
+        q = "Q" if self.range_weight is None else f"Q_w (w = {self.range_weight:g})"
+        rows = [("object", "weight", "x_lo/l", "x_hi/l", "Q_xcmax", "Q_FRu", q)]
         for o in self.per_object:
             rows.append((o.label, f"{o.weight:.3g}", _f(o.x_lo), _f(o.x_hi), f"{o.q_range:.4f}",
                          _f(o.q_force, ".4g"), f"{o.q:.4g}"))

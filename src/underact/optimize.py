@@ -9,8 +9,8 @@ target ``x_t``. A :class:`DesignSpace` holds their bounds (a variable is
 fixed where its bounds are equal) and builds the mirror-symmetric hand of a
 design.
 
-The search
-----------
+**The search.**
+
 1. **Coarse**: ``coarse`` points of a scrambled Sobol sequence (seeded) over
    the free variables, scaled to the unit cube.
 2. **Local**: Nelder-Mead (or Powell) within the bounds, from the best
@@ -310,6 +310,8 @@ class DesignResult:
                            for i, (c, w) in enumerate(zip(r, widths, strict=True))) for r in rows]
         p = self.problem
         weight = "Q (the paper's)" if p.range_weight is None else f"range weight {p.range_weight:g}"
+        if p.range_rule != "envelope":
+            weight += f", {p.range_rule} range rule"
         head = (f"design search: {len(p.object_set)} objects, sigma/l = {p.sigma:g}, scenario "
                 f"{p.scenario}, {weight}; {len(self.evaluations)} designs, "
                 f"{self.grasps:,} grasps in {self.seconds:.1f} s (seed {self.seed})")

@@ -19,6 +19,7 @@ from ..errors import InvalidParameterError, UnderactError
 from ..objects import Shape
 from ..objectset import ObjectSet, parse_objects
 from ..optimize import METHODS, VARIABLES, DesignResult, DesignSpace
+from ..quality import RANGE_RULES
 from ..validation import LIMITS, check, parse_grid, to_float
 from ._app import Quiet, Scenario, app, cli_errors, jobs_option, stoppable
 
@@ -28,7 +29,8 @@ FLAGS = {"torque_ratio": "--torque-ratio", "rest_proximal": "--rest-proximal",
          "link_ratio": "--link-ratio", "palm_width": "--palm-width", "target": "--target",
          "x_t": "--target", "sigma": "--sigma", "x_c_step": "--xc-step", "coarse": "--coarse",
          "refine": "--budget", "seed": "--seed", "weights": "--weights", "objects": "--objects",
-         "range_weight": "--range-weight", "method": "--method", "jobs": "--jobs",
+         "range_weight": "--range-weight", "range_rule": "--range-rule", "method": "--method",
+         "jobs": "--jobs",
          "link_length": "--link-length", "force_budget": "--force-budget", "n": "--slices",
          "a": "--objects", "b": "--objects", "angle": "--objects", "vertices": "--objects",
          "radius": "--objects", "sides": "--objects", "corner_radius": "--objects",
@@ -166,6 +168,9 @@ def design_command(
         "--range-weight", metavar="W", help="Weight w in [0, 1] of range against force: "
                                             "Q_xcmax^(2w) / Q_FRu^(2(1-w)) [default: the paper's "
                                             "Q, w = 0.5]; higher for massive objects.")] = None,
+    range_rule: Annotated[str, typer.Option(
+        "--range-rule", metavar="RULE", help=f"Grasps inside the range: {' or '.join(RANGE_RULES)} "
+                                             "(success or force limit, or success only).")] = "envelope",
     jobs: Annotated[str, typer.Option("--jobs", "-j", metavar="N",
                                       help="Worker processes for the coarse sample.")] = "1",
     slices: Annotated[str, typer.Option("--slices", metavar="N",
@@ -177,8 +182,8 @@ def design_command(
         "--link-length", metavar="METRES", help="Proximal link length l [m]: with --force-budget, "
                                                 "print (and with --out write) the hardware spec sheet.")] = None,
     force_budget: Annotated[str | None, typer.Option(
-        "--force-budget", metavar="NEWTONS", help="Largest actuator force [N] of the spec sheet, with "
-                                                  "--link-length.")] = None,
+        "--force-budget", metavar="NEWTONS", help="Force budget [N] of the spec sheet (underact.hardware), "
+                                                  "with --link-length.")] = None,
     quiet: Quiet = False,
 ) -> None:
     """Search the hand design with the best grasp quality on a set of objects (Section 3.1.1).
@@ -222,7 +227,7 @@ def design_command(
             raise InvalidParameterError("--out", str(out), "a folder (new or existing) in an existing folder")
         with stoppable():
             result = optimise_command(space, objs, sigma, scenario, seed, n_coarse, total - n_coarse,
-                                      method, xc_step, weight, n_jobs, quiet)
+                                      method, xc_step, weight, range_rule, n_jobs, quiet)
         sheet = None if sheet_args is None else spec_sheet(result.hand, list(objs.objects), **sheet_args)
         written = [] if out is None else write_outputs(result, out, n_slices, n_jobs)
         if sheet is not None and out is not None:
@@ -240,12 +245,13 @@ def design_command(
 
 def optimise_command(space: DesignSpace, objs: ObjectSet, sigma: str, scenario: str, seed: str,
                      coarse: int, refine: int, method: str, xc_step: str, weight: float | None,
-                     jobs: int, quiet: bool) -> DesignResult:
+                     range_rule: str, jobs: int, quiet: bool) -> DesignResult:
     """:func:`underact.optimize.optimise` with the command's texts checked."""
     from ..optimize import optimise
 
     return optimise(space, objs, check("sigma", sigma), scenario=scenario,
                     seed=_count(seed, "seed", 0), coarse=coarse, refine=refine, method=method,
-                    x_c_step=check("x_c_step", xc_step), range_weight=weight, jobs=jobs,
+                    x_c_step=check("x_c_step", xc_step), range_weight=weight,
+                    range_rule=range_rule, jobs=jobs,
                     backend="process" if jobs > 1 else "serial",
                     progress=False if quiet else None)

@@ -53,13 +53,15 @@ def _values(result: DesignResult) -> tuple[list[dict[str, float]], np.ndarray, n
 def _pair_panel(ax: Axes, result: DesignResult, x: str, y: str, norm: Normalize,
                 slices: Slices | None) -> Any:
     designs, values, refine = _values(result)
-    if slices and (x, y) in slices:
-        xs, ys, grid = slices[(x, y)]
-        ax.contourf(xs, ys, grid, levels=12, cmap=QUALITY_CMAP, norm=norm, alpha=0.85)
+    cut = slices.get((x, y)) if slices else None
+    sliced = cut is not None
+    if cut is not None:
+        xs, ys, grid = cut
+        ax.contourf(xs, ys, grid, levels=12, cmap=QUALITY_CMAP, norm=norm)
     order = np.argsort(values, kind="stable")  # the best drawn on top
     px = np.array([designs[i][x] for i in order])
     py = np.array([designs[i][y] for i in order])
-    marker_size = np.where(refine[order], 14.0, 26.0)
+    marker_size = np.where(refine[order], 8.0, 14.0) if sliced else np.where(refine[order], 14.0, 26.0)
     art = ax.scatter(px, py, c=values[order], cmap=QUALITY_CMAP, norm=norm, s=marker_size,
                      edgecolors=["none" if r else "0.3" for r in refine[order]], linewidths=0.4,
                      zorder=3)
