@@ -53,6 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import __version__
+from .backends import deferring_signals
 from .core import quality as cq
 from .core.options import check_option
 from .core.outcomes import Outcome, is_enveloped
@@ -340,7 +341,8 @@ def _side(hand: Hand, shape: Shape, scenario: str, step: float, sign: float, fir
     while k <= last:
         stop = min(k + BLOCK, last + 1)
         x = sign * offsets(step, stop)[k:]
-        batch = grasps(hand, shape, x, scenario)
+        with deferring_signals():  # a signal stops the search after this kernel call
+            batch = grasps(hand, shape, x, scenario)
         accepted = _accept(batch.outcome, rule)
         xs.append(x)
         fs.append(batch.max_force)

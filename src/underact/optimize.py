@@ -52,7 +52,7 @@ from scipy.stats import qmc
 from tqdm.auto import tqdm
 
 from . import __version__
-from .backends import run_tasks
+from .backends import check_stop, run_tasks
 from .core.options import check_option
 from .design import Finger, Hand
 from .errors import InvalidParameterError
@@ -383,6 +383,7 @@ class _Search:
 
     def objective(self, budget: list[int]) -> Callable[[Array], float]:
         def f(u: Array) -> float:
+            check_stop()
             key = tuple(np.round(np.clip(u, 0.0, 1.0), 12))
             if key in self.cache:
                 return -self.cache[key]
