@@ -10,11 +10,10 @@ from scipy.special import ndtr
 
 from underact import hands
 from underact.core import quality as cq
-from underact.core import shapes as core_shapes
 from underact.design import Finger, Hand
 from underact.errors import InvalidParameterError
-from underact.objects import Circle, Ellipse
-from underact.objectset import ObjectSet, parse_objects, set_quality
+from underact.objects import Circle, Ellipse, regular_polygon
+from underact.objectset import ObjectSet, mirror_symmetric, parse_objects, set_quality
 from underact.parameters import dollar_howe_2011 as dh
 from underact.quality import quality
 from underact.sweep import sweep
@@ -69,8 +68,7 @@ def test_parse_objects():
     assert isinstance(shapes[0], Ellipse) and shapes[1] == Circle(0.4)
     assert parse_objects("ellipse:0.5,0.3;0.4")[1] == Circle(0.4)
     assert parse_objects("ellipse:0.5,0.3,20")[0].angle == 20
-    if hasattr(core_shapes, "polygon_params"):  # polygon geometry of the shape engine
-        assert parse_objects("polygon:6,0.4,10,0.3")[1] == Circle(0.3)
+    assert parse_objects("polygon:6,0.4,10,0.3")[1] == Circle(0.3)
     for bad in ("", "circle:0.4,,0.5", "blob:1"):
         with pytest.raises(InvalidParameterError, match="^object"):
             parse_objects(bad)
@@ -210,3 +208,36 @@ def test_bad_input_names_the_parameter(kwargs, name):
     args = {"sigma": 0.3, **kwargs}
     with pytest.raises(InvalidParameterError, match=f"^{name} "):
         set_quality(Hand(), 0.5, args.pop("sigma"), **args)
+
+
+def test_mirror_symmetric_objects():
+    for shape in (Circle(0.4), Ellipse(0.5, 0.3), Ellipse(0.5, 0.3, 90), regular_polygon(4, 0.5, 45),
+                  regular_polygon(3, 0.5, 90), regular_polygon(6, 0.4)):
+        assert mirror_symmetric(shape), shape.label
+    for shape in (Ellipse(0.5, 0.3, 30), regular_polygon(4, 0.5, 10), regular_polygon(5, 0.5)):
+        assert not mirror_symmetric(shape), shape.label
+
+
+def test_tilted_object_on_a_symmetric_hand_has_its_own_range():
+    """An ellipse turned by 30 deg is not its own mirror image: even the paper's hand grasps it
+    over a lopsided range; the ellipse turned by -30 deg has the mirrored range."""
+    tilted = Ellipse(0.5, 0.3, 30.0)
+    o = set_quality(Hand(), tilted, 0.3, x_t=0.1).per_object[0]
+    m = set_quality(Hand(), Ellipse(0.5, 0.3, -30.0), 0.3, x_t=-0.1).per_object[0]
+    assert not o.one_sided and o.x_lo != -o.x_hi
+    assert (m.x_lo, m.x_hi) == (-o.x_hi, -o.x_lo)
+    assert m.q == pytest.approx(o.q, rel=1e-9)
+    x = np.round(np.arange(-60, 61) * STEP, 10)
+    full = hands.grasps(Hand(), tilted, x)
+    start, stop = cq.contiguous_run(np.isin(full.outcome, (0, 1)), 60)
+    assert (o.x_lo, o.x_hi) == (x[start], x[stop - 1])
+    with pytest.raises(InvalidParameterError, match="^symmetric "):
+        set_quality(Hand(), tilted, 0.3, symmetric=True)
+
+
+def test_upright_ellipse_one_side_is_both_sides():
+    one = set_quality(Hand(), Ellipse(0.5, 0.3), 0.3, x_t=0.2).per_object[0]
+    both = set_quality(Hand(), Ellipse(0.5, 0.3), 0.3, x_t=0.2, symmetric=False).per_object[0]
+    assert one.one_sided and not both.one_sided
+    assert (both.x_lo, both.x_hi) == (one.x_lo, one.x_hi) and one.x_hi > 0
+    assert both.q == pytest.approx(one.q, rel=1e-12)

@@ -11,11 +11,13 @@ the set, their mean weighted by the frequencies.
 
 **Choices.**
 
-* **The range of any hand.** For a mirror-symmetric hand (equal fingers) the
+* **The range of any hand.** For a mirror-symmetric hand (equal fingers) and
+  an object symmetric about its vertical axis (a circle, an upright ellipse, a
+  polygon that is its own mirror image: :func:`mirror_symmetric`) the
   range is the paper's: ``x_cmax`` is the end of the contiguous run of
   accepted grasps from the centre, the interval ``[-x_cmax, x_cmax]``, from
   the grasps at ``x_c >= 0`` (mirror symmetry holds exactly in the engine).
-  For any other hand the range is the contiguous run of accepted grasps on
+  For any other hand or object the range is the contiguous run of accepted grasps on
   both sides that contains the centre ``x_c = 0``, ``[x_lo, x_hi]``, each end
   found on its own; ``Q_xcmax`` is the probability of that interval and
   ``Q_FRu`` integrates the hand's own forces on both sides (no mirror fold).
@@ -55,6 +57,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import __version__
 from .backends import deferring_signals
 from .core import quality as cq
+from .core import shapes
 from .core.options import check_option
 from .core.outcomes import Outcome, is_enveloped
 from .design import Hand
@@ -232,12 +235,13 @@ class ObjectQuality:
     label: str
     weight: float  #: normalised frequency [-]
     x_lo: float  #: lower end of the successful range [l]; NaN when there is none
-    x_hi: float  #: upper end [l] (the paper's x_cmax for a symmetric hand); NaN when none
+    x_hi: float  #: upper end [l] (the paper's x_cmax when one-sided); NaN when none
     q_range: float  #: Q_xcmax [-]
     q_force: float  #: Q_FRu [k1/l]; NaN when there is no range
     q: float  #: Q [l/k1], or the blend of ``range_weight``
     grasps: int  #: grasps simulated for it
     truncated: bool = False  #: the run reached the end of the offset grid (|x_c| < 4 l)
+    one_sided: bool = True  #: the paper's range from x_c >= 0 (hand and object mirror symmetric)
 
     @property
     def width(self) -> float:
@@ -271,7 +275,7 @@ class SetQuality:
     x_c_step: float  #: [l]
     range_weight: float | None
     range_rule: str
-    symmetric: bool  #: the paper's one-sided range (mirror-symmetric hand)
+    symmetric: bool  #: every object had the paper's one-sided range
     per_object: tuple[ObjectQuality, ...]
     value: float  #: weighted mean of Q (or of the blend) over the objects
     q_range: float  #: weighted mean of Q_xcmax [-]
@@ -320,6 +324,23 @@ def _last_index(step: float) -> int:
     while k > 0 and not LIMITS["object_offset"].ok(np.asarray(offsets(step, k + 1)[-1])):
         k -= 1
     return k
+
+
+def mirror_symmetric(shape: Shape, directions: int = 90) -> bool:
+    """Whether ``shape`` is its own mirror image in ``x -> -x`` about its reference point.
+
+    A convex shape is fixed by its support function ``h(d)``; it is mirror
+    symmetric when ``h(dx, dy) = h(-dx, dy)`` in every direction, checked on
+    ``directions`` directions to 1e-12 of its size. A circle always is; an
+    ellipse when its axes are horizontal and vertical; a square at 0 or 45 deg.
+    """
+    if isinstance(shape, Circle):
+        return True
+    p = shape.params
+    t = np.linspace(0.0, 2.0 * np.pi, directions, endpoint=False)
+    h = np.array([shapes.support(shape.kind, p, math.cos(a), math.sin(a)) for a in t])
+    g = np.array([shapes.support(shape.kind, p, -math.cos(a), math.sin(a)) for a in t])
+    return bool(np.all(np.abs(h - g) <= 1e-12 * max(1.0, float(np.abs(h).max()))))
 
 
 def _accept(outcome: NDArray[np.int8], rule: str) -> NDArray[np.bool_]:
@@ -372,7 +393,7 @@ def _symmetric_object(hand: Hand, shape: Shape, weight: float, sigma: float, x_t
     q_range = cq.range_quality(x_cmax, x_t, sigma)
     return ObjectQuality(shape.label, weight, -x_cmax, x_cmax, float(q_range.reshape(-1)[0]),
                          float(q_force.reshape(-1)[0]), _blend(q_range, q_force, range_weight),
-                         int(x.size), bool(ok.all()))
+                         int(x.size), bool(ok.all()), True)
 
 
 def _general_object(hand: Hand, shape: Shape, weight: float, sigma: float, x_t: float,
@@ -393,7 +414,7 @@ def _general_object(hand: Hand, shape: Shape, weight: float, sigma: float, x_t: 
     q_force = cq.interval_force_quality(force, x, start, stop, x_t, sigma)
     truncated = bool(stop > start and ((okp.size and okp.all()) or (okn.size and okn.all())))
     return ObjectQuality(shape.label, weight, x_lo, x_hi, float(q_range), float(q_force),
-                         _blend(q_range, q_force, range_weight), int(x.size), truncated)
+                         _blend(q_range, q_force, range_weight), int(x.size), truncated, False)
 
 
 def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Shape | float,
@@ -424,9 +445,11 @@ def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Sh
     range_rule : {"envelope", "strict"}
         Grasps inside the range: enveloped (success or force limit) or successful only.
     symmetric : bool, optional
-        Use the paper's one-sided range; default ``hand.symmetric_hand``.
-        ``False`` for a symmetric hand evaluates both sides (the same values
-        to rounding, twice the grasps).
+        Use the paper's one-sided range; default for each object whether
+        the hand (``hand.symmetric_hand``) and the object
+        (:func:`mirror_symmetric`) are mirror symmetric. ``False`` evaluates
+        both sides for every object (for symmetric ones the same values to
+        rounding, twice the grasps); ``True`` requires both symmetric.
 
     Returns
     -------
@@ -451,18 +474,21 @@ def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Sh
     weight = None if range_weight is None else check("range_weight", range_weight)
     if range_rule not in RANGE_RULES:
         raise InvalidParameterError("range_rule", range_rule, f"one of {', '.join(RANGE_RULES)}")
-    one_sided = hand.symmetric_hand if symmetric is None else bool(symmetric)
-    if one_sided and not hand.symmetric_hand:
-        raise InvalidParameterError("symmetric", symmetric,
-                                    "False or None for a hand whose fingers differ")
-    measure = _symmetric_object if one_sided else _general_object
-    per_object = tuple(measure(hand, shape, w, sigma, x_t, scenario, step, weight, range_rule)
-                       for shape, w in zip(object_set.objects, object_set.weights, strict=True))
+    sides = [hand.symmetric_hand and mirror_symmetric(o) for o in object_set.objects]
+    if symmetric is not None:
+        if symmetric and not all(sides):
+            raise InvalidParameterError("symmetric", symmetric, "False or None for a hand whose "
+                                        "fingers differ or an object that is not its mirror image")
+        sides = [bool(symmetric)] * len(sides)
+    per_object = tuple((_symmetric_object if one else _general_object)(
+        hand, shape, w, sigma, x_t, scenario, step, weight, range_rule)
+        for shape, w, one in zip(object_set.objects, object_set.weights, sides, strict=True))
     w = np.array(object_set.weights)
     value = float(w @ np.array([o.q for o in per_object]))
     q_range = float(w @ np.array([o.q_range for o in per_object]))
-    return SetQuality(hand, object_set, sigma, x_t, scenario, step, weight, range_rule, one_sided,
+    return SetQuality(hand, object_set, sigma, x_t, scenario, step, weight, range_rule, all(sides),
                       per_object, value, q_range)
 
 
-__all__ = ["BLOCK", "ObjectQuality", "ObjectSet", "SetQuality", "parse_objects", "set_quality"]
+__all__ = ["BLOCK", "ObjectQuality", "ObjectSet", "SetQuality", "mirror_symmetric", "parse_objects",
+           "set_quality"]
