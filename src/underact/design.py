@@ -161,7 +161,7 @@ class Finger:
     stiffnesses : joint stiffnesses [k1], each in [0.001, 1000]; the paper's
         ``k_r`` is the second over the first.
     torque_ratios : the paper's ``tau_r/k_r`` of each distal joint [-], in
-        [0.001, 1000]: joint ``j`` gets ``rho_j k_j/k_1`` times the proximal torque.
+        [0.001, 1000]. Joint ``j`` gets ``rho_j k_j/k_1`` times the proximal torque.
 
     The paper's finger is ``Finger()``: 25/45 deg, unit links, ``k_r = 1``,
     ``tau_r/k_r = 1``.

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -134,10 +134,10 @@ def regular_polygon(sides: int, radius: float, angle: float = 0.0,
         raise InvalidParameterError("sides", sides, "an integer >= 3")
     radius = check("object_radius", radius, as_name="radius")
     t = np.radians(angle) + 2 * np.pi * np.arange(int(sides)) / int(sides)
-    return Polygon(tuple(zip(radius * np.cos(t), radius * np.sin(t))), corner_radius)
+    return Polygon(tuple(zip(radius * np.cos(t), radius * np.sin(t), strict=True)), corner_radius)
 
 
-Shape = Union[Circle, Ellipse, Polygon]
+Shape = Circle | Ellipse | Polygon
 
 
 def as_shape(value: Any) -> Shape:

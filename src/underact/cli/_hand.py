@@ -91,11 +91,11 @@ def build_hand(rest_angles: str = "25,45", link_lengths: str | None = None,
                force_limit: str | float = paper.FORCE_LIMIT) -> Hand:
     """A :class:`~underact.design.Hand` from option texts; ``second`` holds finger 2's
     (keys ``rest_angles``, ``link_lengths``, ``stiffnesses``, ``torque_ratios``; None: finger 1's)."""
-    first = dict(rest_angles=rest_angles, link_lengths=link_lengths, stiffnesses=stiffnesses,
-                 torque_ratios=torque_ratios)
-    f1 = finger(**first)
+    first: dict[str, str | None] = dict(link_lengths=link_lengths, stiffnesses=stiffnesses,
+                                        torque_ratios=torque_ratios)
+    f1 = finger(rest_angles, **first)
     given = {k: v for k, v in (second or {}).items() if v is not None}
-    f2 = finger(**{**first, **given}) if given else f1
+    f2 = finger(given.pop("rest_angles", rest_angles) or rest_angles, **{**first, **given}) if given else f1
     return Hand((f1, f2), check("palm_width", palm_width),
                 check("skin_stiffness", skin_stiffness), check("friction", friction),
                 check("force_limit", force_limit))

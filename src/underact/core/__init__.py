@@ -40,4 +40,4 @@ def _compiled_cache_dir() -> str | None:
 
 _folder = _compiled_cache_dir()
 if _folder is not None:
-    numba.config.CACHE_DIR = _folder
+    numba.config.CACHE_DIR = _folder  # type: ignore[attr-defined]

@@ -36,8 +36,18 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import shapes
-from .engine import (_LEN, _RATIO, _REST, _STIFF, END_FACTOR, MAX_EVENTS, MAX_TRACE,
-                     SCENARIO_CODES, grasp_kernel, trace_columns)
+from .engine import (
+    _LEN,
+    _RATIO,
+    _REST,
+    _STIFF,
+    END_FACTOR,
+    MAX_EVENTS,
+    MAX_TRACE,
+    SCENARIO_CODES,
+    grasp_kernel,
+    trace_columns,
+)
 from .kinematics import joints_scalar
 from .options import check_option
 from .outcomes import Outcome
