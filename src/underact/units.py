@@ -11,7 +11,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .design import GraspObject, HandDesign, check_number
+import numpy as np
+from numpy.typing import NDArray
+
+from .design import GraspObject, Hand, HandDesign, check_number
 from .errors import InvalidParameterError
 from .validation import check
 
@@ -43,6 +46,20 @@ class HandHardware:
             object.__setattr__(self, name, check(name, getattr(self, name)))
         object.__setattr__(self, "skin_stiffness",
                            check("skin_stiffness_si", self.skin_stiffness, as_name="skin_stiffness"))
+
+    @classmethod
+    def of_hand(cls, hand: Hand | HandDesign, link_length: float,
+                proximal_stiffness: float) -> HandHardware:
+        """The hardware of any hand at the scale ``l`` [m], ``k1`` [N m/rad].
+
+        ``k1`` is the unit of the design's stiffnesses (for the paper's hand
+        the proximal joints'); ``distal_stiffness`` is finger 1's second
+        joint, ``k_2 k1``, and the skin is ``k_s k1 / l^2`` [N/m].
+        """
+        hand = Hand.from_design(hand) if isinstance(hand, HandDesign) else hand
+        return cls(link_length=link_length, proximal_stiffness=proximal_stiffness,
+                   distal_stiffness=hand.fingers[0].stiffnesses[1] * proximal_stiffness,
+                   skin_stiffness=hand.skin_stiffness * proximal_stiffness / link_length**2)
 
     @property
     def force_unit(self) -> float:
@@ -93,11 +110,42 @@ class HandHardware:
         return distal_pulley_radius / (torque_ratio * k_r), distal_pulley_radius
 
 
-def force_limit_for(mass: float, friction: float, hardware: HandHardware) -> float:
-    """Non-dimensional force limit to slide an object of ``mass`` [kg] on a
-    surface of friction ``friction``: ``mu m g / (k1/l)`` (Section 2.1)."""
+def tendon_ratios(hand: Hand | HandDesign) -> NDArray[np.float64]:
+    """(2, n) torque of each joint per unit actuator torque [-], per finger.
+
+    The model's one tendon (:mod:`underact.core.hand`): 1 at every proximal
+    joint, ``tau_r,j = rho_j k_j / k_0`` at distal joint ``j`` of a finger
+    (the paper's ``tau_r = (tau_r/k_r) k_r``, Section 2.3).
+    """
+    from .core.engine import _RATIO
+
+    hand = Hand.from_design(hand) if isinstance(hand, HandDesign) else hand
+    return hand.core_arrays()[0][:, :, _RATIO].copy()
+
+
+def pulley_radii_of(hand: Hand | HandDesign, proximal_pulley_radius: float) -> NDArray[np.float64]:
+    """(2, n) pulley radii of every joint [m, or the unit of ``proximal_pulley_radius``].
+
+    One tendon of tension ``T`` over pulleys of radius ``r_j`` gives joint
+    ``j`` the torque ``T r_j`` (Fig. 2), so ``r_j = tau_r,j r1``
+    (:func:`tendon_ratios`); every proximal joint has ``r1``. The two-link
+    special case is :meth:`HandHardware.pulley_radii`.
+    """
+    r1 = check_number("proximal_pulley_radius", proximal_pulley_radius, low=0.0, low_open=True)
+    return tendon_ratios(hand) * r1
+
+
+def sliding_force(mass: float, friction: float) -> float:
+    """Force [N] that slides an object of ``mass`` [kg] on a surface of friction
+    ``friction``: ``mu m g`` (Section 2.1)."""
     check_number("mass", mass, low=0.0, low_open=True)
     check("friction", friction)
     if friction == 0:
         raise InvalidParameterError("friction", friction, "> 0 (without friction nothing holds the object)")
-    return hardware.from_newtons(friction * mass * GRAVITY)
+    return friction * mass * GRAVITY
+
+
+def force_limit_for(mass: float, friction: float, hardware: HandHardware) -> float:
+    """Non-dimensional force limit to slide an object of ``mass`` [kg] on a
+    surface of friction ``friction``: ``mu m g / (k1/l)`` (Section 2.1)."""
+    return hardware.from_newtons(sliding_force(mass, friction))

@@ -48,6 +48,13 @@ anything, not where results look odd:
 * ``link_length`` l in [1e-4, 10] m, ``proximal_stiffness``/``distal_stiffness``
   in [1e-6, 1e4] N m/rad, SI ``skin_stiffness`` > 0 N/m: micro-grippers to
   industrial hands; zero is refused, never replaced by a default.
+* Hardware sizing (:mod:`underact.hardware`): ``force_budget`` in [1e-6, 1e5] N,
+  from a micro-gripper's micronewtons to a 10-tonne load; the stiffness it
+  gives, ``k1 = F_budget l / (F_Ru l/k1)``, must also land in the
+  ``proximal_stiffness`` range. ``proximal_pulley_radius`` and
+  ``spool_radius`` in [1e-6, 10] m (a micrometre pulley to the longest link);
+  the largest pulley of a finger, ``max(1, tau_r) r1``, is also at most one
+  link length ``l``: a pulley wider than its link is no finger.
 * Any hand (:class:`underact.design.Hand`): ``link_lengths`` in [0.05, 20] l
   (the unit is any length, conventionally finger 1's proximal link; a link
   below 1/20 of it is a knuckle, not a link); ``stiffnesses`` in [1e-3, 1e3]
@@ -183,6 +190,9 @@ LIMITS: dict[str, Limit] = {lim.name: lim for lim in (
     _limit("link_length", "--link-length", "m", 1e-4, 10.0),
     _limit("proximal_stiffness", "--proximal-stiffness", "N m/rad", 1e-6, 1e4),
     _limit("distal_stiffness", "--distal-stiffness", "N m/rad", 1e-6, 1e4),
+    _limit("force_budget", "--force-budget", "N", 1e-6, 1e5),
+    _limit("proximal_pulley_radius", "--proximal-pulley-radius", "m", 1e-6, 10.0),
+    _limit("spool_radius", "--spool-radius", "m", 1e-6, 10.0),
     _limit("skin_stiffness_si", "--skin-stiffness", "N/m", 0.0, math.inf, low_open=True,
            high_open=True),
 )}
