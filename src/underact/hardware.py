@@ -9,9 +9,7 @@ design into metres, newtons and newton-metres, with the conversions of
 (``to_markdown()`` for a hardware engineer, ``to_dict()``/``write()`` for the
 record).
 
-The sizing rule
----------------
-For each object the hand's grasps are computed over offsets ``x_c`` every
+*The sizing rule.* For each object the hand's grasps are computed over offsets ``x_c`` every
 :data:`OFFSET_STEP` (0.01 l) across the whole hand. The object's *successful
 run* is the contiguous run of enveloped grasps (outcome ``success`` or
 ``force_limit``, the package's ``envelope`` range rule) that contains the
@@ -20,10 +18,7 @@ symmetric). The hand's own non-dimensional ``force_limit`` is not used: the
 physical budget replaces it. Over the run the model gives the maximum
 unbalanced force ``F_Ru l/k1`` [k1/l] of each grasp; the object with the
 largest such force is the one that drives the sizing, and
-
-    ``k1 = F_budget l / max F_Ru l/k1``
-
-is the stiffest spring unit for which no grasp of any object anywhere in its
+``k1 = F_budget l / max F_Ru l/k1`` is the stiffest spring unit for which no grasp of any object anywhere in its
 run pushes the object with more than ``F_budget`` newtons (forces scale as
 ``k1/l``; a stiffer hand would exceed the budget at the worst offset, a softer
 one grips more weakly than it may). Every joint then has ``k_j = s_j k1``
@@ -31,7 +26,7 @@ one grips more weakly than it may). Every joint then has ``k_j = s_j k1``
 A budget is typically the force that slides the object on its support,
 ``mu m g`` (:func:`underact.units.sliding_force`).
 
-Pulleys: one tendon of tension ``T`` over a pulley of radius ``r_j`` gives
+*Pulleys.* One tendon of tension ``T`` over a pulley of radius ``r_j`` gives
 joint ``j`` the torque ``T r_j`` (Fig. 2), so ``r_j = tau_r,j r1`` with the
 model's ``tau_r,j = (tau_r/k_r)_j k_j/k_0`` (:func:`underact.units.tendon_ratios`);
 all proximal joints share ``r1``, because the model drives both proximal
@@ -41,7 +36,7 @@ of diameter ``0.3 l`` fits across a finger link about a third as wide as it
 is long, and the largest pulley that fits keeps the tendon tension
 ``T = tau / r1`` lowest.
 
-At the end of a grasp (envelopment) the actuator's proximal torque is the
+*Tendon and actuator.* At the end of a grasp (envelopment) the actuator's proximal torque is the
 engine's ``end_progress`` ``tau_end`` [k1]; the largest over every object's
 run sets the tendon tension ``T = tau_end k1 / r1`` [N] and the actuator
 torque ``T r_s`` [N m] on a spool of radius ``r_s`` (default ``r1``, for which
@@ -197,7 +192,10 @@ class SpecSheet:
     proximal_pulley_radius : ``r1`` [m].
     spool_radius : the actuator's spool ``r_s`` [m].
     offset_step : step of the offsets of the runs [l].
+    version : the package version that computed it.
 
+    Notes
+    -----
     The stiffness unit follows from the rule of :mod:`underact.hardware`:
     ``k1 = force_budget * link_length / worst_force``.
     """
