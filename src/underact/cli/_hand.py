@@ -21,8 +21,10 @@ from ..objects import Shape, parse_shape
 from ..parameters import dollar_howe_2011 as paper
 from ..validation import LIMITS, check
 
+FINGER_KEYS = ("rest_angles", "link_lengths", "stiffnesses", "torque_ratios")
 #: Flags of the hand's options, by API name (for error messages).
-FLAGS = {"rest_angles": "--rest-angles", "link_lengths": "--link-lengths",
+FLAGS = {**{f"{k}2": "--" + k.replace("_", "-") + "2" for k in FINGER_KEYS},
+         "rest_angles": "--rest-angles", "link_lengths": "--link-lengths",
          "stiffnesses": "--stiffnesses", "torque_ratios": "--torque-ratios",
          "palm_width": "--palm-width", "object": "--object", "fingers": "--rest-angles",
          "a": "--object", "b": "--object", "angle": "--object", "vertices": "--object",
@@ -95,7 +97,11 @@ def build_hand(rest_angles: str = "25,45", link_lengths: str | None = None,
                                         torque_ratios=torque_ratios)
     f1 = finger(rest_angles, **first)
     given = {k: v for k, v in (second or {}).items() if v is not None}
-    f2 = finger(given.pop("rest_angles", rest_angles) or rest_angles, **{**first, **given}) if given else f1
+    try:
+        f2 = finger(given.pop("rest_angles", rest_angles), **{**first, **given}) if given else f1
+    except InvalidParameterError as exc:  # name finger 2's own option
+        raise InvalidParameterError(exc.name + "2" if exc.name in FINGER_KEYS else exc.name,
+                                    exc.value, exc.allowed) from None
     return Hand((f1, f2), check("palm_width", palm_width),
                 check("skin_stiffness", skin_stiffness), check("friction", friction),
                 check("force_limit", force_limit))
