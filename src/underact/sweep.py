@@ -712,8 +712,9 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
     if reduce is not None and reduce not in REDUCTIONS:
         raise InvalidParameterError("reduce", reduce, f"one of {', '.join(REDUCTIONS)} or None")
     red = (reduction or Reduction()) if reduce else None
+    # a quality reduction stores kilobytes per design: its grid may exceed the raw limit
     p = plan(r, x_c, torque_ratio, chunk_size=chunk_size, whole_x_c=red is not None,
-             max_grasps=MAX_STORE_GRASPS, **parameters)
+             max_grasps=MAX_STORE_GRASPS if red is not None else None, **parameters)
     if red is not None and "x_c" not in p.axes:
         raise InvalidParameterError("x_c", x_c, "swept (a sequence) to reduce over it")
     check_engine(backend, jobs, dask_address)

@@ -72,8 +72,8 @@ anything, not where results look odd:
   radii; polygon vertices within 2 l of the reference point, convex, at
   least three; ``corner_radius`` in [1e-6, 2] l (every shape's corners are
   rounded: a skin contact needs a normal).
-* Grids: at most :data:`MAX_GRASPS` grasps per sweep held in memory and
-  :data:`MAX_STORE_GRASPS` per sweep written to a store, checked before any
+* Grids: at most :data:`MAX_GRASPS` grasps per sweep that keeps every grasp and
+  :data:`MAX_STORE_GRASPS` per sweep reduced to quality measures, checked before any
   array is allocated, with the time and memory it would take.
 * ``jobs``: an integer >= 1; more than the available cores is capped to them
   (with a note): extra processes only compete for the same cores.
@@ -94,9 +94,10 @@ from .errors import InvalidParameterError
 
 #: Largest grid of one sweep [grasps]: 1 GB of results, minutes on a laptop.
 MAX_GRASPS = 100_000_000
-#: Largest grid of one sweep written chunk by chunk to a store
-#: (:func:`underact.sweep.sweep_to_file`), whose memory is bounded by a chunk:
-#: 10^10 grasps, days on a laptop and hours on a cluster.
+#: Largest grid of one sweep reduced to quality measures chunk by chunk
+#: (:func:`underact.sweep.sweep_to_file` with ``reduce="quality"``), whose memory
+#: is bounded by a chunk and whose store by the designs: 10^10 grasps, hours on
+#: a laptop. A sweep that keeps every grasp stays within :data:`MAX_GRASPS`.
 MAX_STORE_GRASPS = 10_000_000_000
 #: Serial cost of one grasp of the paper's chain [s] (benchmarks/bench_sweep.py,
 #: scenario 1 on the paper grid: 3.7 us) and memory of its results [bytes]:
