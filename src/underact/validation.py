@@ -45,9 +45,22 @@ anything, not where results look odd:
 * ``x_t`` targets on the hand: ``|x_t|`` at most the hand's reach at rest
   (1.248 l for the paper's hand, never more than 2 l; the paper's targets
   reach 0.85).
+* Design search (:mod:`underact.objectset`, :mod:`underact.optimize`):
+  ``x_c_step`` in [0.001, 0.5] l (the grid of the successful range: below
+  1e-3 l a design costs thousands of grasps per object, above 0.5 l the range
+  is one or two points); ``range_weight`` w in [0, 1] (range against force;
+  the paper's Q is w = 1/2); object ``weights`` positive and finite
+  (frequencies, normalised to sum to 1).
 * ``link_length`` l in [1e-4, 10] m, ``proximal_stiffness``/``distal_stiffness``
   in [1e-6, 1e4] N m/rad, SI ``skin_stiffness`` > 0 N/m: micro-grippers to
   industrial hands; zero is refused, never replaced by a default.
+* Hardware sizing (:mod:`underact.hardware`): ``force_budget`` in [1e-6, 1e5] N,
+  from a micro-gripper's micronewtons to a 10-tonne load; the stiffness it
+  gives, ``k1 = F_budget l / (F_Ru l/k1)``, must also land in the
+  ``proximal_stiffness`` range. ``proximal_pulley_radius`` and
+  ``spool_radius`` in [1e-6, 10] m (a micrometre pulley to the longest link);
+  the largest pulley of a finger, ``max(1, tau_r) r1``, is also at most one
+  link length ``l``: a pulley wider than its link is no finger.
 * Any hand (:class:`underact.design.Hand`): ``link_lengths`` in [0.05, 20] l
   (the unit is any length, conventionally finger 1's proximal link; a link
   below 1/20 of it is a knuckle, not a link); ``stiffnesses`` in [1e-3, 1e3]
@@ -59,8 +72,8 @@ anything, not where results look odd:
   radii; polygon vertices within 2 l of the reference point, convex, at
   least three; ``corner_radius`` in [1e-6, 2] l (every shape's corners are
   rounded: a skin contact needs a normal).
-* Grids: at most :data:`MAX_GRASPS` grasps per sweep held in memory and
-  :data:`MAX_STORE_GRASPS` per sweep written to a store, checked before any
+* Grids: at most :data:`MAX_GRASPS` grasps per sweep that keeps every grasp and
+  :data:`MAX_STORE_GRASPS` per sweep reduced to quality measures, checked before any
   array is allocated, with the time and memory it would take.
 * ``jobs``: an integer >= 1; more than the available cores is capped to them
   (with a note): extra processes only compete for the same cores.
@@ -81,9 +94,10 @@ from .errors import InvalidParameterError
 
 #: Largest grid of one sweep [grasps]: 1 GB of results, minutes on a laptop.
 MAX_GRASPS = 100_000_000
-#: Largest grid of one sweep written chunk by chunk to a store
-#: (:func:`underact.sweep.sweep_to_file`), whose memory is bounded by a chunk:
-#: 10^10 grasps, days on a laptop and hours on a cluster.
+#: Largest grid of one sweep reduced to quality measures chunk by chunk
+#: (:func:`underact.sweep.sweep_to_file` with ``reduce="quality"``), whose memory
+#: is bounded by a chunk and whose store by the designs: 10^10 grasps, hours on
+#: a laptop. A sweep that keeps every grasp stays within :data:`MAX_GRASPS`.
 MAX_STORE_GRASPS = 10_000_000_000
 #: Serial cost of one grasp of the paper's chain [s] (benchmarks/bench_sweep.py,
 #: scenario 1 on the paper grid: 3.7 us) and memory of its results [bytes]:
@@ -180,9 +194,15 @@ LIMITS: dict[str, Limit] = {lim.name: lim for lim in (
     _limit("semi_axis", "--axes", "l", 1e-3, 2.0, high_open=True),
     _limit("corner_radius", "--corner-radius", "l", 1e-6, 2.0),
     _limit("vertex", "--vertices", "l", -2.0, 2.0),
+    _limit("x_c_step", "--xc-step", "l", 1e-3, 0.5),
+    _limit("range_weight", "--range-weight", "", 0.0, 1.0),
+    _limit("object_weight", "--weights", "", 0.0, math.inf, low_open=True, high_open=True),
     _limit("link_length", "--link-length", "m", 1e-4, 10.0),
     _limit("proximal_stiffness", "--proximal-stiffness", "N m/rad", 1e-6, 1e4),
     _limit("distal_stiffness", "--distal-stiffness", "N m/rad", 1e-6, 1e4),
+    _limit("force_budget", "--force-budget", "N", 1e-6, 1e5),
+    _limit("proximal_pulley_radius", "--proximal-pulley-radius", "m", 1e-6, 10.0),
+    _limit("spool_radius", "--spool-radius", "m", 1e-6, 10.0),
     _limit("skin_stiffness_si", "--skin-stiffness", "N/m", 0.0, math.inf, low_open=True,
            high_open=True),
 )}
