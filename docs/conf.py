@@ -34,6 +34,10 @@ autodoc_typehints = "description"
 autodoc_member_order = "bysource"
 napoleon_google_docstring = False
 napoleon_numpy_docstring = True
+# The docstrings describe each parameter in words after its name ("objects : shapes or
+# radii ..."), which the Python domain reads as type names to link; a word that names
+# several attributes (``radius``) is ambiguous, not an error.
+suppress_warnings = ["ref.python"]
 
 sphinx_gallery_conf = {
     "examples_dirs": "../examples",

@@ -152,6 +152,9 @@ def _per_link(name: str, value: Any, count: int) -> tuple[float, ...]:
 class Finger:
     """One finger of two or three links on spring joints, driven by the hand's one tendon.
 
+    The paper's finger is ``Finger()``: 25/45 deg, unit links, ``k_r = 1``,
+    ``tau_r/k_r = 1``.
+
     Parameters
     ----------
     rest_angles : rest angle of each joint [deg]: the proximal link's from
@@ -162,9 +165,6 @@ class Finger:
         ``k_r`` is the second over the first.
     torque_ratios : the paper's ``tau_r/k_r`` of each distal joint [-], in
         [0.001, 1000]. Joint ``j`` gets ``rho_j k_j/k_1`` times the proximal torque.
-
-    The paper's finger is ``Finger()``: 25/45 deg, unit links, ``k_r = 1``,
-    ``tau_r/k_r = 1``.
     """
 
     rest_angles: tuple[float, ...] = paper.REST_ANGLES_DEG
@@ -204,6 +204,8 @@ class Finger:
 class Hand:
     """Any two-finger hand of the contact engine (:mod:`underact.core.hand`).
 
+    ``Hand()`` is the paper's hand; :meth:`from_design` converts a :class:`HandDesign`.
+
     Parameters
     ----------
     fingers : (finger 1, finger 2), each a :class:`Finger` with the same
@@ -212,8 +214,6 @@ class Hand:
     palm_width : distance between the two base joints [l], in [0, 4]; the
         paper's hand has one base joint (0).
     skin_stiffness, friction, force_limit : as :class:`HandDesign`.
-
-    ``Hand()`` is the paper's hand; :meth:`from_design` converts a :class:`HandDesign`.
     """
 
     fingers: tuple[Finger, Finger] = (Finger(), Finger())
