@@ -184,3 +184,79 @@ def test_landscape_figure(search):
     fig2, ax = plt.subplots()
     assert landscape(one, ax=ax) is fig2 and ax.get_legend() is not None
     plt.close("all")
+
+
+# --- Finger 2's own variables and initial designs ---------------------------------------------
+
+
+def test_finger2_variables_are_tied_unless_given_bounds():
+    from underact.optimize import FINGER2_VARIABLES, VARIABLES
+
+    plain = DesignSpace()
+    assert plain.symmetric and plain.variables == tuple(VARIABLES)
+    assert not set(FINGER2_VARIABLES) & set(plain.to_dict())
+    space = DesignSpace(torque_ratio2=(0.5, 2.0), rest_distal2=30.0, **PAPER_FINGER)
+    assert not space.symmetric
+    assert space.variables == (*VARIABLES, "torque_ratio2", "rest_distal2")
+    assert space.free == ("torque_ratio", "torque_ratio2")
+    assert space.to_dict()["torque_ratio2"] == [0.5, 2.0] and "link_ratio2" not in space.to_dict()
+    d = space.design([0.0, 1.0])
+    assert d["torque_ratio"] == 0.2 and d["torque_ratio2"] == 2.0 and d["rest_distal2"] == 30.0
+    f1, f2 = space.hand(d).fingers
+    assert f1.torque_ratios == (0.2,) and f1.rest_angles == (25.0, 45.0)
+    assert f2.torque_ratios == (2.0,) and f2.rest_angles == (25.0, 30.0)
+    assert f2.link_lengths == f1.link_lengths and f2.stiffnesses == f1.stiffnesses
+
+
+def test_a_symmetric_design_in_an_asymmetric_space_is_the_symmetric_hand():
+    """Finger-2 values left out take finger 1's: the hand, and so every quality, is the symmetric
+    space's, bit for bit."""
+    sym = DesignSpace(torque_ratio=(0.5, 2.0), rest_proximal=(15, 40), link_ratio=1.0)
+    asym = DesignSpace(torque_ratio=(0.5, 2.0), rest_proximal=(15, 40), link_ratio=1.0,
+                       torque_ratio2=(0.5, 2.0), rest_proximal2=(15, 40), rest_distal2=(10, 90))
+    d = sym.design([0.3, 0.6, 0.2])
+    full = asym.complete(d)
+    assert full["torque_ratio2"] == d["torque_ratio"] and full["rest_distal2"] == d["rest_distal"]
+    assert asym.hand(d) == asym.hand(full) == sym.hand(d) and asym.hand(d).symmetric_hand
+    assert asym.contains(d) and np.allclose(asym.unit(d)[3:], asym.unit(full)[3:])
+    objects = ObjectSet([0.4, 0.7])
+    assert set_quality(asym.hand(d), objects, 0.3).value == set_quality(sym.hand(d), objects, 0.3).value
+    with pytest.raises(InvalidParameterError, match="^design "):
+        sym.complete(full)  # finger-2 values in a symmetric space
+    with pytest.raises(InvalidParameterError, match="^design "):
+        asym.complete({k: v for k, v in d.items() if k != "torque_ratio"})
+
+
+def test_finger2_bounds_name_the_parameter():
+    with pytest.raises(InvalidParameterError, match="^torque_ratio2 "):
+        DesignSpace(torque_ratio2=(0.0, 2.0))
+    with pytest.raises(InvalidParameterError, match="^rest_proximal2 "):
+        DesignSpace(rest_proximal2=95.0)
+
+
+def test_initial_designs_are_evaluated_first_and_can_start_the_refinement():
+    space = DesignSpace(torque_ratio=(0.5, 2.0), rest_distal2=(20.0, 70.0), **PAPER_FINGER)
+    start = {**PAPER_DESIGN, "torque_ratio": 1.7}
+    res = optimise(space, [0.5], 0.3, coarse=4, refine=6, initial=[start])
+    first = res.evaluations[1]
+    assert first.stage == "initial" and first.design["rest_distal2"] == 45.0
+    assert first.value == set_quality(Hand.symmetric(Finger(torque_ratios=(1.7,))), 0.5, 0.3).value
+    assert res.quality.value >= first.value
+    assert [e.stage for e in res.evaluations[:6]] == ["paper", "initial"] + ["coarse"] * 4
+    assert "finger 2" in res.summary()
+    for bad in ([{**start, "torque_ratio": 5.0}], [{"torque_ratio": 1.0}], start):
+        with pytest.raises(InvalidParameterError, match="^initial "):
+            optimise(space, [0.5], 0.3, coarse=2, refine=0, initial=bad)
+
+
+def test_landscape_of_an_asymmetric_search():
+    import matplotlib.pyplot as plt
+
+    from underact.figures.design import landscape
+
+    space = DesignSpace(torque_ratio=(0.5, 2.0), torque_ratio2=(0.5, 2.0), **PAPER_FINGER)
+    res = optimise(space, [0.5], 0.3, coarse=4, refine=0)
+    panel = [a for a in landscape(res).axes if a.get_visible() and a.get_xlabel()][0]
+    assert "finger 2" in panel.get_ylabel()
+    assert tuple(panel.collections[-1].get_offsets()[0]) == (1.0, 1.0)  # the paper's design
+    plt.close("all")

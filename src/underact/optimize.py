@@ -6,18 +6,23 @@ at once for the best set quality (:func:`underact.objectset.set_quality`):
 the torque ratio ``tau_r/k_r``, the rest angles, the stiffness ratio
 ``k_r``, the distal/proximal link-length ratio, the palm width and the
 target ``x_t``. A :class:`DesignSpace` holds their bounds (a variable is
-fixed where its bounds are equal) and builds the mirror-symmetric hand of a
-design.
+fixed where its bounds are equal) and builds the hand of a design: mirror
+symmetric by default, or with finger 2's own torque ratio, rest angles,
+stiffness and link ratios (:data:`FINGER2_VARIABLES`, each tied to finger
+1's unless given bounds), the asymmetric hands the paper's Discussion asks
+about.
 
 **The search.**
 
+0. **Initial** (optional): designs given by the caller, e.g. a previous
+   optimum, evaluated first.
 1. **Coarse**: ``coarse`` points of a scrambled Sobol sequence (seeded) over
    the free variables, scaled to the unit cube.
 2. **Local**: Nelder-Mead (or Powell) within the bounds, from the best
-   ``starts`` coarse points, at most ``refine`` evaluations in all.
-3. The result is the best design evaluated in either stage (ties: the
-   first), so it is at least as good as every coarse point, and as the
-   paper's design when that lies in the space (it is evaluated first).
+   ``starts`` initial or coarse points, at most ``refine`` evaluations in all.
+3. The result is the best design evaluated in any stage (ties: the
+   first), so it is at least as good as every initial and coarse point, and
+   as the paper's design when that lies in the space (it is evaluated first).
 
 *The objective is piecewise constant in places.* The range ends lie on the
 ``x_c`` grid and outcomes switch at thresholds, so ``Q_xcmax`` moves in
@@ -86,16 +91,37 @@ VARIABLES: dict[str, Variable] = {v.name: v for v in (
     Variable("target", "x_t", "x_t/l", "l", 0.0),
 )}
 
+#: Finger 2's own variables of an asymmetric hand (finger 2 in its mirrored frame, as
+#: :class:`underact.design.Hand`); each is tied to the finger-1 variable of :data:`TIED`
+#: unless a :class:`DesignSpace` gives it bounds.
+FINGER2_VARIABLES: dict[str, Variable] = {v.name: v for v in (
+    Variable("torque_ratio2", "torque_ratio", "tau_r/k_r (finger 2)", "", 1.0),
+    Variable("rest_proximal2", "phi1", "phi1 (finger 2)", "deg", paper.REST_ANGLES_DEG[0]),
+    Variable("rest_distal2", "phi2", "phi2 (finger 2)", "deg", paper.REST_ANGLES_DEG[1]),
+    Variable("stiffness_ratio2", "stiffness_ratio", "k_r (finger 2)", "", paper.STIFFNESS_RATIO),
+    Variable("link_ratio2", "link_lengths", "l2/l1 (finger 2)", "", 1.0),
+)}
+
+#: The finger-1 variable that each finger-2 variable equals while tied.
+TIED: dict[str, str] = {name: name[:-1] for name in FINGER2_VARIABLES}
+
+_ALL: dict[str, Variable] = {**VARIABLES, **FINGER2_VARIABLES}
+
 #: The paper's design (25/45 deg, tau_r/k_r = 1, k_r = 1, equal links, one base joint,
-#: aimed at the centre).
+#: aimed at the centre); its finger 2 is finger 1's (:func:`paper_value`).
 PAPER_DESIGN: dict[str, float] = {name: v.paper for name, v in VARIABLES.items()}
+
+
+def paper_value(name: str) -> float:
+    """The paper design's value of any design variable, finger 2's included."""
+    return _ALL[name].paper if name in _ALL else PAPER_DESIGN[name]
 
 Bounds = tuple[float, float]
 
 
 def _bounds(name: str, value: Any) -> Bounds:
     """``(lower, upper)`` from a pair or one number (fixed), each inside the variable's limit."""
-    limit = LIMITS[VARIABLES[name].limit]
+    limit = LIMITS[_ALL[name].limit]
     allowed = f"lower <= upper (or one value), each {limit.allowed}"
     if isinstance(value, str):
         raise InvalidParameterError(name, value, allowed)
@@ -116,7 +142,8 @@ class DesignSpace:
     """Bounds of the design variables; a variable is fixed where its bounds are equal.
 
     Each field is ``(lower, upper)`` or one number (fixed). The hand of a
-    design is mirror symmetric: two equal two-link fingers.
+    design has two two-link fingers, mirror images of each other unless a
+    finger-2 variable is given bounds.
 
     Parameters
     ----------
@@ -131,9 +158,22 @@ class DesignSpace:
         (designs whose reach is shorter are infeasible).
     skin_stiffness, friction, force_limit : fixed hand parameters, as
         :class:`underact.design.Hand` (the paper's by default).
+    torque_ratio2, rest_proximal2, rest_distal2, stiffness_ratio2, link_ratio2 :
+        finger 2's own values (an asymmetric hand), each in its finger-1
+        variable's range; None (the default) ties it to finger 1's value, so
+        a space without them is the symmetric hand's. A finger-2 variable
+        given bounds is a variable of the space: it appears in its designs
+        after :data:`VARIABLES`, fixed or free like any other.
 
     The default frees the torque ratio (0.2-3), the rest angles (10-60 and
     10-90 deg) and the link ratio (0.6-1.4); the paper's values fix the rest.
+
+    Examples
+    --------
+    >>> DesignSpace(torque_ratio2=(0.2, 3.0)).free[-1]
+    'torque_ratio2'
+    >>> DesignSpace().symmetric, DesignSpace(rest_distal2=30.0).symmetric
+    (True, False)
     """
 
     torque_ratio: Bounds | float = (0.2, 3.0)
@@ -146,22 +186,56 @@ class DesignSpace:
     skin_stiffness: float = paper.SKIN_STIFFNESS
     friction: float = paper.FRICTION
     force_limit: float = paper.FORCE_LIMIT
+    torque_ratio2: Bounds | float | None = None
+    rest_proximal2: Bounds | float | None = None
+    rest_distal2: Bounds | float | None = None
+    stiffness_ratio2: Bounds | float | None = None
+    link_ratio2: Bounds | float | None = None
 
     def __post_init__(self) -> None:
         for name in VARIABLES:
             object.__setattr__(self, name, _bounds(name, getattr(self, name)))
+        for name in FINGER2_VARIABLES:
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _bounds(name, getattr(self, name)))
         for name in ("skin_stiffness", "friction", "force_limit"):
             object.__setattr__(self, name, check(name, getattr(self, name)))
 
     @property
+    def variables(self) -> tuple[str, ...]:
+        """The space's variables: :data:`VARIABLES`, then the finger-2 ones not tied."""
+        return (*VARIABLES, *(n for n in FINGER2_VARIABLES if getattr(self, n) is not None))
+
+    @property
+    def symmetric(self) -> bool:
+        """Every finger-2 variable tied: every hand of the space is mirror symmetric."""
+        return all(getattr(self, n) is None for n in FINGER2_VARIABLES)
+
+    @property
     def bounds(self) -> dict[str, Bounds]:
         """``(lower, upper)`` of every variable."""
-        return {name: getattr(self, name) for name in VARIABLES}
+        return {name: getattr(self, name) for name in self.variables}
 
     @property
     def free(self) -> tuple[str, ...]:
-        """The variables searched (lower < upper), in :data:`VARIABLES` order."""
+        """The variables searched (lower < upper), in :attr:`variables` order."""
         return tuple(n for n, (lo, hi) in self.bounds.items() if lo < hi)
+
+    def complete(self, design: Mapping[str, float]) -> dict[str, float]:
+        """``design`` with exactly the space's variables, in their order.
+
+        A finger-2 variable the design lacks takes its finger-1 value (a
+        symmetric design in an asymmetric space); any other missing variable,
+        or a variable the space does not have, is an error.
+        """
+        names = self.variables
+        extra = [n for n in design if n not in names]
+        missing = [n for n in names if n not in design and TIED.get(n) not in design]
+        if extra or missing:
+            raise InvalidParameterError(
+                "design", dict(design), f"a value of each of {', '.join(names)} (finger-2 ones "
+                f"may be left out: tied to finger 1){'; not ' + ', '.join(extra) if extra else ''}")
+        return {n: float(design[n]) if n in design else float(design[TIED[n]]) for n in names}
 
     def design(self, u: Sequence[float] | Array) -> dict[str, float]:
         """The design at a point ``u`` of the unit cube of the free variables."""
@@ -177,26 +251,46 @@ class DesignSpace:
         return out
 
     def unit(self, design: Mapping[str, float]) -> Array:
-        """The point of the unit cube of a design (its free variables)."""
-        return np.array([(design[n] - self.bounds[n][0]) / (self.bounds[n][1] - self.bounds[n][0])
+        """The point of the unit cube of a design (its free variables; finger 2 tied if absent)."""
+        d = self._values(design)
+        return np.array([(d[n] - self.bounds[n][0]) / (self.bounds[n][1] - self.bounds[n][0])
                          for n in self.free])
 
     def contains(self, design: Mapping[str, float]) -> bool:
-        """Whether every variable of ``design`` is inside its bounds."""
-        return all(lo <= design[n] <= hi for n, (lo, hi) in self.bounds.items())
+        """Whether every variable of ``design`` is inside its bounds (finger 2 tied if absent)."""
+        d = self._values(design)
+        return all(lo <= d[n] <= hi for n, (lo, hi) in self.bounds.items())
+
+    def _values(self, design: Mapping[str, float]) -> Mapping[str, float]:
+        if self.symmetric:
+            return design
+        return {**design, **{n: design.get(n, design[TIED[n]]) for n in self.variables if n in TIED}}
 
     def hand(self, design: Mapping[str, float]) -> Hand:
-        """The mirror-symmetric hand of a design; InvalidParameterError if it is not a hand."""
-        finger = Finger(rest_angles=(design["rest_proximal"], design["rest_distal"]),
-                        link_lengths=(1.0, design["link_ratio"]),
-                        stiffnesses=(1.0, design["stiffness_ratio"]),
-                        torque_ratios=(design["torque_ratio"],))
-        return Hand.symmetric(finger, design["palm_width"], skin_stiffness=self.skin_stiffness,
-                              friction=self.friction, force_limit=self.force_limit)
+        """The hand of a design; InvalidParameterError if it is not a hand.
+
+        Two mirror-image fingers unless finger 2 has its own values; a
+        finger-2 variable the design lacks, or the space ties, is finger 1's.
+        """
+        d = self._values(design)
+        own = self.bounds
+
+        def finger(suffix: str) -> Finger:
+            def v(name: str) -> float:
+                return d[name + suffix] if name + suffix in own else d[name]
+            return Finger(rest_angles=(v("rest_proximal"), v("rest_distal")),
+                          link_lengths=(1.0, v("link_ratio")),
+                          stiffnesses=(1.0, v("stiffness_ratio")),
+                          torque_ratios=(v("torque_ratio"),))
+
+        return Hand((finger(""), finger("2")), d["palm_width"], skin_stiffness=self.skin_stiffness,
+                    friction=self.friction, force_limit=self.force_limit)
 
     def to_dict(self) -> dict[str, Any]:
-        return {f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v
-                for f in fields(self)}
+        """Every bound and fixed parameter (finger-2 variables only where not tied)."""
+        names = [f.name for f in fields(self)
+                 if not (f.name in FINGER2_VARIABLES and getattr(self, f.name) is None)]
+        return {n: list(v) if isinstance(v := getattr(self, n), tuple) else v for n in names}
 
 
 @dataclass(frozen=True)
@@ -221,7 +315,7 @@ class Evaluation:
     """One evaluated design."""
 
     index: int  #: order of evaluation
-    stage: str  #: "paper", "coarse" or "refine"
+    stage: str  #: "paper", "initial", "coarse" or "refine"
     design: dict[str, float]
     value: float  #: set quality (0 when infeasible)
     q_range: float  #: weighted Q_xcmax [-]
@@ -298,8 +392,8 @@ class DesignResult:
         """The design and its quality next to the paper design's, as text."""
         free = self.space.free
         rows = [("variable", "best", "paper", "bounds")]
-        for name, v in VARIABLES.items():
-            lo, hi = self.space.bounds[name]
+        for name, (lo, hi) in self.space.bounds.items():
+            v = _ALL[name]
             bounds = f"{lo:g}-{hi:g}" if name in free else "fixed"
             rows.append((f"{v.symbol}" + (f" [{v.units}]" if v.units else ""),
                          f"{self.best.design[name]:.4g}", f"{v.paper:g}", bounds))
@@ -396,9 +490,9 @@ class _Search:
         return f
 
 
-def _starts(coarse: Sequence[Evaluation], space: DesignSpace, starts: int) -> list[Array]:
-    """The best coarse points with a positive quality (ties: the first), distinct."""
-    ranked = sorted((e for e in coarse if e.value > 0), key=lambda e: (-e.value, e.index))
+def _starts(pool: Sequence[Evaluation], space: DesignSpace, starts: int) -> list[Array]:
+    """The best initial or coarse points with a positive quality (ties: the first), distinct."""
+    ranked = sorted((e for e in pool if e.value > 0), key=lambda e: (-e.value, e.index))
     points: list[Array] = []
     for e in ranked:
         u = space.unit(e.design)
@@ -445,7 +539,8 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
              scenario: str = "1", seed: int = 0, coarse: int = 64, refine: int = 64,
              starts: int = 2, x_c_step: float = 0.02, range_weight: float | None = None,
              range_rule: str = "envelope", method: str = "Nelder-Mead", jobs: int = 1,
-             backend: str = "serial", progress: bool | None = None) -> DesignResult:
+             backend: str = "serial", progress: bool | None = None,
+             initial: Sequence[Mapping[str, float]] = ()) -> DesignResult:
     """The design of ``space`` with the best set quality on ``object_set`` (Section 3.1.1).
 
     Parameters
@@ -481,6 +576,14 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
         refinement is sequential.
     progress : bool, optional
         A progress bar on stderr; default only when stderr is a terminal.
+    initial : sequence of designs, optional
+        Designs evaluated before the coarse sample (stage ``"initial"``), in
+        addition to the ``coarse`` and ``refine`` budgets, e.g. the optimum of
+        a smaller space: each inside the bounds, with a value of every
+        variable (a finger-2 variable left out is tied to finger 1's). They
+        compete with the coarse points for the refinement's starts (ties:
+        the initial design first), so the result is at least as good as
+        each of them.
 
     Returns
     -------
@@ -510,26 +613,37 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
     if backend not in ("serial", "process"):
         raise InvalidParameterError("backend", backend, "serial or process")
     workers, _ = check_jobs(_count("jobs", jobs, 1))
+    if isinstance(initial, Mapping) or not isinstance(initial, Sequence):
+        raise InvalidParameterError("initial", initial, "a sequence of designs (mappings)")
+    try:
+        first = [space.complete(d) for d in initial]
+    except (InvalidParameterError, TypeError, AttributeError) as exc:
+        raise InvalidParameterError("initial", initial,
+                                    f"designs of the space's variables ({exc})") from None
+    if not all(space.contains(d) for d in first):
+        raise InvalidParameterError("initial", initial, "designs inside the space's bounds")
     show = sys.stderr.isatty() if progress is None else bool(progress)
     start = time.perf_counter()
     free = space.free
     notes: list[str] = []
-    with tqdm(total=1 + (coarse if free else 1) + (refine if free else 0), unit="design",
+    with tqdm(total=1 + len(first) + (coarse if free else 1) + (refine if free else 0), unit="design",
               file=sys.stderr, disable=not show, desc="design") as bar:
         search = _Search(space, problem, bar)
         paper_in_space = space.contains(PAPER_DESIGN)
         search.record(*evaluate(search.task("paper", dict(PAPER_DESIGN), Hand(
             skin_stiffness=space.skin_stiffness, friction=space.friction,
             force_limit=space.force_limit))))
+        for design in first:
+            search.record(*evaluate(search.task("initial", design)))
         if not free:
             points = np.zeros((1, 0))
         else:
             points = _sobol(len(free), coarse, seed)
         tasks = [search.task("coarse", space.design(u)) for u in points]
         search.run(tasks, backend if workers > 1 else "serial", workers)
-        coarse_evals = [e for e in search.evaluations if e.stage == "coarse"]
+        pool = [e for e in search.evaluations if e.stage in ("initial", "coarse")]
         if free and refine:
-            begin = _starts(coarse_evals, space, starts)
+            begin = _starts(pool, space, starts)
             if not begin:
                 notes.append("no coarse design has a positive quality: no refinement "
                              "(widen the bounds or raise coarse)")
@@ -596,5 +710,6 @@ def pairs(space: DesignSpace, most: int = 6) -> list[tuple[str, str]]:
     return list(_iter_pairs(space.free))[:most]
 
 
-__all__ = ["METHODS", "PAPER_DESIGN", "VARIABLES", "DesignResult", "DesignSpace", "Evaluation",
-           "Problem", "Variable", "evaluate", "landscape_slice", "optimise", "pairs"]
+__all__ = ["FINGER2_VARIABLES", "METHODS", "PAPER_DESIGN", "TIED", "VARIABLES", "DesignResult",
+           "DesignSpace", "Evaluation", "Problem", "Variable", "evaluate", "landscape_slice",
+           "optimise", "pairs", "paper_value"]

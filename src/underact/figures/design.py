@@ -20,7 +20,7 @@ from matplotlib.axes import Axes
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
-from ..optimize import PAPER_DESIGN, DesignResult
+from ..optimize import DesignResult, paper_value
 from ..optimize import pairs as default_pairs
 from . import QUALITY_CMAP, STYLE, TITLE, panel_figure
 
@@ -33,6 +33,11 @@ LABELS = {
     "link_ratio": "link ratio l₂/l₁",
     "palm_width": "palm width w/l",
     "target": "target xₜ/l",
+    "torque_ratio2": "finger 2's torque ratio τᵣ/kᵣ",
+    "rest_proximal2": "finger 2's φ₁ [deg]",
+    "rest_distal2": "finger 2's φ₂ [deg]",
+    "stiffness_ratio2": "finger 2's kᵣ",
+    "link_ratio2": "finger 2's l₂/l₁",
 }
 _STAR: dict[str, Any] = {"marker": "*", "s": 140, "color": "white", "edgecolors": "black",
                          "linewidths": 0.8, "zorder": 5, "clip_on": False}
@@ -67,8 +72,8 @@ def _pair_panel(ax: Axes, result: DesignResult, x: str, y: str, norm: Normalize,
                      zorder=3)
     ax.scatter([result.design[x]], [result.design[y]], **_STAR)
     bounds = result.space.bounds
-    if all(bounds[v][0] <= PAPER_DESIGN[v] <= bounds[v][1] for v in (x, y)):
-        ax.scatter([PAPER_DESIGN[x]], [PAPER_DESIGN[y]], **_PAPER)
+    if all(bounds[v][0] <= paper_value(v) <= bounds[v][1] for v in (x, y)):
+        ax.scatter([paper_value(x)], [paper_value(y)], **_PAPER)
     ax.set_xlim(*bounds[x])
     ax.set_ylim(*bounds[y])
     ax.set_xlabel(LABELS[x])
