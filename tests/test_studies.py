@@ -152,6 +152,19 @@ def test_a_circle_family_is_added_as_the_reference():
     assert d["underact_version"] and len(d["q"]) == 2 and d["parameters"]["x_t"] == 0.0
 
 
+def test_best_worst_case_over_the_families():
+    """The ratio whose worst family (relative to its own best) is best, by brute force."""
+    fams = (Family("circle"), Family("ellipse", 2.0, 90.0))
+    ratios = (0.3, 0.7, 1.5, 3.0)
+    study = shape_study((0.3, 0.5), (0.5,), ratios, fams)
+    rel = np.array([_brute_normalised(f, (0.3, 0.5), 0.5, ratios) for f in fams])
+    rel /= rel.max(axis=1, keepdims=True)
+    k = int(np.argmax(rel.min(axis=0)))
+    assert study.worst_case(0) == (ratios[k], pytest.approx(rel[:, k].min(), rel=1e-12))
+    assert study.worst_case(0)[1] >= min(r.at_circle for r in study.rows)
+    assert f"τᵣ/kᵣ = {ratios[k]:.2g}, keeps at least" in study.to_markdown()
+
+
 def test_a_family_never_grasped_has_no_best_ratio():
     """A 2:1 ellipse of the area of r/l = 0.9 lying down is 2.55 l wide: it does not pass
     between the paper's fingertips (2.50 l apart), so it has no range at any ratio."""
@@ -182,5 +195,5 @@ def test_bad_input_names_the_parameter(call, name):
 def test_main_prints_the_quick_tables(capsys, tmp_path):
     assert main(["shapes", "--quick", "--json", str(tmp_path / "shapes.json")]) == 0
     out = capsys.readouterr().out
-    assert "σ/l = 0.5 (the circle's best" in out and "| circle |" in out
+    assert "σ/l = 0.5: the circle's best" in out and "| circle |" in out
     assert json.loads((tmp_path / "shapes.json").read_text())["study"] == "shapes"

@@ -423,6 +423,23 @@ class ShapeStudy:
             return math.nan
         return self.torque_ratios[int(np.argmax(curve))]
 
+    def worst_case(self, sigma: int) -> tuple[float, float]:
+        """The ratio of the best worst case over the families, and what it keeps [-].
+
+        Each family's normalised average relative to its own best; the ratio
+        whose smallest such value over the families is largest (the paper's
+        "best worst case" across sizes, Section 3.1.1, here across shapes;
+        ties: the smallest ratio). Families never grasped are left out.
+        """
+        norm = self.normalised[:, sigma]
+        top = norm.max(axis=-1)
+        rel = norm[top > 0] / top[top > 0, None]
+        if rel.size == 0:
+            return math.nan, math.nan
+        worst = rel.min(axis=0)
+        k = int(np.argmax(worst))
+        return self.torque_ratios[k], float(worst[k])
+
     @property
     def rows(self) -> tuple[FamilyRow, ...]:
         """One row per sigma and family (sigma outer); the circle family is the reference."""
@@ -458,12 +475,17 @@ class ShapeStudy:
         rows = self.rows
         for s, sigma in enumerate(self.sigmas):
             ref = self.best_ratio(circle, s)
+            robust, kept = self.worst_case(s)
+            lowest = min((r.at_circle for r in rows if r.sigma == sigma
+                          and math.isfinite(r.at_circle)), default=math.nan)
             body = [(r.family, _fmt(r.best_ratio, ".2g"),
                      f"{r.near_best[0]:.2g}–{r.near_best[1]:.2g}" if math.isfinite(r.near_best[0])
                      else "-", _percent(r.at_circle), _percent(r.at_paper), str(r.sizes))
                     for r in rows if r.sigma == sigma]
-            parts.append(f"σ/l = {sigma:g} (the circle's best τᵣ/kᵣ = {_fmt(ref, '.2g')})\n\n"
-                         + _markdown(header, body))
+            parts.append(f"σ/l = {sigma:g}: the circle's best τᵣ/kᵣ = {_fmt(ref, '.2g')} keeps "
+                         f"at least {_percent(lowest)} of every family's best; the best worst "
+                         f"case over the families, τᵣ/kᵣ = {_fmt(robust, '.2g')}, keeps at least "
+                         f"{_percent(kept)}.\n\n" + _markdown(header, body))
         p = self.parameters
         foot = (f"Paper's hand (25/45°, kᵣ = 1), scenario {p.get('scenario', '1')}, x_t = 0, "
                 f"x_c step {p.get('x_c_step', 0.02):g} l; sizes r/l = "
