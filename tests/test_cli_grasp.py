@@ -7,10 +7,18 @@ import subprocess
 import sys
 
 import pytest
+from typer.testing import CliRunner, Result
+
+from underact.cli import app
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "underact", *args], capture_output=True, text=True)
+
+
+def invoke(*args: str) -> Result:
+    """The command in this process (no interpreter start-up): for the many refusals."""
+    return CliRunner().invoke(app, list(args))
 
 
 def test_grasp_json_keys():
@@ -51,11 +59,19 @@ def test_grasp_summary_and_plot(tmp_path):
     ],
 )
 def test_grasp_bad_input_is_one_line(args, name):
-    out = run("grasp", *args)
-    assert out.returncode == 2
-    assert "Traceback" not in out.stderr
+    """In process; one case also through the console entry point."""
+    out = invoke("grasp", *args)
+    assert out.exit_code == 2
+    assert "Traceback" not in out.output
     lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and name in lines[0]
+
+
+def test_bad_input_through_the_console_entry_point():
+    out = run("grasp", "--radius", "-1")
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "--radius" in lines[0]
 
 
 def test_version():
@@ -165,8 +181,9 @@ def test_any_hand_animation(tmp_path):
     ],
 )
 def test_any_hand_bad_input_is_one_line(args, name):
-    out = run("grasp", *args)
-    assert out.returncode == 2, out.stdout
-    assert "Traceback" not in out.stderr
+    """In process (the console entry point's path is tested above): exit 2, one line."""
+    out = invoke("grasp", *args)
+    assert out.exit_code == 2, out.output
+    assert "Traceback" not in out.output and "╭" not in out.output
     lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and name in lines[0], lines
+    assert len(lines) == 1 and lines[0].startswith("underact: error: ") and name in lines[0], lines
