@@ -67,6 +67,19 @@ def summary(result: GraspResult, hardware: HandHardware | None = None) -> str:
     return "\n".join(lines)
 
 
+def check_outputs(out: Path | None, plot: Path | None, animate: Path | None, frames: int) -> None:
+    """Refuse ``--out``/``--plot``/``--animate`` files that cannot be written, before any work."""
+    for name, path in (("out", out), ("plot", plot), ("animate", animate)):
+        if path is not None and not path.parent.is_dir():
+            raise InvalidParameterError(name, str(path), "a file in an existing folder")
+    if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
+        raise InvalidParameterError("plot", str(plot), "a file name ending in .png or .svg")
+    if animate is not None:
+        from ..figures.animation import check_animation_file
+
+        check_animation_file(animate, frames)
+
+
 def hardware_of(hand: HandDesign, link_length: str | None,
                 proximal_stiffness: str | None) -> HandHardware | None:
     """The SI hand of ``--link-length``/``--proximal-stiffness`` (either defaults to the
@@ -272,15 +285,7 @@ def grasp(
         )
         obj = GraspObject(check("object_radius", radius), check("object_offset", xc))
         hardware = hardware_of(hand, link_length, proximal_stiffness)
-        for name, path in (("out", out), ("plot", plot), ("animate", animate)):
-            if path is not None and not path.parent.is_dir():
-                raise InvalidParameterError(name, str(path), "a file in an existing folder")
-        if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
-            raise InvalidParameterError("plot", str(plot), "a file name ending in .png or .svg")
-        if animate is not None:
-            from ..figures.animation import check_animation_file
-
-            check_animation_file(animate, frames)
+        check_outputs(out, plot, animate, frames)
         result = simulate(hand, obj, scenario=scenario, travel=check("travel", travel),
                           side_contact=side_contact, distal_force=distal_force,
                           mechanics=check_mechanics(mechanics))
@@ -356,15 +361,7 @@ def _grasp_any_hand(ctx: typer.Context, o: dict[str, Any]) -> None:
         hardware = hardware_of(HandDesign(stiffness_ratio=check("stiffness_ratio", o["stiffness_ratio"]),
                                           skin_stiffness=hand.skin_stiffness),
                                o["link_length"], o["proximal_stiffness"])
-        for name, path in (("out", out), ("plot", plot), ("animate", animate)):
-            if path is not None and not path.parent.is_dir():
-                raise InvalidParameterError(name, str(path), "a file in an existing folder")
-        if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
-            raise InvalidParameterError("plot", str(plot), "a file name ending in .png or .svg")
-        if animate is not None:
-            from ..figures.animation import check_animation_file
-
-            check_animation_file(animate, o["frames"])
+        check_outputs(out, plot, animate, o["frames"])
         result = hand_grasp(hand, shape, offset, scenario, travel=travel)
     record = {**result.to_dict(), "travel": travel, "mechanics": "contacts", "success": result.success}
     if hardware is not None and record["max_unbalanced_force"] is not None:
