@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import __version__
 from .core import hand as core_hand
 from .core.engine import EVENT_NAMES, trace_columns
-from .core.options import SCENARIOS, check_option
+from .core.options import check_option
 from .core.outcomes import Outcome
 from .design import Hand
 from .errors import InvalidParameterError
@@ -189,4 +189,4 @@ def grasp(hand: Hand | None = None, shape: Shape | float = 0.5, offset: float = 
                      tuple(events))
 
 
-__all__ = ["SCENARIOS", "HandGrasp", "grasp", "grasps", "hand_attrs", "object_sweep"]
+__all__ = ["HandGrasp", "grasp", "grasps", "hand_attrs", "object_sweep"]

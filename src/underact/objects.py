@@ -12,7 +12,6 @@ positioning error is about (Section 2.4). Every shape's corners are rounded
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -169,8 +168,3 @@ def parse_shape(text: str) -> Shape:
         return regular_polygon(4, values[0] * math.sqrt(2), 45.0)
     raise InvalidParameterError("object", text, "circle:R, ellipse:A,B[,ANGLE], "
                                 "polygon:SIDES,R[,ANGLE] or square:HALF_WIDTH")
-
-
-def shapes_of(values: Sequence[Any]) -> list[Shape]:
-    """Shapes from shapes and radii."""
-    return [as_shape(v) for v in values]
