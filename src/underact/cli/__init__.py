@@ -29,7 +29,15 @@ def main() -> None:
     from ._app import run
 
     del _commands
-    run()
+    try:
+        run()
+    except KeyboardInterrupt:
+        # a stop that surfaced again while the command was already ending (a check of the
+        # stop flag in cleanup code): still one line and the interrupt's exit status
+        from ._signals import EXIT_INTERRUPTED, report
+
+        report()
+        raise SystemExit(EXIT_INTERRUPTED) from None
 
 
 def __getattr__(name: str) -> Any:

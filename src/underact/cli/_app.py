@@ -28,7 +28,7 @@ from ..backends import STOP
 from ..core.options import DEFAULT_MECHANICS, MECHANICS, SCENARIOS
 from ..errors import Interrupted, InvalidParameterError, UnderactError
 from ..validation import LIMITS, check_jobs, flag_for
-from ._signals import EXIT_INTERRUPTED, interruptible
+from ._signals import EXIT_INTERRUPTED, interruptible, report
 
 #: Commands in the order a user meets them: one grasp, a sweep, its quality,
 #: the recommendation, a design of one's own, the paper, the physics check.
@@ -214,7 +214,7 @@ def stoppable(message: str = "interrupted") -> Iterator[None]:
         with interruptible():
             yield
     except KeyboardInterrupt as exc:
-        typer.echo(f"underact: {exc if isinstance(exc, Interrupted) else message}", err=True)
+        report(str(exc) if isinstance(exc, Interrupted) else message)
         raise typer.Exit(EXIT_INTERRUPTED) from None
     except Exception:
         # A KeyboardInterrupt raised inside library code can come out as another error
@@ -222,7 +222,7 @@ def stoppable(message: str = "interrupted") -> Iterator[None]:
         # once a stop was requested, any error is the interrupt's.
         if not STOP.is_set():
             raise
-        typer.echo(f"underact: {message}", err=True)
+        report(message)
         raise typer.Exit(EXIT_INTERRUPTED) from None
 
 

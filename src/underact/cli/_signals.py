@@ -27,7 +27,15 @@ from ..backends import STOP, emergency_stop, signals_deferred
 EXIT_INTERRUPTED = 130
 #: Seconds the orderly stop may take before the workers are killed and the program exits.
 FORCE_AFTER = 3.0
-_state = {"raise": False, "seen": False}
+_state = {"raise": False, "seen": False, "reported": False}
+
+
+def report(message: str = "interrupted") -> None:
+    """Print the one line of a stopped program (``underact: MESSAGE``), once."""
+    if not _state["reported"]:
+        _state["reported"] = True
+        sys.stderr.write(f"underact: {message}\n")
+        sys.stderr.flush()
 
 
 def _handler(signum: int, frame: FrameType | None) -> None:
@@ -40,8 +48,7 @@ def _handler(signum: int, frame: FrameType | None) -> None:
         if signals_deferred():
             return  # raised at the end of the deferring block
         raise KeyboardInterrupt
-    sys.stderr.write("underact: interrupted\n")
-    sys.stderr.flush()
+    report()
     os._exit(EXIT_INTERRUPTED)
 
 
