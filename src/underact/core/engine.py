@@ -57,6 +57,12 @@ from .kinematics import joints_scalar, point_jacobian_scalar
 from .options import check_option
 from .outcomes import Outcome
 
+#: Compile a per-grasp function without Numba's reference counting: these
+#: functions allocate nothing (every array comes from :class:`Scratch`, made once
+#: per batch) and keep no array beyond the call, so counting the references of
+#: every array view they make and pass would only cost time (about half of it).
+kernel = numba.njit(cache=True, _nrt=False)
+
 Array = NDArray[np.float64]
 
 #: Links per finger of the paper's hand.
@@ -163,7 +169,7 @@ def actuation_end(rest_distal: ArrayLike, torque_ratio: ArrayLike) -> Array:
 # --------------------------------------------------------------------------- finger statics
 
 
-@numba.njit(cache=True)
+@kernel
 def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
                      k_s: float, mu: float, joints: Array, jac: Array, res: Array,
                      forces: Array, jm: Array) -> None:
@@ -220,21 +226,46 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
                 jm[i, k] += (px - joints[m, 0]) * fx + (py - joints[m, 1]) * fy
 
 
-@numba.njit(cache=True)
+@kernel
 def _solve_small(a: Array, b: Array, x: Array) -> bool:
-    """Solve ``a x = b`` for a small dense system (Cramer for 2 by 2, else LAPACK)."""
-    if b.shape[0] == 2:
+    """Solve ``a x = b`` for a small dense system, overwriting ``a`` and ``b``.
+
+    Cramer's rule for 2 by 2 (the paper's fingers); Gaussian elimination with
+    partial pivoting otherwise (no allocation, so no LAPACK).
+    """
+    n = b.shape[0]
+    if n == 2:
         det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
         if abs(det) < 1e-300:
             return False
         x[0] = (b[0] * a[1, 1] - a[0, 1] * b[1]) / det
         x[1] = (a[0, 0] * b[1] - a[1, 0] * b[0]) / det
         return True
-    x[:] = np.linalg.solve(a, b)
+    for k in range(n):
+        pivot = k
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > abs(a[pivot, k]):
+                pivot = i
+        if abs(a[pivot, k]) < 1e-300:
+            return False
+        if pivot != k:
+            for c in range(k, n):
+                a[k, c], a[pivot, c] = a[pivot, c], a[k, c]
+            b[k], b[pivot] = b[pivot], b[k]
+        for i in range(k + 1, n):
+            factor = a[i, k] / a[k, k]
+            for c in range(k + 1, n):
+                a[i, c] -= factor * a[k, c]
+            b[i] -= factor * b[k]
+    for i in range(n - 1, -1, -1):
+        total = b[i]
+        for c in range(i + 1, n):
+            total -= a[i, c] * x[c]
+        x[i] = total / a[i, i]
     return True
 
 
-@numba.njit(cache=True)
+@kernel
 def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
                   k_s: float, mu: float, forces: Array, work: Work) -> bool:
     """Equilibrium joint angles of one finger, in place from the guess ``q``.
@@ -268,7 +299,8 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
             work.r0[i] = -res[i]
         if not _solve_small(jm, work.r0, step):
             return False
-        work.qs[:n] = q
+        for i in range(n):
+            work.qs[i] = q[i]
         lam = 1.0
         for _ in range(12):
             for i in range(n):
@@ -290,7 +322,7 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
 # --------------------------------------------------------------------------- the grasp path
 
 
-@numba.njit(cache=True)
+@kernel
 def _schedule(scenario: int, phase: int, p: float, travel: float, yc0: float, s_start1: float,
               s_hold: float, tau: Array) -> float:
     """Proximal actuator torques ``tau`` (fingers 1, 2) [k1] at progress ``p``; returns the object height.
@@ -311,7 +343,7 @@ def _schedule(scenario: int, phase: int, p: float, travel: float, yc0: float, s_
     return yc0 - travel
 
 
-@numba.njit(cache=True)
+@kernel
 def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
                  s_start1: float, s_hold: float, xc: float, hand: Array, base: Array, cs: Array,
                  q: Array, k_s: float, mu: float, tau: Array, forces: Array,
@@ -332,7 +364,7 @@ def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
     return ok, yc
 
 
-@numba.njit(cache=True)
+@kernel
 def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, cfy: float,
               joints: Array) -> tuple[float, float]:
     """Clearance [l] of link ``j`` of a finger from the object and the closest point's distance from its joint [l]."""
@@ -342,7 +374,7 @@ def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, c
     return g, u * hand[j, _LEN]
 
 
-@numba.njit(cache=True)
+@kernel
 def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
                  forces: Array, base: Array, xc: float, yc: float, mu: float,
                  joints: Array) -> float:
@@ -366,7 +398,7 @@ def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: 
     return 1.0
 
 
-@numba.njit(cache=True)
+@kernel
 def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, forces: Array,
             base: Array, xc: float, yc: float, mu: float, joints: Array,
             found: Array) -> int:
@@ -405,7 +437,7 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
     return k
 
 
-@numba.njit(cache=True)
+@kernel
 def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, cfx: float,
                    cfy: float, joints: Array) -> tuple[float, float, float]:
     """The point of link ``j`` of finger ``f`` closest to the object (finger frame) and its distance from the joint [l]."""
@@ -416,7 +448,7 @@ def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, 
     return joints[j, 0] + u * np.cos(theta), joints[j, 1] + u * np.sin(theta), u
 
 
-@numba.njit(cache=True)
+@kernel
 def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
                   base: Array, xc: float, yc: float, joints: Array) -> None:
     """Activate a sticking contact on link ``j`` of finger ``f`` at its closest point."""
@@ -431,7 +463,7 @@ def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, c
     cs[f, j, _SLIP] = 0.0
 
 
-@numba.njit(cache=True)
+@kernel
 def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forces: Array,
                     base: Array, xc: float, yc: float, k_s: float, mu: float,
                     joints: Array) -> int:
@@ -486,9 +518,9 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
     return changed
 
 
-@numba.njit(cache=True)
+@kernel
 def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Array, xc: float,
-              yc: float, joints: Array) -> bool:
+              yc: float, joints: Array, ang: Array) -> bool:
     """Whether the active contacts envelop the object (Section 2.2.1; OPEN-QUESTIONS 5).
 
     Each contact's direction is from the object centre to the closest point of
@@ -503,7 +535,6 @@ def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Arra
                 active += 1
     if active < 3:
         return False
-    ang = np.empty(active)
     k = 0
     for f in range(cs.shape[0]):
         cfx = base[f, 1] * (xc - base[f, 0])
@@ -512,18 +543,23 @@ def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Arra
                 continue
             px, py, _ = _closest_point(kind, sp, q, hand, f, j, cfx, yc, joints)
             nx, ny = shapes.outward_normal(kind, sp[f], cfx, yc, px, py)
-            ang[k] = np.arctan2(ny, base[f, 1] * nx)
+            # insertion into the sorted ang[:k] (``ang`` is a scratch row of 2 n)
+            a = np.arctan2(ny, base[f, 1] * nx)
+            i = k
+            while i > 0 and ang[i - 1] > a:
+                ang[i] = ang[i - 1]
+                i -= 1
+            ang[i] = a
             k += 1
     if k < 3:
         return False
-    a = np.sort(ang[:k])
-    gap = 2.0 * np.pi - (a[k - 1] - a[0])
+    gap = 2.0 * np.pi - (ang[k - 1] - ang[0])
     for i in range(k - 1):
-        gap = max(gap, a[i + 1] - a[i])
+        gap = max(gap, ang[i + 1] - ang[i])
     return gap < np.pi - 1e-12
 
 
-@numba.njit(cache=True)
+@kernel
 def _tip_loaded(cs: Array, hand: Array) -> bool:
     """Whether a fingertip (the end of a finger's last link) is in contact."""
     n = cs.shape[1]
@@ -533,7 +569,7 @@ def _tip_loaded(cs: Array, hand: Array) -> bool:
     return False
 
 
-@numba.njit(cache=True)
+@kernel
 def _net_force(forces: Array, base: Array) -> tuple[float, float]:
     """Unbalanced force on the object, hand frame [k1/l]."""
     fx = 0.0
@@ -545,7 +581,7 @@ def _net_force(forces: Array, base: Array) -> tuple[float, float]:
     return fx, fy
 
 
-@numba.njit(cache=True)
+@kernel
 def _record(trace: Array, nt: int, phase: int, p: float, tau: Array, q: Array, forces: Array,
             base: Array, fx: float, fy: float, yc: float) -> int:
     """Append a row of :data:`TRACE_COLUMNS` (two fingers of ``n`` links)."""
@@ -563,7 +599,43 @@ def _record(trace: Array, nt: int, phase: int, p: float, tau: Array, q: Array, f
     return nt + 1
 
 
-@numba.njit(cache=True)
+@kernel
+def _copy(dst: Array, src: Array) -> None:
+    """``dst[...] = src`` for arrays of the same shape (1 to 3 dimensions), without a temporary."""
+    a = dst.reshape(dst.size)
+    b = src.reshape(src.size)
+    for i in range(a.shape[0]):
+        a[i] = b[i]
+
+
+@kernel
+def _pack_state(buf: Array, p: float, p_prev: float, ds: float, s_start1: float, s_hold: float,
+                q: Array, q_prev: Array, cs: Array, forces: Array) -> None:
+    """Copy everything the next step of a phase depends on into ``buf`` (see :func:`_repeats`)."""
+    buf[0], buf[1], buf[2], buf[3], buf[4] = p, p_prev, ds, s_start1, s_hold
+    k = 5
+    for f in range(q.shape[0]):
+        for j in range(q.shape[1]):
+            buf[k], buf[k + 1] = q[f, j], q_prev[f, j]
+            k += 2
+            for c in range(cs.shape[2]):
+                buf[k] = cs[f, j, c]
+                k += 1
+            for c in range(forces.shape[2]):
+                buf[k] = forces[f, j, c]
+                k += 1
+
+
+@kernel
+def _repeats(now: Array, seen: Array) -> bool:
+    """Whether the loop state ``now`` equals ``seen`` exactly (progress first, the cheap test)."""
+    for i in range(now.shape[0]):
+        if now[i] != seen[i]:
+            return False
+    return True
+
+
+@kernel
 def _log(events: Array, ne: int, code: int, f: int, j: int, phase: int, p: float) -> int:
     if ne >= events.shape[0]:
         return ne
@@ -571,7 +643,7 @@ def _log(events: Array, ne: int, code: int, f: int, j: int, phase: int, p: float
     return ne + 1
 
 
-@numba.njit(cache=True)
+@kernel
 def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: float,
             va: float, vb: float, travel: float, yc0: float, s_start1: float, s_hold: float,
             xc: float, kind: int, sp: Array, hand: Array, base: Array, cs: Array, q_lo: Array,
@@ -595,7 +667,8 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
                           w.joints)
         if vm <= 0.0:
             hi, vb = mid, vm
-            q_hi[f] = q_mid[f]
+            for i in range(q_mid.shape[1]):
+                q_hi[f, i] = q_mid[f, i]
             if side == -1:
                 va *= 0.5
             side = -1
@@ -607,7 +680,7 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
     return hi
 
 
-@numba.njit(cache=True)
+@kernel
 def _link_speed(phase: int, f: int, j: int, q: Array, q_prev: Array, dp: float, hand: Array,
                 touching: bool) -> float:
     """Bound on how fast [l per unit progress] a point of link ``j`` of finger ``f`` moves.
@@ -631,7 +704,7 @@ def _link_speed(phase: int, f: int, j: int, q: Array, q_prev: Array, dp: float, 
     return speed
 
 
-@numba.njit(cache=True)
+@kernel
 def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: float,
                     yc0: float, s_start1: float, s_hold: float, kind: int, sp: Array, q: Array,
                     q_prev: Array, dp: float, hand: Array, cs: Array, base: Array, xc: float,
@@ -687,16 +760,59 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
     return step
 
 
+class Scratch(NamedTuple):
+    """Every array :func:`follow_grasp` works in (``n`` links per finger); made once per batch."""
+
+    work: Work
+    q: Array  #: (2, n) joint angles of the accepted state [rad]
+    q_prev: Array  #: (2, n) of the state before it
+    q_try: Array  #: (2, n) of the trial step
+    q_hi: Array  #: (2, n) event location: the state past the event
+    q_mid: Array  #: (2, n) event location: the trial
+    q_best: Array  #: (2, n) the earliest event's state
+    q_free: Array  #: (n,) a free finger marched ahead in closed form
+    cs: Array  #: (2, n, 7) contact states
+    forces: Array  #: (2, n, 4) contact forces of the last solve
+    forces_acc: Array  #: (2, n, 4) of the accepted state
+    tau: Array  #: (2,) proximal torques
+    found: NDArray[np.int64]  #: (4 n + 8, 3) events found in a step
+    now: Array  #: (5 + 26 n,) the loop state (:func:`_pack_state`)
+    seen: Array  #: (5 + 26 n,) the reference state of the cycle detection
+    ang: Array  #: (2 n,) contact directions (:func:`_envelops`)
+
+
+@numba.njit(cache=True)
+def scratch(n: int) -> Scratch:
+    """The arrays of :class:`Scratch` for a hand of ``n`` links per finger."""
+    return Scratch(_work(n), np.empty((2, n)), np.empty((2, n)), np.empty((2, n)),
+                   np.empty((2, n)), np.empty((2, n)), np.empty((2, n)), np.empty(n),
+                   np.zeros((2, n, 7)), np.zeros((2, n, 4)), np.zeros((2, n, 4)), np.zeros(2),
+                   np.empty((4 * n + 8, 3), dtype=np.int64), np.empty(5 + 26 * n),
+                   np.empty(5 + 26 * n), np.empty(2 * n))
+
+
 @numba.njit(cache=True)
 def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, travel: float,
                  hand: Array, base: Array, k_s: float, mu: float, force_limit: float,
                  t_end: float, record: bool, trace: Array, events: Array,
                  max_step: float = MAX_STEP_FRACTION,
                  ) -> tuple[int, float, float, int, int, int, float, float, float]:
-    """Follow one grasp from first contact to envelopment or failure.
+    """:func:`follow_grasp` in arrays of its own (a batch makes one :func:`scratch` for all)."""
+    return follow_grasp(scratch(hand.shape[1]), scenario, kind, sp, xc, yc0, travel, hand, base,
+                        k_s, mu, force_limit, t_end, record, trace, events, max_step)
+
+
+@kernel
+def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc0: float,
+                 travel: float, hand: Array, base: Array, k_s: float, mu: float,
+                 force_limit: float, t_end: float, record: bool, trace: Array, events: Array,
+                 max_step: float = MAX_STEP_FRACTION,
+                 ) -> tuple[int, float, float, int, int, int, float, float, float]:
+    """Follow one grasp from first contact to envelopment or failure, in ``sc``.
 
     Parameters
     ----------
+    sc : the scratch arrays (:func:`scratch`), reused from grasp to grasp.
     scenario : code of :data:`SCENARIO_CODES`.
     kind, sp : object shape (:mod:`underact.core.shapes`) and its parameters [l],
         one row per finger frame (row 1 mirrored in x, :func:`shapes.mirrored`).
@@ -720,19 +836,13 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
     distal contact, and the first contact's distance from its joint).
     """
     n = hand.shape[1]
-    w = _work(n)
-    q = np.empty((2, n))
-    q_prev = np.empty((2, n))
-    q_try = np.empty((2, n))
-    q_hi = np.empty((2, n))
-    q_mid = np.empty((2, n))
-    q_best = np.empty((2, n))
-    q_free = np.empty(n)
-    cs = np.zeros((2, n, 7))
-    forces = np.zeros((2, n, 4))
-    forces_acc = np.zeros((2, n, 4))
-    tau = np.zeros(2)
-    found = np.empty((4 * n + 8, 3), dtype=np.int64)
+    w, q, q_prev, q_try, q_hi = sc.work, sc.q, sc.q_prev, sc.q_try, sc.q_hi
+    q_mid, q_best, q_free, cs, forces = sc.q_mid, sc.q_best, sc.q_free, sc.cs, sc.forces
+    forces_acc, tau, found, now, seen, ang = sc.forces_acc, sc.tau, sc.found, sc.now, sc.seen, sc.ang
+    cs[:] = 0.0
+    forces[:] = 0.0
+    forces_acc[:] = 0.0
+    tau[:] = 0.0
     reach_step = 0.25 * min(shapes.inner_size(kind, sp[0]), 0.2)
     for f in range(2):
         for i in range(n):
@@ -767,7 +877,7 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
                     s_start1 = 0.0
     if record:
         ne = _log(events, ne, EV_START, -1, -1, 0, 0.0)
-    if _tip_loaded(cs, hand) and not _envelops(kind, sp, q, hand, cs, base, xc, yc0, w.joints):
+    if _tip_loaded(cs, hand) and not _envelops(kind, sp, q, hand, cs, base, xc, yc0, w.joints, ang):
         outcome = Outcome.TIP_CONTACT
         if record:  # the path is the rest shape where the approach stopped
             nt = _record(trace, nt, 1, 0.0, tau, q, forces, base, 0.0, 0.0, yc0)
@@ -782,14 +892,16 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
         p = 0.0
         ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand, base,
                               cs, q, k_s, mu, tau, forces, w)
-        forces_acc[:] = forces
+        _copy(forces_acc, forces)
         fx, fy = _net_force(forces, base)
         max_force = max(max_force, np.hypot(fx, fy))
         if record:
             nt = _record(trace, nt, phase, p, tau, q, forces, base, fx, fy, yc)
-        q_prev[:] = q
+        _copy(q_prev, q)
         p_prev = p
         steps = 0
+        _pack_state(seen, p, p_prev, ds, s_start1, s_hold, q, q_prev, cs, forces_acc)
+        lap = power = 1
         while True:
             p_stop = span
             if phase == 1 and scenario >= 2 and np.isfinite(s_start1):
@@ -812,7 +924,7 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
             ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold, xc,
                                       hand, base, cs, q_try, k_s, mu, tau, forces, w)
             if not ok:
-                q_try[:] = q
+                _copy(q_try, q)
                 ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
                                           xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
             if not ok:
@@ -831,16 +943,16 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
             if nfound > 0:
                 # the earliest of the events found, each located by root finding
                 best = p_try
-                q_best[:] = q_try
+                _copy(q_best, q_try)
                 for e in range(nfound):
                     ev, f, j = found[e, 0], found[e, 1], found[e, 2]
                     va = _event_value(ev, f, j, kind, sp, q, hand, cs, forces_acc, base, xc, yc,
                                       mu, w.joints)
                     if va <= 0.0:
                         hi = p
-                        q_hi[:] = q
+                        _copy(q_hi, q)
                     else:
-                        q_hi[:] = q_try
+                        _copy(q_hi, q_try)
                         _, yc_hi = _solve_state(scenario, phase, p_try, travel, yc0, s_start1,
                                                 s_hold, xc, hand, base, cs, q_hi, k_s, mu, tau,
                                                 forces, w, f)
@@ -851,16 +963,16 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
                                      q_mid, k_s, mu, tau, forces, w)
                     if event < 0 or hi < best:
                         best = hi
-                        q_best[:] = q_hi
+                        _copy(q_best, q_hi)
                         event, ev_f, ev_j = ev, f, j
                 p_try = best
-                q_try[:] = q_best
+                _copy(q_try, q_best)
                 ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
                                           xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
             # accept the state at p_try
-            q_prev[:] = q
+            _copy(q_prev, q)
             p_prev = p
-            q[:] = q_try
+            _copy(q, q_try)
             p = p_try
             yc = yc_try
             fx, fy = _net_force(forces, base)
@@ -905,8 +1017,8 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
             if relaxed > 0 or event >= 0:
                 ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand,
                                       base, cs, q, k_s, mu, tau, forces, w)
-            forces_acc[:] = forces
-            if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.joints):
+            _copy(forces_acc, forces)
+            if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.joints, ang):
                 outcome = Outcome.SUCCESS
                 if record:
                     ne = _log(events, ne, EV_ENVELOPED, -1, -1, phase, p)
@@ -917,6 +1029,21 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
                     ne = _log(events, ne, EV_TIP, -1, -1, phase, p)
                 break
             ds = min(ds * 2.0, ds_max) if event < 0 else ds_max * 0.5
+            # A loop state that recurs exactly repeats its steps for ever (a cycle of
+            # make, slip, roll and release at one progress): not converged, said at
+            # once rather than after MAX_STEPS (Brent's cycle detection; the force
+            # maximum over the cycle is already taken).
+            _pack_state(now, p, p_prev, ds, s_start1, s_hold, q, q_prev, cs, forces_acc)
+            if _repeats(now, seen):
+                outcome = Outcome.NOT_CONVERGED
+                if record:
+                    ne = _log(events, ne, EV_NOT_CONVERGED, -1, -1, phase, p)
+                break
+            if lap == power:
+                _copy(seen, now)
+                power *= 2
+                lap = 0
+            lap += 1
         p_end = p
     if outcome < 0:
         outcome = Outcome.NO_ENVELOPE
@@ -974,13 +1101,15 @@ def _batch(scenario: int, r: Array, xc: Array, yc: Array, travel: Array, rho: Ar
     sp = np.empty((2, 1))
     trace = np.empty((1, len(TRACE_COLUMNS)))
     events = np.empty((1, 5))
+    sc = scratch(LINKS)
     for i in range(r.shape[0]):
         if not live[i]:
             continue
         _paper_hand_into(hand, phi1[i], phi2[i], k_r[i], rho[i])
         sp[0, 0] = sp[1, 0] = r[i]
-        res = grasp_kernel(scenario, shapes.CIRCLE, sp, xc[i], yc[i], travel[i], hand, base,
-                           k_s[i], mu[i], limit[i], t_end[i], False, trace, events)
+        res = follow_grasp(sc, scenario, shapes.CIRCLE, sp, xc[i], yc[i], travel[i], hand, base,
+                           k_s[i], mu[i], limit[i], t_end[i], False, trace, events,
+                           MAX_STEP_FRACTION)
         out[i, 0], out[i, 1], out[i, 2] = res[0], res[1], res[2]
         out[i, 3], out[i, 4], out[i, 5] = res[6], res[7], res[8]
         mask[i] = res[5]

@@ -43,9 +43,12 @@ from .engine import (
     _STIFF,
     END_FACTOR,
     MAX_EVENTS,
+    MAX_STEP_FRACTION,
     MAX_TRACE,
     SCENARIO_CODES,
+    follow_grasp,
     grasp_kernel,
+    scratch,
     trace_columns,
 )
 from .kinematics import joints_scalar
@@ -177,6 +180,7 @@ def _batch(scenario: int, kind: int, sp: Array, sp_m: Array, hand: Array, base: 
     joints = np.empty((n + 1, 2))
     trace = np.empty((1, 7 + 6 * n))
     events = np.empty((1, 5))
+    sc = scratch(n)
     for i in range(xc.shape[0]):
         y, f, feature = first_touch(kind, sp, hand, base, xc[i], joints)
         out[i, 2] = y
@@ -188,12 +192,12 @@ def _batch(scenario: int, kind: int, sp: Array, sp_m: Array, hand: Array, base: 
             out[i, 0], out[i, 1], out[i, 3] = _BASE, 0.0, 0.0
             continue
         if f == 0:
-            res = grasp_kernel(scenario, kind, sp, xc[i], y, travel, hand, base, k_s, mu, limit,
-                               t_end, False, trace, events)
+            res = follow_grasp(sc, scenario, kind, sp, xc[i], y, travel, hand, base, k_s, mu,
+                               limit, t_end, False, trace, events, MAX_STEP_FRACTION)
             mask = res[5]
         else:
-            res = grasp_kernel(scenario, kind, sp_m, -xc[i], y, travel, hand_m, base_m, k_s,
-                               mu, limit, t_end, False, trace, events)
+            res = follow_grasp(sc, scenario, kind, sp_m, -xc[i], y, travel, hand_m, base_m,
+                               k_s, mu, limit, t_end, False, trace, events, MAX_STEP_FRACTION)
             mask = _swap_fingers(res[5], n)
         out[i, 0], out[i, 1], out[i, 3] = res[0], res[1], res[2]
         codes[i, 2] = mask

@@ -283,6 +283,14 @@ def _polygon_closest(params: np.ndarray, px: float, py: float) -> tuple[float, f
 
 
 @numba.njit(cache=True)
+def _edge_line(params: np.ndarray, m: int, i: int, X0: float, Y0: float, DX: float,
+               DY: float) -> tuple[float, float]:
+    """Edge ``i``'s signed distance along ``p0 + u d`` as ``a + s u`` (unrounded polygon)."""
+    vx, vy, _, _, _, nx, ny = _edge(params, m, i)
+    return nx * (X0 - vx) + ny * (Y0 - vy), nx * DX + ny * DY
+
+
+@numba.njit(cache=True)
 def _polygon_segment(params: np.ndarray, X0: float, Y0: float, DX: float,
                      DY: float) -> tuple[float, float]:
     """Minimum of the rounded polygon's signed distance along ``p0 + u d`` (relative), and its ``u``.
@@ -301,35 +309,32 @@ def _polygon_segment(params: np.ndarray, X0: float, Y0: float, DX: float,
         return _polygon_closest(params, X0, Y0)[0] - rc, 0.0
     L = math.sqrt(L2)
     flat_tol = 1e-14 * L
-    av = np.empty(m)
-    sv = np.empty(m)
-    for i in range(m):
-        vx, vy, _, _, _, nx, ny = _edge(params, m, i)
-        av[i] = nx * (X0 - vx) + ny * (Y0 - vy)
-        sv[i] = nx * DX + ny * DY
     vstar = -np.inf
     ustar = 0.5
     flat = -np.inf
     for i in range(m):
-        if abs(sv[i]) <= flat_tol:
-            flat = max(flat, av[i])
+        ai, si = _edge_line(params, m, i, X0, Y0, DX, DY)
+        if abs(si) <= flat_tol:
+            flat = max(flat, ai)
             continue
-        if sv[i] > 0.0:
+        if si > 0.0:
             continue
         for j in range(m):
-            if sv[j] <= flat_tol:
+            aj, sj = _edge_line(params, m, j, X0, Y0, DX, DY)
+            if sj <= flat_tol:
                 continue
-            u = (av[j] - av[i]) / (sv[i] - sv[j])
-            v = av[i] + sv[i] * u
+            u = (aj - ai) / (si - sj)
+            v = ai + si * u
             if v > vstar:
                 vstar, ustar = v, u
     if flat > -np.inf and flat >= vstar:
         ulo, uhi = -np.inf, np.inf
         for i in range(m):
-            if sv[i] < -flat_tol:
-                ulo = max(ulo, (flat - av[i]) / sv[i])
-            elif sv[i] > flat_tol:
-                uhi = min(uhi, (flat - av[i]) / sv[i])
+            ai, si = _edge_line(params, m, i, X0, Y0, DX, DY)
+            if si < -flat_tol:
+                ulo = max(ulo, (flat - ai) / si)
+            elif si > flat_tol:
+                uhi = min(uhi, (flat - ai) / si)
         lo, hi = max(ulo, 0.0), min(uhi, 1.0)
         if lo <= hi:
             ustar = 0.5 * (lo + hi)
