@@ -61,7 +61,7 @@ from .outcomes import Outcome
 #: functions allocate nothing (every array comes from :class:`Scratch`, made once
 #: per batch) and keep no array beyond the call, so counting the references of
 #: every array view they make and pass would only cost time (about half of it).
-kernel = numba.njit(cache=True, _nrt=False)
+kernel = numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # a private option
 
 Array = NDArray[np.float64]
 
