@@ -364,7 +364,7 @@ def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
     return ok, yc
 
 
-@kernel
+@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
 def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, cfy: float,
               joints: Array) -> tuple[float, float]:
     """Clearance [l] of link ``j`` of a finger from the object and the closest point's distance from its joint [l]."""
@@ -374,7 +374,7 @@ def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, c
     return g, u * hand[j, _LEN]
 
 
-@kernel
+@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
 def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
                  forces: Array, base: Array, xc: float, yc: float, mu: float,
                  joints: Array) -> float:
@@ -437,7 +437,7 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
     return k
 
 
-@kernel
+@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
 def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, cfx: float,
                    cfy: float, joints: Array) -> tuple[float, float, float]:
     """The point of link ``j`` of finger ``f`` closest to the object (finger frame) and its distance from the joint [l]."""
@@ -680,7 +680,7 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
     return hi
 
 
-@kernel
+@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
 def _link_speed(phase: int, f: int, j: int, q: Array, q_prev: Array, dp: float, hand: Array,
                 touching: bool) -> float:
     """Bound on how fast [l per unit progress] a point of link ``j`` of finger ``f`` moves.

@@ -45,7 +45,7 @@ def forward(angles: ArrayLike, lengths: ArrayLike = 1.0) -> Array:
     return np.concatenate([origin, np.cumsum(steps, axis=-2)], axis=-2)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def joints_scalar(q: Array, lengths: Array, out: Array) -> None:
     """Fill ``out`` (``n + 1`` by 2) with the joint and tip positions of one finger [l]."""
     x = 0.0
@@ -70,7 +70,7 @@ def link_angle_scalar(q: Array, link: int) -> float:
     return theta
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def point_jacobian_scalar(joints: Array, px: float, py: float, link: int, jac: Array) -> None:
     """Jacobian ``dP/dq`` (2 by n) of a point ``P`` fixed on link ``link``.
 
