@@ -146,14 +146,17 @@ class Work(NamedTuple):
     step: Array  #: (n,) Newton step
     r0: Array  #: (n,)
     qs: Array  #: (n,) Newton start
-    joints: Array  #: (n + 1, 2) joint positions
+    joints: Array  #: (n + 1, 2) joint positions (the residual's)
     jac: Array  #: (2, n) point Jacobian
+    gj: Array  #: (2, n + 1, 2) joint positions of each finger for the geometry ...
+    gq: Array  #: (2, n) ... at these joint angles (:func:`_finger_joints`)
 
 
 @numba.njit(cache=True)
 def _work(n: int) -> Work:
     return Work(np.empty(n), np.empty((n, n)), np.empty(n), np.empty(n), np.empty(n),
-                np.empty((n + 1, 2)), np.empty((2, n)))
+                np.empty((n + 1, 2)), np.empty((2, n)), np.empty((2, n + 1, 2)),
+                np.full((2, n), np.nan))
 
 
 def actuation_end(rest_distal: ArrayLike, torque_ratio: ArrayLike) -> Array:
@@ -365,10 +368,28 @@ def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
 
 
 @numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
+def _finger_joints(q: Array, hand: Array, joints: Array, key: Array) -> None:
+    """Joint positions of a finger at ``q`` into ``joints``, unless they are there already.
+
+    ``key`` holds the angles ``joints`` was computed at: the gap, event and
+    contact functions ask for the same state's geometry many times.
+    """
+    for i in range(q.shape[0]):
+        if key[i] != q[i]:
+            joints_scalar(q, hand[:, _LEN], joints)
+            for k in range(q.shape[0]):
+                key[k] = q[k]
+            return
+
+
+@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
 def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, cfy: float,
-              joints: Array) -> tuple[float, float]:
-    """Clearance [l] of link ``j`` of a finger from the object and the closest point's distance from its joint [l]."""
-    joints_scalar(q, hand[:, _LEN], joints)
+              joints: Array, key: Array) -> tuple[float, float]:
+    """Clearance [l] of link ``j`` of a finger from the object and the closest point's distance from its joint [l].
+
+    ``joints`` and ``key``: the finger's geometry cache (:func:`_finger_joints`).
+    """
+    _finger_joints(q, hand, joints, key)
     g, u = shapes.segment_gap(kind, sp, cfx, cfy, joints[j, 0], joints[j, 1], joints[j + 1, 0],
                               joints[j + 1, 1])
     return g, u * hand[j, _LEN]
@@ -377,11 +398,11 @@ def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, c
 @numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
 def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
                  forces: Array, base: Array, xc: float, yc: float, mu: float,
-                 joints: Array) -> float:
+                 gj: Array, gq: Array) -> float:
     """Value of an event function: positive before the event, <= 0 once it happened."""
     cfx = base[f, 1] * (xc - base[f, 0])
     if ev == EV_MAKE:
-        return _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, joints)[0] + GAP_EPS
+        return _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, gj[f], gq[f])[0] + GAP_EPS
     if ev == EV_RELEASE:
         return forces[f, j, 0] + FORCE_EPS
     if ev == EV_SLIP:
@@ -400,7 +421,7 @@ def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: 
 
 @kernel
 def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, forces: Array,
-            base: Array, xc: float, yc: float, mu: float, joints: Array,
+            base: Array, xc: float, yc: float, mu: float, gj: Array, gq: Array,
             found: Array) -> int:
     """List the events that have happened in the state ``q``; returns their count.
 
@@ -418,20 +439,20 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
             else:
                 first, second = EV_RELEASE, EV_RELEASE
             if _event_value(first, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
-                            joints) <= 0.0:
+                            gj, gq) <= 0.0:
                 found[k, 0], found[k, 1], found[k, 2] = first, f, j
                 k += 1
             elif second != first and _event_value(second, f, j, kind, sp, q, hand, cs, forces,
-                                                  base, xc, yc, mu, joints) <= 0.0:
+                                                  base, xc, yc, mu, gj, gq) <= 0.0:
                 found[k, 0], found[k, 1], found[k, 2] = second, f, j
                 k += 1
             if _event_value(EV_FOLD, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
-                            joints) <= 0.0:
+                            gj, gq) <= 0.0:
                 found[k, 0], found[k, 1], found[k, 2] = EV_FOLD, f, j
                 k += 1
         for j in range(2 if phase == 0 else 1):
             if _event_value(EV_BASE, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
-                            joints) <= 0.0:
+                            gj, gq) <= 0.0:
                 found[k, 0], found[k, 1], found[k, 2] = EV_BASE, f, j
                 k += 1
     return k
@@ -439,9 +460,10 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
 
 @numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
 def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, cfx: float,
-                   cfy: float, joints: Array) -> tuple[float, float, float]:
+                   cfy: float, gj: Array, gq: Array) -> tuple[float, float, float]:
     """The point of link ``j`` of finger ``f`` closest to the object (finger frame) and its distance from the joint [l]."""
-    _, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, cfy, joints)
+    joints = gj[f]
+    _, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, cfy, joints, gq[f])
     theta = 0.0
     for i in range(j + 1):
         theta += q[f, i]
@@ -450,10 +472,10 @@ def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, 
 
 @kernel
 def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
-                  base: Array, xc: float, yc: float, joints: Array) -> None:
+                  base: Array, xc: float, yc: float, gj: Array, gq: Array) -> None:
     """Activate a sticking contact on link ``j`` of finger ``f`` at its closest point."""
     cfx = base[f, 1] * (xc - base[f, 0])
-    px, py, u = _closest_point(kind, sp, q, hand, f, j, cfx, yc, joints)
+    px, py, u = _closest_point(kind, sp, q, hand, f, j, cfx, yc, gj, gq)
     ax, ay = shapes.project(kind, sp[f], cfx, yc, px, py)
     mx, my = shapes.outward_normal(kind, sp[f], cfx, yc, px, py)
     cs[f, j, _ACT] = 1.0
@@ -466,7 +488,7 @@ def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, c
 @kernel
 def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forces: Array,
                     base: Array, xc: float, yc: float, k_s: float, mu: float,
-                    joints: Array) -> int:
+                    gj: Array, gq: Array) -> int:
     """After an accepted step: slide sliding anchors onto the cone, re-stick, roll.
 
     Returns a code of what changed (0 nothing, else the last EV_* applied).
@@ -475,7 +497,8 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
     n = q.shape[1]
     for f in range(2):
         cfx = base[f, 1] * (xc - base[f, 0])
-        joints_scalar(q[f], hand[f, :, _LEN], joints)
+        joints = gj[f]
+        _finger_joints(q[f], hand[f], joints, gq[f])
         theta = 0.0
         for j in range(n):
             theta += q[f, j]
@@ -503,7 +526,7 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
                     dn = (ax - bx) * nx + (ay - by) * ny
                     cs[f, j, _AX], cs[f, j, _AY] = bx + dn * nx, by + dn * ny
                     cs[f, j, _MX], cs[f, j, _MY] = nx, ny
-            g, uc = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, joints)
+            g, uc = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, joints, gq[f])
             if abs(uc - u) > ROLL_TOLERANCE:
                 # the contact rolled along the link: new material point, same force
                 fx, fy = forces[f, j, 2], forces[f, j, 3]
@@ -520,7 +543,7 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
 
 @kernel
 def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Array, xc: float,
-              yc: float, joints: Array, ang: Array) -> bool:
+              yc: float, gj: Array, gq: Array, ang: Array) -> bool:
     """Whether the active contacts envelop the object (Section 2.2.1; OPEN-QUESTIONS 5).
 
     Each contact's direction is from the object centre to the closest point of
@@ -541,7 +564,7 @@ def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Arra
         for j in range(cs.shape[1]):
             if cs[f, j, _ACT] == 0.0:
                 continue
-            px, py, _ = _closest_point(kind, sp, q, hand, f, j, cfx, yc, joints)
+            px, py, _ = _closest_point(kind, sp, q, hand, f, j, cfx, yc, gj, gq)
             nx, ny = shapes.outward_normal(kind, sp[f], cfx, yc, px, py)
             # insertion into the sorted ang[:k] (``ang`` is a scratch row of 2 n)
             a = np.arctan2(ny, base[f, 1] * nx)
@@ -664,7 +687,7 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
         _, ycm = _solve_state(scenario, phase, mid, travel, yc0, s_start1, s_hold, xc, hand, base,
                               cs, q_mid, k_s, mu, tau, forces, w, f)
         vm = _event_value(ev, f, j, kind, sp, q_mid, hand, cs, forces, base, xc, ycm, mu,
-                          w.joints)
+                          w.gj, w.gq)
         if vm <= 0.0:
             hi, vb = mid, vm
             for i in range(q_mid.shape[1]):
@@ -709,7 +732,7 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
                     yc0: float, s_start1: float, s_hold: float, kind: int, sp: Array, q: Array,
                     q_prev: Array, dp: float, hand: Array, cs: Array, base: Array, xc: float,
                     yc: float, reach_step: float, tau: Array, q_free: Array,
-                    joints: Array) -> float:
+                    gj: Array, gq: Array) -> float:
     """Progress step (at most ``limit``) over which no link that is not touching crosses the object unseen.
 
     A clearance ``g`` cannot close in a step ``g / speed`` (:func:`_link_speed`).
@@ -733,7 +756,7 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
                 if cs[f, j, _ACT] != 0.0:
                     continue
                 speed = _link_speed(phase, f, j, q, q_prev, dp, hand, touching)
-                g, _ = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, joints)
+                g, _ = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, gj[f], gq[f])
                 step = min(step, max(g, reach_step) / speed)
             continue
         # a free finger: march its certified steps ahead in closed form
@@ -746,7 +769,7 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
                 speed = _link_speed(phase, f, j, q, q_prev, dp, hand, False)
                 if speed <= 0.0:
                     continue
-                g, _ = _link_gap(kind, sp[f], q_free, hand[f], j, cfx, yc, joints)
+                g, _ = _link_gap(kind, sp[f], q_free, hand[f], j, cfx, yc, gj[f], gq[f])
                 least = min(least, max(g, 0.0) / speed)
             if least * 4.0 * n <= reach_step or not np.isfinite(least):
                 ahead = max(ahead, reach_step / max(_link_speed(phase, f, n - 1, q, q_prev, dp,
@@ -843,6 +866,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
     forces[:] = 0.0
     forces_acc[:] = 0.0
     tau[:] = 0.0
+    w.gq[:] = np.nan  # the geometry cache is of the last grasp's hand
     reach_step = 0.25 * min(shapes.inner_size(kind, sp[0]), 0.2)
     for f in range(2):
         for i in range(n):
@@ -862,9 +886,9 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
     for f in range(2):
         cfx = base[f, 1] * (xc - base[f, 0])
         for j in range(n):
-            g, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc0, w.joints)
+            g, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc0, w.gj[f], w.gq[f])
             if g <= 1e-9 and not (j > 0 and u <= TIP_TOLERANCE and cs[f, j - 1, _ACT] != 0.0):
-                _make_contact(f, j, kind, sp, q, hand, cs, base, xc, yc0, w.joints)
+                _make_contact(f, j, kind, sp, q, hand, cs, base, xc, yc0, w.gj, w.gq)
                 if record:
                     ne = _log(events, ne, EV_MAKE, f, j, 0, 0.0)
                 if np.isnan(lever):
@@ -877,7 +901,8 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                     s_start1 = 0.0
     if record:
         ne = _log(events, ne, EV_START, -1, -1, 0, 0.0)
-    if _tip_loaded(cs, hand) and not _envelops(kind, sp, q, hand, cs, base, xc, yc0, w.joints, ang):
+    if _tip_loaded(cs, hand) and not _envelops(kind, sp, q, hand, cs, base, xc, yc0, w.gj, w.gq,
+                                               ang):
         outcome = Outcome.TIP_CONTACT
         if record:  # the path is the rest shape where the approach stopped
             nt = _record(trace, nt, 1, 0.0, tau, q, forces, base, 0.0, 0.0, yc0)
@@ -914,7 +939,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 break
             step = max(_certified_step(scenario, phase, p, ds, travel, yc0, s_start1, s_hold,
                                        kind, sp, q, q_prev, p - p_prev, hand, cs, base, xc, yc,
-                                       reach_step, tau, q_free, w.joints), min(ds, ds_min))
+                                       reach_step, tau, q_free, w.gj, w.gq), min(ds, ds_min))
             p_try = min(p + step, p_stop)
             # predictor: extrapolate the joint angles linearly in p
             slope = (p_try - p) / (p - p_prev) if p > p_prev else 0.0
@@ -936,7 +961,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 ds = 0.25 * (p_try - p)
                 continue
             nfound = _detect(phase, kind, sp, q_try, hand, cs, forces, base, xc, yc_try, mu,
-                             w.joints, found)
+                             w.gj, w.gq, found)
             event = -1
             ev_f = -1
             ev_j = -1
@@ -947,7 +972,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 for e in range(nfound):
                     ev, f, j = found[e, 0], found[e, 1], found[e, 2]
                     va = _event_value(ev, f, j, kind, sp, q, hand, cs, forces_acc, base, xc, yc,
-                                      mu, w.joints)
+                                      mu, w.gj, w.gq)
                     if va <= 0.0:
                         hi = p
                         _copy(q_hi, q)
@@ -957,7 +982,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                                                 s_hold, xc, hand, base, cs, q_hi, k_s, mu, tau,
                                                 forces, w, f)
                         vb = _event_value(ev, f, j, kind, sp, q_hi, hand, cs, forces, base, xc,
-                                          yc_hi, mu, w.joints)
+                                          yc_hi, mu, w.gj, w.gq)
                         hi = _locate(ev, f, j, scenario, phase, p, p_try, va, vb, travel, yc0,
                                      s_start1, s_hold, xc, kind, sp, hand, base, cs, q, q_hi,
                                      q_mid, k_s, mu, tau, forces, w)
@@ -980,7 +1005,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
             if record:
                 nt = _record(trace, nt, phase, p, tau, q, forces, base, fx, fy, yc)
             if event == EV_MAKE:
-                _make_contact(ev_f, ev_j, kind, sp, q, hand, cs, base, xc, yc, w.joints)
+                _make_contact(ev_f, ev_j, kind, sp, q, hand, cs, base, xc, yc, w.gj, w.gq)
                 if ev_f == 1 and ev_j == 0 and np.isnan(s_link3):
                     s_link3 = p
                 if ev_j > 0 and np.isnan(s_distal):
@@ -1011,14 +1036,14 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
             if outcome >= 0:
                 break
             relaxed = _relax_contacts(kind, sp, q, hand, cs, forces, base, xc, yc, k_s, mu,
-                                      w.joints)
+                                      w.gj, w.gq)
             if record and relaxed > 0:
                 ne = _log(events, ne, relaxed, -1, -1, phase, p)
             if relaxed > 0 or event >= 0:
                 ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand,
                                       base, cs, q, k_s, mu, tau, forces, w)
             _copy(forces_acc, forces)
-            if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.joints, ang):
+            if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.gj, w.gq, ang):
                 outcome = Outcome.SUCCESS
                 if record:
                     ne = _log(events, ne, EV_ENVELOPED, -1, -1, phase, p)
