@@ -185,21 +185,26 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
     ``(m - s mu t) m^T`` for one sliding in direction ``s``.
     """
     n = q.shape[0]
-    joints_scalar(q, hand[:, _LEN], joints)
     for i in range(n):
         res[i] = tau * hand[i, _RATIO] - hand[i, _STIFF] * (q[i] - hand[i, _REST])
         for k in range(n):
             jm[i, k] = 0.0
         jm[i, i] = -hand[i, _STIFF]
+    # the joints as kinematics.joints_scalar, link by link, each link's direction
+    # used again for its contact
     theta = 0.0
+    joints[0, 0] = joints[0, 1] = 0.0
     for j in range(n):
         theta += q[j]
+        c, s = np.cos(theta), np.sin(theta)
+        joints[j + 1, 0] = joints[j, 0] + hand[j, _LEN] * c
+        joints[j + 1, 1] = joints[j, 1] + hand[j, _LEN] * s
         if cs[j, _ACT] == 0.0:
             forces[j, 0] = forces[j, 1] = forces[j, 2] = forces[j, 3] = 0.0
             continue
         u = cs[j, _U]
-        px = joints[j, 0] + u * np.cos(theta)
-        py = joints[j, 1] + u * np.sin(theta)
+        px = joints[j, 0] + u * c
+        py = joints[j, 1] + u * s
         mx, my = cs[j, _MX], cs[j, _MY]
         dx, dy = px - (cfx + cs[j, _AX]), py - (cfy + cs[j, _AY])
         fn = -k_s * (dx * mx + dy * my)
@@ -625,10 +630,8 @@ def _record(trace: Array, nt: int, phase: int, p: float, tau: Array, q: Array, f
 @kernel
 def _copy(dst: Array, src: Array) -> None:
     """``dst[...] = src`` for arrays of the same shape (1 to 3 dimensions), without a temporary."""
-    a = dst.reshape(dst.size)
-    b = src.reshape(src.size)
-    for i in range(a.shape[0]):
-        a[i] = b[i]
+    for i in np.ndindex(dst.shape):
+        dst[i] = src[i]
 
 
 @kernel
