@@ -2,7 +2,9 @@
 
 Each command lives in its own module and registers itself on :data:`app`
 when imported. :func:`main` installs the signal handling before importing
-them, so an interrupt during start-up is one line, not a traceback.
+anything else, so an interrupt during start-up is one line, not a traceback,
+and imports only the module of the command that runs
+(:data:`underact.cli._app.COMMAND_MODULES`); :data:`app` has every command.
 """
 
 from __future__ import annotations
@@ -25,10 +27,8 @@ def main() -> None:
     from ._signals import install
 
     install()
-    from . import _commands
     from ._app import run
 
-    del _commands
     try:
         run()
     except KeyboardInterrupt:

@@ -34,6 +34,32 @@ from ._signals import EXIT_INTERRUPTED, interruptible, report
 #: the recommendation, a design of one's own, the paper, the physics check.
 ORDER = ("grasp", "sweep", "quality", "best", "design", "reproduce", "crosscheck", "export-mjcf",
          "explore")
+#: The module of :mod:`underact.cli` that defines each command. The console script imports a
+#: command's module only when that command runs (or ``--help`` lists it): start-up then costs
+#: the imports of one command, not those of every command (scipy, matplotlib, xarray, ...).
+COMMAND_MODULES = {"grasp": "grasp", "sweep": "sweep", "quality": "sweep", "best": "sweep",
+                   "design": "design", "reproduce": "reproduce", "crosscheck": "crosscheck",
+                   "export-mjcf": "export_mjcf", "explore": "explore"}
+#: The first paragraph of each command's help, which ``underact --help`` lists without
+#: importing the commands' modules (a test checks that each is its command's).
+SUMMARIES = {
+    "grasp": "Simulate one quasi-static grasp (Dollar & Howe 2011, Section 2): the paper's hand on "
+             "a circle, or any hand on any object with --object, --palm-width, --link-lengths, "
+             "--stiffnesses, --torque-ratios, finger 2's --rest-angles2... or three rest angles "
+             "(the contact engine).",
+    "sweep": "Simulate the grasp over a grid of object sizes, offsets and torque ratios.",
+    "quality": "Compute the quality measures Q_FRu, Q_xcmax and Q of a sweep (Section 3.1.1).",
+    "best": "Print the recommended torque ratio and target per object size.",
+    "design": "Search the hand design with the best grasp quality on a set of objects "
+              "(Section 3.1.1).",
+    "reproduce": "Reproduce the paper: sweeps, Figures 9-14, a grasp gallery, the claims, "
+                 "report.md/html.",
+    "crosscheck": "Compare the model with a MuJoCo simulation of the same hand.",
+    "export-mjcf": "Write the hand (joint springs, tendons with the pulley ratios, motors) and "
+                   "its fixed object as MJCF.",
+    "explore": "Explore grasps interactively: controls, the grasp and its forces, the force map "
+               "(Bokeh).",
+}
 
 
 def _one_line(text: str) -> str:
@@ -41,11 +67,46 @@ def _one_line(text: str) -> str:
 
 
 class OrderedGroup(TyperGroup):
-    """Lists the commands in :data:`ORDER`; every error is one line on stderr, exit code 2."""
+    """Lists the commands in :data:`ORDER`; every error is one line on stderr, exit code 2.
+
+    A command's module is imported when the command is looked up
+    (:data:`COMMAND_MODULES`); the list of ``--help`` shows :data:`SUMMARIES`.
+    """
+
+    _listing = False
 
     def list_commands(self, ctx: typer.Context) -> list[str]:  # type: ignore[override]
-        known = [c for c in ORDER if c in self.commands]
+        known = [c for c in ORDER if c in self.commands or c in COMMAND_MODULES]
         return known + sorted(set(self.commands) - set(known))
+
+    def get_command(self, ctx: typer.Context, cmd_name: str) -> Any:  # type: ignore[override]
+        if cmd_name not in self.commands and cmd_name in COMMAND_MODULES:
+            if self._listing:
+                return typer.core.TyperCommand(cmd_name, help=SUMMARIES[cmd_name])
+            # A command not imported yet: import its module, which registers it on the Typer
+            # app, and take its click command from the app built again.
+            from importlib import import_module
+
+            import_module(f"{__package__}.{COMMAND_MODULES[cmd_name]}")
+            built = typer.main.get_command(app)
+            command = getattr(built, "commands", {}).get(cmd_name)
+            if command is not None:
+                self.add_command(command, cmd_name)
+        return super().get_command(ctx, cmd_name)
+
+    def format_commands(self, ctx: typer.Context, formatter: Any) -> None:  # type: ignore[override]
+        self._listing = True
+        try:
+            super().format_commands(ctx, formatter)
+        finally:
+            self._listing = False
+
+    def resolve_command(self, ctx: typer.Context, args: list[str]) -> Any:  # type: ignore[override]
+        if args and args[0] not in self.commands and args[0] not in COMMAND_MODULES:
+            # not a command: import them all, so the error suggests the nearest names
+            for name in COMMAND_MODULES:
+                self.get_command(ctx, name)
+        return super().resolve_command(ctx, args)
 
     def main(self, args: Sequence[str] | None = None, prog_name: str | None = None,
              complete_var: str | None = None, standalone_mode: bool = True,

@@ -7,8 +7,7 @@ from typing import Annotated
 
 import typer
 
-from ..paper.pipeline import DEFAULT_OUT, reproduce, show_progress
-from ..paper.report import tally
+from ..paper import DEFAULT_OUT
 from ._app import Jobs, Mechanics, Quiet, app, check_mechanics, cli_errors, jobs_option, stoppable
 
 
@@ -21,6 +20,9 @@ def reproduce_command(
     mechanics: Mechanics = "paper",
 ) -> None:
     """Reproduce the paper: sweeps, Figures 9-14, a grasp gallery, the claims, report.md/html."""
+    from ..paper.pipeline import reproduce, show_progress
+    from ..paper.report import tally
+
     with cli_errors():
         if out.exists() and not out.is_dir():
             raise NotADirectoryError(f"--out = {str(out)!r} is invalid: must be a folder")

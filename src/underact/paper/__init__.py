@@ -4,3 +4,9 @@
 the statements of Section 3, :mod:`.report` writes ``report.md`` and
 ``report.html``.
 """
+
+from pathlib import Path
+
+#: Default output folder of ``underact reproduce`` (here, so the command line reads it
+#: without importing the pipeline).
+DEFAULT_OUT = Path("underact-results")

@@ -36,13 +36,12 @@ from ..quality import RANGE_RULES, RangeRule, quality
 from ..simulate import GraspResult, simulate
 from ..store import model_fingerprint
 from ..sweep import sweep
+from . import DEFAULT_OUT
 from .claims import ClaimResult, check_all
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-#: Default output folder of ``underact reproduce``.
-DEFAULT_OUT = Path("underact-results")
 #: Quick mode: object-offset step [l] and every n-th paper torque ratio.
 QUICK_XC_STEP = 0.01
 QUICK_TORQUE_STRIDE = 2
