@@ -383,6 +383,7 @@ class FigureQueue:
         workers = min(jobs or default_jobs(), len(FIGURES))
         self.pool = process_pool(workers) if workers > 1 else None
         self.pending: dict[Future[list[Path]], str] = {}
+        self.animations: set[str] = set()  #: names of the animation tasks
 
     def __enter__(self) -> FigureQueue:
         return self
@@ -410,8 +411,9 @@ class FigureQueue:
                           options: Mapping[str, Any]) -> None:
         """Start animating the gallery's grasps (picked from the sweep ``ds``)."""
         for case in cases:
-            self._submit(animation_file(self.out, case.outcome).stem, render_animation, case, ds,
-                         options, self.out)
+            name = animation_file(self.out, case.outcome).stem
+            self.animations.add(name)
+            self._submit(name, render_animation, case, ds, options, self.out)
 
     def _submit(self, name: str, task: Any, *args: Any) -> None:
         if self.pool is None:
@@ -423,7 +425,8 @@ class FigureQueue:
             self.pending[self.pool.submit(task, *args)] = name
 
     def collect(self) -> dict[str, list[Path]]:
-        """Files of every task: figures in the order of :data:`FIGURES`, then animations."""
+        """Files of every task: figures (those of :data:`FIGURES` in its order, then the
+        others in the order submitted), then animations."""
         paths = {}
         for done in as_completed(self.pending):
             stem = self.pending[done]
@@ -432,7 +435,10 @@ class FigureQueue:
                 continue
             with _step(self.bar, stem):
                 paths[stem] = done.result()
-        names = [s for s in FIGURES if s in paths] + [s for s in self.pending.values() if s not in FIGURES]
+        submitted = list(self.pending.values())
+        names = ([s for s in FIGURES if s in paths]
+                 + [s for s in submitted if s not in FIGURES and s not in self.animations]
+                 + [s for s in submitted if s in self.animations])
         return {name: paths[name] for name in names}
 
 
@@ -501,33 +507,33 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
 
         sweeps = load(reqs)
         opts = dict(options or {})
+        variants = {}
+        variant_sweeps = {}
+        variant_quality = {}
+        # The figures and animations are drawn in worker processes while the main process
+        # computes the quality, then runs the variants' sweeps (each in its own workers).
         with FigureQueue(out, bar, jobs) as queue:
             queue.submit(SWEEP_FIGURES, FigureInputs(sweeps, None, opts))
             queue.submit_animations(pick_cases(sweeps["1"]), sweeps["1"], opts)
             with _step(bar, "quality and claims"):
                 qualities, verdicts = analyse(sweeps)
             queue.submit(QUALITY_FIGURES, FigureInputs(sweeps, qualities["envelope"], opts))
+            for name, variant in VARIANTS.items():
+                if all(opts.get(k) == v for k, v in variant.items()):
+                    continue  # the main run is this reading already
+                varied_options = {**opts, **variant}
+                varied = load(requests(quick, varied_options, suffix=f"-{name}"))
+                with _step(bar, f"claims, {name}"):
+                    varied_quality, varied_claims = analyse(varied, rules=("envelope",))
+                    variants[name] = varied_claims["envelope"]
+                if name in VARIANT_FIGURES:
+                    variant_sweeps[name] = varied
+                    variant_quality[name] = varied_quality["envelope"]
+                queue.submit([f"{stem}-{name}" for stem in VARIANT_FIGURES.get(name, ())],
+                             FigureInputs(varied, None, varied_options))
             drawn = queue.collect()
-        figures = {name: files for name, files in drawn.items() if name in FIGURES}
-        animations = [f for name, files in drawn.items() if name not in FIGURES for f in files]
-        variants = {}
-        variant_sweeps = {}
-        variant_quality = {}
-        for name, variant in VARIANTS.items():
-            if all(opts.get(k) == v for k, v in variant.items()):
-                continue  # the main run is this reading already
-            varied_options = {**opts, **variant}
-            varied = load(requests(quick, varied_options, suffix=f"-{name}"))
-            with _step(bar, f"claims, {name}"):
-                varied_quality, varied_claims = analyse(varied, rules=("envelope",))
-                variants[name] = varied_claims["envelope"]
-            if name in VARIANT_FIGURES:
-                variant_sweeps[name] = varied
-                variant_quality[name] = varied_quality["envelope"]
-            for stem in VARIANT_FIGURES.get(name, ()):
-                with _step(bar, f"{stem}-{name}"):
-                    figures[f"{stem}-{name}"] = render_figure(
-                        f"{stem}-{name}", FigureInputs(varied, None, varied_options), out)
+        figures = {name: files for name, files in drawn.items() if name not in queue.animations}
+        animations = [f for name, files in drawn.items() if name in queue.animations for f in files]
         results = Results(sweeps, qualities, verdicts, reused, quick, opts, variants,
                           variant_sweeps, variant_quality)
         with _step(bar, "report"):
