@@ -99,3 +99,36 @@ def test_bad_animation_options_are_one_line(args, name):
     lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and name in lines[0]
     assert out.stdout == ""  # refused before anything is computed or printed
+
+
+@pytest.mark.parametrize(("radius", "offset", "ratio"), [(0.5, 0.2, 1.0), (0.3, 0.0, 0.4), (0.8, 0.4, 2.5)])
+def test_gif_frames_are_those_with_the_legend_drawn_each_frame(radius, offset, ratio):
+    """The legend's pixels reused where the pixels under it repeat: the same frames as
+    drawing every instant's artists, legend last, on the background."""
+    import matplotlib.pyplot as plt
+
+    from underact.figures.animation import _gif_frames, summary_drawing
+    from underact.figures.grasp import SUMMARY_SIZE
+
+    result = simulate(HandDesign(torque_ratio=ratio), GraspObject(radius, offset), mechanics="paper")
+    frames = []
+    for reuse in (True, False):
+        fig = plt.figure(figsize=SUMMARY_SIZE, dpi=60)
+        drawing = summary_drawing(fig, result)
+        index = frame_indices(drawing.progress, 12)
+        if reuse:
+            frames.append([np.asarray(f) for f in _gif_frames(drawing, index)])
+        else:
+            fig.canvas.draw()
+            background = fig.canvas.copy_from_bbox(fig.bbox)
+            plain = []
+            for i in index:
+                artists = drawing.show(int(i))
+                fig.canvas.restore_region(background)
+                for artist in artists:
+                    fig.draw_artist(artist)
+                plain.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+            frames.append(plain)
+        plt.close(fig)
+    assert len(frames[0]) == len(frames[1]) == 12
+    assert all(np.array_equal(a, b) for a, b in zip(*frames, strict=True))

@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import animation
 from matplotlib.figure import Figure
+from matplotlib.transforms import Bbox
 from numpy.typing import ArrayLike
 from PIL import Image
 
@@ -105,19 +106,52 @@ def check_animation_file(path: Path | str, frames: int = FRAMES, fps: int = FPS)
     return path
 
 
+#: Pixels around the legend's box that drawing it may touch (anti-aliased edges) [px].
+_LEGEND_MARGIN = 3
+
+
+def _pixel_box(extent: Bbox, size: tuple[int, int], margin: int) -> tuple[slice, slice]:
+    """Rows and columns of an RGBA buffer (top row first) covering ``extent`` [display px]
+    and ``margin`` pixels around it, clipped to the buffer's ``size`` (width, height)."""
+    width, height = size
+    rows = slice(max(int(np.floor(height - extent.y1)) - margin, 0),
+                 min(int(np.ceil(height - extent.y0)) + margin, height))
+    cols = slice(max(int(np.floor(extent.x0)) - margin, 0), min(int(np.ceil(extent.x1)) + margin, width))
+    return rows, cols
+
+
 def _gif_frames(drawing: SummaryDrawing, index: np.ndarray) -> list[Image.Image]:
     """Each instant's frame: the fixed parts are drawn once, then only each instant's artists
-    (and the legend above them) on a copy of that background."""
-    canvas = drawing.fig.canvas
+    (and the legend above them) on a copy of that background.
+
+    The legend is drawn on top of the instant's curves; where the pixels it is drawn onto
+    are those of an earlier frame (no curve under it, or the same ones), the pixels that
+    drawing gave are reused instead: the same frame, without drawing the legend again.
+    """
+    fig = drawing.fig
+    canvas = fig.canvas
     canvas.draw()
-    background = canvas.copy_from_bbox(drawing.fig.bbox)  # type: ignore[attr-defined]
+    background = canvas.copy_from_bbox(fig.bbox)  # type: ignore[attr-defined]
     size = canvas.get_width_height()
+    box: tuple[slice, slice] | None = None
+    legends: dict[bytes, np.ndarray] = {}  # pixels under the legend -> with the legend drawn
     frames = []
     for i in index:
         artists = drawing.show(int(i))
         canvas.restore_region(background)  # type: ignore[attr-defined]
-        for artist in artists:
-            drawing.fig.draw_artist(artist)
+        on_top = artists[-1] if artists and artists[-1] is drawing.legend else None
+        for artist in artists if on_top is None else artists[:-1]:
+            fig.draw_artist(artist)
+        if on_top is not None:
+            if box is None:
+                box = _pixel_box(on_top.get_window_extent(), size, _LEGEND_MARGIN)
+            under = np.asarray(canvas.buffer_rgba())[box].tobytes()  # type: ignore[attr-defined]
+            drawn = legends.get(under)
+            if drawn is None:
+                fig.draw_artist(on_top)
+                legends[under] = np.array(np.asarray(canvas.buffer_rgba())[box])  # type: ignore[attr-defined]
+            else:
+                np.asarray(canvas.buffer_rgba())[box] = drawn  # type: ignore[attr-defined]
         # RGB: Pillow's palette for an opaque frame is much closer than for RGBA.
         rgba = Image.frombuffer("RGBA", size, bytes(canvas.buffer_rgba()))  # type: ignore[attr-defined]
         frames.append(rgba.convert("RGB"))
