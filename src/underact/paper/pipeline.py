@@ -314,6 +314,9 @@ class FigureInputs:
     sweeps: Mapping[str, xr.Dataset]  #: scenario name -> sweep
     quality: Mapping[str, xr.Dataset] | None  #: scenario name -> quality (envelope rule)
     options: Mapping[str, Any]  #: model options of the sweeps
+    #: the gallery's grasps (:func:`simulate_case` of :func:`pick_cases` of scenario 1), if
+    #: simulated already
+    grasps: Sequence[GraspResult] | None = None
 
 
 def figure(stem: str, inputs: FigureInputs) -> Figure:
@@ -331,8 +334,10 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
     if stem == "fig14":
         return force_map(s2, title=f"Fig. 14 - max unbalanced force, two actuators (scenario 2){engine}")
     if stem == "gallery":
-        return gallery([simulate_case(c, s1, inputs.options) for c in pick_cases(s1)],
-                       title="Grasps at their final state (scenario 1)")
+        grasps = inputs.grasps
+        if grasps is None:
+            grasps = [simulate_case(c, s1, inputs.options) for c in pick_cases(s1)]
+        return gallery(grasps, title="Grasps at their final state (scenario 1)")
     if inputs.quality is None:
         raise ValueError(f"figure {stem!r} needs the quality measures")
     q1 = inputs.quality["1"]
@@ -360,12 +365,13 @@ def animation_file(out: Path, outcome: Outcome) -> Path:
     return out / f"grasp-{outcome.name.lower().replace('_', '-')}.gif"
 
 
-def render_animation(case: GalleryCase, ds: xr.Dataset, options: Mapping[str, Any], out: Path) -> list[Path]:
-    """Animate one gallery grasp closing into ``out``: a pure task."""
+def render_animation(case: GalleryCase, grasp: GraspResult, out: Path) -> list[Path]:
+    """Animate one gallery grasp (``case``, simulated: :func:`simulate_case`) closing into
+    ``out``: a pure task."""
     from ..figures.animation import animate_grasp
 
-    return [animate_grasp(simulate_case(case, ds, options), animation_file(out, case.outcome),
-                          frames=ANIMATION_FRAMES, dpi=ANIMATION_DPI)]
+    return [animate_grasp(grasp, animation_file(out, case.outcome), frames=ANIMATION_FRAMES,
+                          dpi=ANIMATION_DPI)]
 
 
 class FigureQueue:
@@ -407,13 +413,12 @@ class FigureQueue:
         for stem in stems:
             self._submit(stem, render_figure, stem, inputs, self.out)
 
-    def submit_animations(self, cases: Sequence[GalleryCase], ds: xr.Dataset,
-                          options: Mapping[str, Any]) -> None:
-        """Start animating the gallery's grasps (picked from the sweep ``ds``)."""
-        for case in cases:
+    def submit_animations(self, cases: Sequence[GalleryCase], grasps: Sequence[GraspResult]) -> None:
+        """Start animating the gallery's grasps: ``cases`` and their simulations."""
+        for case, grasp in zip(cases, grasps, strict=True):
             name = animation_file(self.out, case.outcome).stem
             self.animations.add(name)
-            self._submit(name, render_animation, case, ds, options, self.out)
+            self._submit(name, render_animation, case, grasp, self.out)
 
     def _submit(self, name: str, task: Any, *args: Any) -> None:
         if self.pool is None:
@@ -513,8 +518,13 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
         # The figures and animations are drawn in worker processes while the main process
         # computes the quality, then runs the variants' sweeps (each in its own workers).
         with FigureQueue(out, bar, jobs) as queue:
-            queue.submit(SWEEP_FIGURES, FigureInputs(sweeps, None, opts))
-            queue.submit_animations(pick_cases(sweeps["1"]), sweeps["1"], opts)
+            # The force maps first; the gallery's grasps are simulated once, here, while the
+            # workers draw them, for the gallery and the animations.
+            queue.submit([s for s in SWEEP_FIGURES if s != "gallery"], FigureInputs(sweeps, None, opts))
+            cases = pick_cases(sweeps["1"])
+            grasps = [simulate_case(c, sweeps["1"], opts) for c in cases]
+            queue.submit(("gallery",), FigureInputs(sweeps, None, opts, grasps))
+            queue.submit_animations(cases, grasps)
             with _step(bar, "quality and claims"):
                 qualities, verdicts = analyse(sweeps)
             queue.submit(QUALITY_FIGURES, FigureInputs(sweeps, qualities["envelope"], opts))
