@@ -36,13 +36,12 @@ from ..quality import RANGE_RULES, RangeRule, quality
 from ..simulate import GraspResult, simulate
 from ..store import model_fingerprint
 from ..sweep import sweep
+from . import DEFAULT_OUT
 from .claims import ClaimResult, check_all
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-#: Default output folder of ``underact reproduce``.
-DEFAULT_OUT = Path("underact-results")
 #: Quick mode: object-offset step [l] and every n-th paper torque ratio.
 QUICK_XC_STEP = 0.01
 QUICK_TORQUE_STRIDE = 2
@@ -315,6 +314,9 @@ class FigureInputs:
     sweeps: Mapping[str, xr.Dataset]  #: scenario name -> sweep
     quality: Mapping[str, xr.Dataset] | None  #: scenario name -> quality (envelope rule)
     options: Mapping[str, Any]  #: model options of the sweeps
+    #: the gallery's grasps (:func:`simulate_case` of :func:`pick_cases` of scenario 1), if
+    #: simulated already
+    grasps: Sequence[GraspResult] | None = None
 
 
 def figure(stem: str, inputs: FigureInputs) -> Figure:
@@ -332,8 +334,10 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
     if stem == "fig14":
         return force_map(s2, title=f"Fig. 14 - max unbalanced force, two actuators (scenario 2){engine}")
     if stem == "gallery":
-        return gallery([simulate_case(c, s1, inputs.options) for c in pick_cases(s1)],
-                       title="Grasps at their final state (scenario 1)")
+        grasps = inputs.grasps
+        if grasps is None:
+            grasps = [simulate_case(c, s1, inputs.options) for c in pick_cases(s1)]
+        return gallery(grasps, title="Grasps at their final state (scenario 1)")
     if inputs.quality is None:
         raise ValueError(f"figure {stem!r} needs the quality measures")
     q1 = inputs.quality["1"]
@@ -361,12 +365,13 @@ def animation_file(out: Path, outcome: Outcome) -> Path:
     return out / f"grasp-{outcome.name.lower().replace('_', '-')}.gif"
 
 
-def render_animation(case: GalleryCase, ds: xr.Dataset, options: Mapping[str, Any], out: Path) -> list[Path]:
-    """Animate one gallery grasp closing into ``out``: a pure task."""
+def render_animation(case: GalleryCase, grasp: GraspResult, out: Path) -> list[Path]:
+    """Animate one gallery grasp (``case``, simulated: :func:`simulate_case`) closing into
+    ``out``: a pure task."""
     from ..figures.animation import animate_grasp
 
-    return [animate_grasp(simulate_case(case, ds, options), animation_file(out, case.outcome),
-                          frames=ANIMATION_FRAMES, dpi=ANIMATION_DPI)]
+    return [animate_grasp(grasp, animation_file(out, case.outcome), frames=ANIMATION_FRAMES,
+                          dpi=ANIMATION_DPI)]
 
 
 class FigureQueue:
@@ -384,6 +389,7 @@ class FigureQueue:
         workers = min(jobs or default_jobs(), len(FIGURES))
         self.pool = process_pool(workers) if workers > 1 else None
         self.pending: dict[Future[list[Path]], str] = {}
+        self.animations: set[str] = set()  #: names of the animation tasks
 
     def __enter__(self) -> FigureQueue:
         return self
@@ -407,12 +413,12 @@ class FigureQueue:
         for stem in stems:
             self._submit(stem, render_figure, stem, inputs, self.out)
 
-    def submit_animations(self, cases: Sequence[GalleryCase], ds: xr.Dataset,
-                          options: Mapping[str, Any]) -> None:
-        """Start animating the gallery's grasps (picked from the sweep ``ds``)."""
-        for case in cases:
-            self._submit(animation_file(self.out, case.outcome).stem, render_animation, case, ds,
-                         options, self.out)
+    def submit_animations(self, cases: Sequence[GalleryCase], grasps: Sequence[GraspResult]) -> None:
+        """Start animating the gallery's grasps: ``cases`` and their simulations."""
+        for case, grasp in zip(cases, grasps, strict=True):
+            name = animation_file(self.out, case.outcome).stem
+            self.animations.add(name)
+            self._submit(name, render_animation, case, grasp, self.out)
 
     def _submit(self, name: str, task: Any, *args: Any) -> None:
         if self.pool is None:
@@ -424,7 +430,8 @@ class FigureQueue:
             self.pending[self.pool.submit(task, *args)] = name
 
     def collect(self) -> dict[str, list[Path]]:
-        """Files of every task: figures in the order of :data:`FIGURES`, then animations."""
+        """Files of every task: figures (those of :data:`FIGURES` in its order, then the
+        others in the order submitted), then animations."""
         paths = {}
         for done in as_completed(self.pending):
             stem = self.pending[done]
@@ -433,7 +440,10 @@ class FigureQueue:
                 continue
             with _step(self.bar, stem):
                 paths[stem] = done.result()
-        names = [s for s in FIGURES if s in paths] + [s for s in self.pending.values() if s not in FIGURES]
+        submitted = list(self.pending.values())
+        names = ([s for s in FIGURES if s in paths]
+                 + [s for s in submitted if s not in FIGURES and s not in self.animations]
+                 + [s for s in submitted if s in self.animations])
         return {name: paths[name] for name in names}
 
 
@@ -502,33 +512,38 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
 
         sweeps = load(reqs)
         opts = dict(options or {})
-        with FigureQueue(out, bar, jobs) as queue:
-            queue.submit(SWEEP_FIGURES, FigureInputs(sweeps, None, opts))
-            queue.submit_animations(pick_cases(sweeps["1"]), sweeps["1"], opts)
-            with _step(bar, "quality and claims"):
-                qualities, verdicts = analyse(sweeps)
-            queue.submit(QUALITY_FIGURES, FigureInputs(sweeps, qualities["envelope"], opts))
-            drawn = queue.collect()
-        figures = {name: files for name, files in drawn.items() if name in FIGURES}
-        animations = [f for name, files in drawn.items() if name not in FIGURES for f in files]
         variants = {}
         variant_sweeps = {}
         variant_quality = {}
-        for name, variant in VARIANTS.items():
-            if all(opts.get(k) == v for k, v in variant.items()):
-                continue  # the main run is this reading already
-            varied_options = {**opts, **variant}
-            varied = load(requests(quick, varied_options, suffix=f"-{name}"))
-            with _step(bar, f"claims, {name}"):
-                varied_quality, varied_claims = analyse(varied, rules=("envelope",))
-                variants[name] = varied_claims["envelope"]
-            if name in VARIANT_FIGURES:
-                variant_sweeps[name] = varied
-                variant_quality[name] = varied_quality["envelope"]
-            for stem in VARIANT_FIGURES.get(name, ()):
-                with _step(bar, f"{stem}-{name}"):
-                    figures[f"{stem}-{name}"] = render_figure(
-                        f"{stem}-{name}", FigureInputs(varied, None, varied_options), out)
+        # The figures and animations are drawn in worker processes while the main process
+        # computes the quality, then runs the variants' sweeps (each in its own workers).
+        with FigureQueue(out, bar, jobs) as queue:
+            # The force maps first; the gallery's grasps are simulated once, here, while the
+            # workers draw them, for the gallery and the animations.
+            queue.submit([s for s in SWEEP_FIGURES if s != "gallery"], FigureInputs(sweeps, None, opts))
+            cases = pick_cases(sweeps["1"])
+            grasps = [simulate_case(c, sweeps["1"], opts) for c in cases]
+            queue.submit(("gallery",), FigureInputs(sweeps, None, opts, grasps))
+            queue.submit_animations(cases, grasps)
+            with _step(bar, "quality and claims"):
+                qualities, verdicts = analyse(sweeps)
+            queue.submit(QUALITY_FIGURES, FigureInputs(sweeps, qualities["envelope"], opts))
+            for name, variant in VARIANTS.items():
+                if all(opts.get(k) == v for k, v in variant.items()):
+                    continue  # the main run is this reading already
+                varied_options = {**opts, **variant}
+                varied = load(requests(quick, varied_options, suffix=f"-{name}"))
+                with _step(bar, f"claims, {name}"):
+                    varied_quality, varied_claims = analyse(varied, rules=("envelope",))
+                    variants[name] = varied_claims["envelope"]
+                if name in VARIANT_FIGURES:
+                    variant_sweeps[name] = varied
+                    variant_quality[name] = varied_quality["envelope"]
+                queue.submit([f"{stem}-{name}" for stem in VARIANT_FIGURES.get(name, ())],
+                             FigureInputs(varied, None, varied_options))
+            drawn = queue.collect()
+        figures = {name: files for name, files in drawn.items() if name not in queue.animations}
+        animations = [f for name, files in drawn.items() if name in queue.animations for f in files]
         results = Results(sweeps, qualities, verdicts, reused, quick, opts, variants,
                           variant_sweeps, variant_quality)
         with _step(bar, "report"):
