@@ -928,8 +928,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
         _copy(q_prev, q)
         p_prev = p
         steps = 0
-        _pack_state(seen, p, p_prev, ds, s_start1, s_hold, q, q_prev, cs, forces_acc)
-        lap = power = 1
+        lap = power = 0  # steps since the reference state of the cycle detection; 0: none
         while True:
             p_stop = span
             if phase == 1 and scenario >= 2 and np.isfinite(s_start1):
@@ -1060,16 +1059,20 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
             # A loop state that recurs exactly repeats its steps for ever (a cycle of
             # make, slip, roll and release at one progress): not converged, said at
             # once rather than after MAX_STEPS (Brent's cycle detection; the force
-            # maximum over the cycle is already taken).
+            # maximum over the cycle is already taken). The progress never falls, so
+            # a cycle is a run of steps that do not advance: only those are compared.
+            if p != p_prev:
+                lap = power = 0
+                continue
             _pack_state(now, p, p_prev, ds, s_start1, s_hold, q, q_prev, cs, forces_acc)
-            if _repeats(now, seen):
+            if power > 0 and _repeats(now, seen):
                 outcome = Outcome.NOT_CONVERGED
                 if record:
                     ne = _log(events, ne, EV_NOT_CONVERGED, -1, -1, phase, p)
                 break
             if lap == power:
                 _copy(seen, now)
-                power *= 2
+                power = max(2 * power, 1)
                 lap = 0
             lap += 1
         p_end = p
