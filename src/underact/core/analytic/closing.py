@@ -31,8 +31,13 @@ SECANT_STEPS = 8
 @numba.njit(cache=True)
 def _link4_gap(x: float, y: float, r: float, psi3: float, psi4: float) -> tuple[float, float]:
     """Clearance of finger 2's link 4 from the object and the closest-point parameter."""
-    jx, jy = np.cos(psi3), np.sin(psi3)
-    dx, dy = np.cos(psi3 + psi4), np.sin(psi3 + psi4)
+    return _gap_at(x, y, r, np.cos(psi3), np.sin(psi3), np.cos(psi3 + psi4), np.sin(psi3 + psi4))
+
+
+@numba.njit(cache=True)
+def _gap_at(x: float, y: float, r: float, jx: float, jy: float, dx: float,
+            dy: float) -> tuple[float, float]:
+    """:func:`_link4_gap` from joint 3 ``(jx, jy)`` and link 4's direction ``(dx, dy)``."""
     s = min(max((x - jx) * dx + (y - jy) * dy, 0.0), 1.0)
     return np.hypot(x - jx - s * dx, y - jy - s * dy) - r, s
 
@@ -50,10 +55,20 @@ def link4_contact(x: float, y: float, r: float, phi1: float, phi2: float, rho: f
     CLOSING_SAMPLES``) and bisects the first step that ends inside the
     object (:func:`_bisect`). Returns ``(T_hit, at_tip)``, ``T_hit = inf`` where link 4 stays clear.
     """
+    return link4_contact_from(x, y, r, phi1, phi2, rho, t_max, _link4_gap(x, y, r, phi1, phi2)[0])
+
+
+@numba.njit(cache=True)
+def link4_contact_from(x: float, y: float, r: float, phi1: float, phi2: float, rho: float,
+                       t_max: float, gap: float) -> tuple[float, bool]:
+    """:func:`link4_contact` given link 4's clearance ``gap`` at the rest shape (``T = 0``).
+
+    Grasps that share the rest angles share the trigonometry of that clearance
+    (:func:`_gap_at`).
+    """
     speed = 2.0 + rho
     min_step = t_max / CLOSING_SAMPLES
     lo = 0.0
-    gap, _ = _link4_gap(x, y, r, phi1, phi2)
     g_lo = gap
     while lo < t_max:
         hi = min(lo + max(gap / speed, min_step), t_max)

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import geometry as geo
 from ..options import SCENARIOS
 from ..outcomes import Outcome
-from .closing import link4_contact
+from .closing import _gap_at, _link4_gap, link4_contact_from
 from .skin import TWO_LINK_MAX_ITER, TWO_LINK_TOL, skin_tangential, solve_two_link
 
 Array = NDArray[np.float64]
@@ -100,17 +100,18 @@ def _point_height(px: float, py: float, x_c: float, r: float) -> float:
 
 
 @_jit
-def _rest_points(phi1: float, phi2: float) -> tuple[float, float, float, float]:
-    """Joint 2 and the fingertip in the rest shape (``geometry.finger_points``) [l]."""
+def _rest_points(phi1: float, phi2: float) -> tuple[float, float, float, float, float, float]:
+    """Rest shape (``geometry.finger_points``) [l]: joint 2, the fingertip, link 2's direction."""
     jx, jy = np.cos(phi1), np.sin(phi1)
-    return jx, jy, jx + np.cos(phi1 + phi2), jy + np.sin(phi1 + phi2)
+    dx, dy = np.cos(phi1 + phi2), np.sin(phi1 + phi2)
+    return jx, jy, jx + dx, jy + dy, dx, dy
 
 
 @_jit
-def _first_contact(x_c: float, r: float, rest: tuple[float, float, float, float]
+def _first_contact(x_c: float, r: float, rest: tuple[float, float, float, float, float, float]
                    ) -> tuple[np.int8, float]:
     """``geometry.first_contact`` of one grasp: ``(feature, y_c)``; ``rest`` from :func:`_rest_points`."""
-    jx, jy, tx, ty = rest
+    jx, jy, tx, ty = rest[0], rest[1], rest[2], rest[3]
     best = _segment_height(0.0, 0.0, jx, jy, x_c, r)
     feature = 0
     for k in range(1, 4):
@@ -125,13 +126,6 @@ def _first_contact(x_c: float, r: float, rest: tuple[float, float, float, float]
     if not np.isfinite(best):
         return _FIRST_NONE, best
     return np.int8(feature), best
-
-
-@_jit
-def _tangent_angle(x: float, y: float, r: float) -> tuple[float, float]:
-    """``geometry.tangent_angle`` of one circle: ``(psi, a)``."""
-    d = np.hypot(x, y)
-    return np.arctan2(y, x) - np.arcsin(r / d), np.sqrt(d * d - r * r)
 
 
 @_jit
@@ -266,7 +260,7 @@ def _classify(outcome: np.int8, max_force: float, force_limit: float, liftoff: b
 
 @_jit
 def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
-           rest: tuple[float, float, float, float], out: tuple[Any, ...]) -> None:
+           rest: tuple[float, float, float, float, float, float], out: tuple[Any, ...]) -> None:
     """Plan and evaluate grasp ``i``; writes element ``i`` of each output array.
 
     ``rest`` holds the rest-shape points shared by all grasps, NaN where the
@@ -282,7 +276,8 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     xc = abs(x_signed)
 
     # chain.plan: first contact, travel, tangent angles (Section 2.1.1)
-    first, y0 = _first_contact(xc, r, rest if rest[0] == rest[0] else _rest_points(phi1, phi2))
+    shared = rest[0] == rest[0]
+    first, y0 = _first_contact(xc, r, rest if shared else _rest_points(phi1, phi2))
     outcome = _SUCCESS
     if first == _FIRST_NONE:
         outcome = _MISS
@@ -293,10 +288,15 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
         y_c = y0 - travel
     else:  # chain.plan's placeholders for grasps that never reach actuation
         y_c = y0 if np.isfinite(y0) else 2.0 + r
-    base = alive and np.hypot(xc, y_c) <= r * (1 + 1e-12)
+    d_c = np.hypot(xc, y_c) if alive else 0.0
+    base = alive and d_c <= r * (1 + 1e-12)
     y_safe = y_c if alive and not base else 1.0 + r
-    psi_t1, a = _tangent_angle(xc, y_safe, r)
-    psi_t3, _ = _tangent_angle(-xc, y_safe, r)
+    # geometry.tangent_angle of (xc, y_safe) and (-xc, y_safe): hypot ignores signs, so both
+    # share the distance (that of the base check when y_safe = y_c) and its arcsine
+    d = d_c if alive and not base else np.hypot(xc, y_safe)
+    half = np.arcsin(r / d)
+    psi_t1, a = np.arctan2(y_safe, xc) - half, np.sqrt(d * d - r * r)
+    psi_t3 = np.arctan2(y_safe, -xc) - half
     if alive and (base or psi_t1 <= 0 or min(psi_t3, phi1) <= 0):
         outcome = _BASE
         alive = False
@@ -312,7 +312,9 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     # finger 2 closes freely until link 3 touches; link 4 may reach first
     t_hit, at_tip = np.inf, False
     if alive and tc3 > 0:
-        t_hit, at_tip = link4_contact(-xc, y_c, r, phi1, phi2, rho, tc3)
+        gap0 = (_gap_at(-xc, y_c, r, rest[0], rest[1], rest[4], rest[5])[0] if shared
+                else _link4_gap(-xc, y_c, r, phi1, phi2)[0])
+        t_hit, at_tip = link4_contact_from(-xc, y_c, r, phi1, phi2, rho, tc3, gap0)
     t_fold = (np.pi - phi2) / rho
     t_fail = np.inf
     if alive:
@@ -382,11 +384,12 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
 
 
 @_jit
-def _shared_rest_points(inputs: tuple[Array, ...]) -> tuple[float, float, float, float]:
+def _shared_rest_points(inputs: tuple[Array, ...]
+                        ) -> tuple[float, float, float, float, float, float]:
     """:func:`_rest_points` if all grasps share the rest angles, else NaN."""
     if inputs[6].shape[0] == 1 and inputs[7].shape[0] == 1:
         return _rest_points(inputs[6][0], inputs[7][0])
-    return np.nan, np.nan, np.nan, np.nan
+    return np.nan, np.nan, np.nan, np.nan, np.nan, np.nan
 
 
 @numba.njit(cache=True)

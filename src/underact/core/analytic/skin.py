@@ -55,9 +55,15 @@ def skin_single(
 
 @numba.njit(cache=True)
 def skin_tangential(fn: float, a: float, ks: float, mu: float) -> float:
-    """Tangential skin force ``F_T`` [k1/l] of :func:`skin_single` at one contact (compiled)."""
-    dpsi = np.arcsin(min(max(fn / (a * ks), 0.0), 1.0))
-    return min(a * ks * (1.0 - np.cos(dpsi)), mu * fn)
+    """Tangential skin force ``F_T`` [k1/l] of :func:`skin_single` at one contact (compiled).
+
+    A zero ratio (no load) skips the arcsine and cosine: ``arcsin(0) = 0`` and
+    ``cos(0) = 1`` exactly, so the result is the same.
+    """
+    ratio = min(max(fn / (a * ks), 0.0), 1.0)
+    if ratio == 0.0:
+        return min(a * ks * 0.0, mu * fn)
+    return min(a * ks * (1.0 - np.cos(np.arcsin(ratio))), mu * fn)
 
 
 @numba.njit(cache=True)
@@ -67,9 +73,27 @@ def _two_link_point(d1: float, d2: float, psi_p: float, psi_d: float, a: float, 
 
     See :func:`two_link_residual`; returns ``(r1, r2, F_N1, F_T1, F_N2, F_T2)``.
     """
+    links = _undeflected(psi_p, psi_d)
+    return _two_link_at(d1, d2, links, psi_p, psi_d, a, tp, td, kr, ks, mu)
+
+
+@numba.njit(cache=True)
+def _undeflected(psi_p: float, psi_d: float) -> tuple[float, float, float, float]:
+    """Cosines and sines of the undeflected links 1 and 2 at contact: ``(c1, s1, c2, s2)``."""
+    return np.cos(psi_p), np.sin(psi_p), np.cos(psi_p + psi_d), np.sin(psi_p + psi_d)
+
+
+@numba.njit(cache=True)
+def _two_link_at(d1: float, d2: float, links: tuple[float, float, float, float], psi_p: float,
+                 psi_d: float, a: float, tp: float, td: float, kr: float, ks: float,
+                 mu: float) -> tuple[float, ...]:
+    """:func:`_two_link_point` with the undeflected links' ``links`` of :func:`_undeflected`.
+
+    The Newton solve evaluates many deflections at one contact: the four
+    trigonometric values of the contact are computed once.
+    """
     a_d = 1.0 - a
-    c1, s1 = np.cos(psi_p), np.sin(psi_p)  # undeflected link 1
-    c2, s2 = np.cos(psi_p + psi_d), np.sin(psi_p + psi_d)  # undeflected link 2
+    c1, s1, c2, s2 = links
     t1 = psi_p + d1
     t2 = t1 + psi_d + d2
     dc1, ds1 = np.cos(t1), np.sin(t1)
@@ -159,7 +183,7 @@ def solve_two_link(psi_p: float, psi_d: float, a: float, tp: float, td: float, k
 
     See :func:`two_link_contact`.
     """
-    args = (psi_p, psi_d, a, tp, td, kr, ks, mu)
+    args = (_undeflected(psi_p, psi_d), psi_p, psi_d, a, tp, td, kr, ks, mu)
     a_d = 1.0 - a
     # rigid statics start: a2 F_N2 = distal torque, then joint 1
     fn2 = td / a_d
@@ -168,15 +192,15 @@ def solve_two_link(psi_p: float, psi_d: float, a: float, tp: float, td: float, k
     d2 = (fn2 / ks - d1 * (a_d + np.cos(psi_d))) / a_d
     scale = max(abs(tp) + abs(td), 1e-12)
     converged = False
-    out = _two_link_point(d1, d2, *args)
+    out = _two_link_at(d1, d2, *args)
     for _ in range(max_iter):
         norm = max(abs(out[0]), abs(out[1]))
         if norm <= tol * scale:
             converged = True
             break
         h1, h2 = max(abs(d1), 1e-6) * 1e-7, max(abs(d2), 1e-6) * 1e-7
-        o1 = _two_link_point(d1 + h1, d2, *args)
-        o2 = _two_link_point(d1, d2 + h2, *args)
+        o1 = _two_link_at(d1 + h1, d2, *args)
+        o2 = _two_link_at(d1, d2 + h2, *args)
         j11, j21 = (o1[0] - out[0]) / h1, (o1[1] - out[1]) / h1
         j12, j22 = (o2[0] - out[0]) / h2, (o2[1] - out[1]) / h2
         det = j11 * j22 - j12 * j21
@@ -185,13 +209,16 @@ def solve_two_link(psi_p: float, psi_d: float, a: float, tp: float, td: float, k
         s1 = (j22 * out[0] - j12 * out[1]) / det
         s2 = (-j21 * out[0] + j11 * out[1]) / det
         lam = 1.0
+        trial, accepted = out, False
         for _ in range(8):  # backtracking while the residual does not drop
-            trial = _two_link_point(d1 - lam * s1, d2 - lam * s2, *args)
+            trial = _two_link_at(d1 - lam * s1, d2 - lam * s2, *args)
             if max(abs(trial[0]), abs(trial[1])) < norm:
+                accepted = True
                 break
             lam /= 2.0
         d1, d2 = d1 - lam * s1, d2 - lam * s2
-        out = _two_link_point(d1, d2, *args)
+        # an accepted trial was evaluated at this very point: reuse it
+        out = trial if accepted else _two_link_at(d1, d2, *args)
     if not converged:
         converged = max(abs(out[0]), abs(out[1])) <= tol * scale
     return out[2], out[3], out[4], out[5], d1, d2, converged
