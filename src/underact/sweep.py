@@ -131,8 +131,13 @@ def grasps(choices: Mapping[str, str], values: Mapping[str, ArrayLike]
     options = {k: v for k, v in choices.items() if k != "scenario"}
     res = grasp_batch(choices["scenario"], kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"),
                       **options, **kw)
-    defined = np.isin(res.outcome, np.array(FORCE_DEFINED, dtype=np.int8))
-    return res.outcome.astype(np.int8), np.where(defined, res.max_force, np.nan)
+    outcome = res.outcome.astype(np.int8, copy=False)
+    return outcome, np.where(_FORCE_DEFINED[outcome.view(np.uint8)], res.max_force, np.nan)
+
+
+#: Whether an outcome code (as an unsigned byte) has a force: a lookup table for :func:`grasps`.
+_FORCE_DEFINED = np.zeros(256, dtype=bool)
+_FORCE_DEFINED[np.array(FORCE_DEFINED, dtype=np.int8).view(np.uint8)] = True
 
 
 @dataclass(frozen=True)
@@ -159,10 +164,19 @@ def compute_chunk(chunk: Chunk) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
 
     The kernel is called on :data:`KERNEL_BATCH` grasps at a time, so memory
     does not depend on the chunk size beyond its 9 bytes of results a grasp.
+    A chunk of at most that many grasps is one call on its axes broadcast
+    together (the same grasps in the same order).
     """
     shape = chunk.shape
     axis_shape = shape[len(shape) - len(chunk.values):]
     n = math.prod(shape)
+    if n <= KERNEL_BATCH:
+        k = len(chunk.values)
+        values = {name: v.reshape((1,) * i + (-1,) + (1,) * (k - 1 - i))
+                  for i, (name, v) in enumerate(chunk.values.items())}
+        with deferring_signals():
+            code, force = grasps(chunk.choices, {**chunk.fixed, **values})
+        return code.reshape(shape), force.reshape(shape)
     outcome, max_force = np.empty(n, dtype=np.int8), np.empty(n)
     for start in range(0, n, KERNEL_BATCH):
         stop = min(n, start + KERNEL_BATCH)
@@ -459,27 +473,28 @@ def _bar(total: int, progress: bool | None) -> tqdm:
 def _dataset(labels: Mapping[str, Sequence[str]], axes: Mapping[str, NDArray[np.float64]],
              outcome: NDArray[np.int8], max_force: NDArray[np.float64], ranges: bool,
              attrs: Mapping[str, Any]) -> xr.Dataset:
-    """Assemble a sweep Dataset (the whole grid or one chunk) with units and provenance."""
+    """Assemble a sweep Dataset (the whole grid or one chunk) with units and provenance.
+
+    Built in one step from the arrays given (not copied); with ``ranges`` the
+    ``x_cmax`` variables of :data:`RANGES` are derived along the ``x_c`` axis.
+    """
     dims = [*labels, *axes]
     coords = {k: (k, np.array(v), {"long_name": CHOICES[k][1]}) for k, v in labels.items()}
     coords.update({k: (k, v, {"long_name": PARAMETERS[k].long_name, "units": PARAMETERS[k].units})
                    for k, v in axes.items()})
-    ds = xr.Dataset(
-        {
-            "success": (dims, outcome == Outcome.SUCCESS, {
-                "long_name": "grasp succeeded: enveloped within the force limit",
-                "units": "1"}),
-            "max_force": (dims, max_force, {
-                "long_name": "maximum unbalanced object force F_Ru l/k1", "units": "k1/l"}),
-            "outcome": (dims, outcome, {
-                "long_name": "grasp outcome code", "units": "1", **flag_attributes()}),
-        },
-        coords=coords,
-    )
+    variables: dict[str, Any] = {
+        "success": (dims, outcome == Outcome.SUCCESS, {
+            "long_name": "grasp succeeded: enveloped within the force limit",
+            "units": "1"}),
+        "max_force": (dims, max_force, {
+            "long_name": "maximum unbalanced object force F_Ru l/k1", "units": "k1/l"}),
+        "outcome": (dims, outcome, {
+            "long_name": "grasp outcome code", "units": "1", **flag_attributes()}),
+    }
     if ranges:
-        ds = _with_ranges(ds)
-    ds.attrs.update(attrs)
-    return ds
+        variables.update(_ranges(dims, np.asarray(axes["x_c"], dtype=float), outcome,
+                                 variables["outcome"][2]))
+    return xr.Dataset(variables, coords=coords, attrs=dict(attrs))
 
 
 def _range_attrs(rule: str, what: str) -> dict[str, str]:
@@ -495,13 +510,18 @@ RANGES = {
 }
 
 
-def _with_ranges(ds: xr.Dataset) -> xr.Dataset:
-    x_c = ds["x_c"].values
-    return ds.assign({
-        name: xr.apply_ufunc(largest_contiguous_range, xr.apply_ufunc(accept, ds["outcome"]),
-                             input_core_dims=[["x_c"]], kwargs={"x_c": x_c, "axis": -1}
-                             ).assign_attrs(attrs)
-        for name, (accept, attrs) in RANGES.items()})
+def _ranges(dims: Sequence[str], x_c: NDArray[np.float64], outcome: NDArray[np.int8],
+            outcome_attrs: Mapping[str, Any]) -> dict[str, tuple[list[str], NDArray[Any], dict[str, Any]]]:
+    """The variables of :data:`RANGES` from the outcome codes, ``x_c`` being dimension ``dims``'s.
+
+    Their attributes are the outcome's updated with the range's own, as the
+    files written so far have them.
+    """
+    a = list(dims).index("x_c")
+    other = [d for d in dims if d != "x_c"]
+    return {name: (other, largest_contiguous_range(accept(outcome), x_c=x_c, axis=a),
+                   {**outcome_attrs, **attrs})
+            for name, (accept, attrs) in RANGES.items()}
 
 
 @dataclass(frozen=True)
