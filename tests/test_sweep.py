@@ -49,6 +49,26 @@ def test_process_backend_equals_serial(two_scenarios):
     assert ds.identical(two_scenarios)
 
 
+def test_small_paper_grid_runs_in_process(two_scenarios, monkeypatch):
+    """Below PROCESS_MIN_PAPER_GRASPS automatic chunks skip the pool; above, or with
+    explicit chunks, workers run them; the result is the same."""
+    from underact import backends
+    from underact import sweep as sweep_module
+
+    started = []
+    pool = backends.process_pool
+    monkeypatch.setattr(backends, "process_pool", lambda n: started.append(n) or pool(n))
+    kwargs = dict(scenario=["1", "2"], side_contact=["fail", "wrap"], mechanics="paper",
+                  friction=[0.5, 2.0], jobs=2, backend="process")
+    assert sweep(R, XC, TAU, **kwargs).identical(two_scenarios)
+    assert started == []
+    assert sweep(R, XC, TAU, chunk_size=37, **kwargs).identical(two_scenarios)
+    assert started == [2]
+    monkeypatch.setattr(sweep_module, "PROCESS_MIN_PAPER_GRASPS", 100)
+    assert sweep(R, XC, TAU, **kwargs).identical(two_scenarios)
+    assert started == [2, 2]
+
+
 def test_schema(two_scenarios):
     ds = two_scenarios
     assert ds["outcome"].dims == ("scenario", "side_contact", "r", "x_c", "torque_ratio", "friction")

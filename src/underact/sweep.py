@@ -70,6 +70,12 @@ KERNEL_BATCH = 16384
 MIN_CHUNK, MAX_CHUNK, CHUNKS_PER_GRID = 4096, 2**20, 64
 #: Reductions of :func:`sweep_to_file`.
 REDUCTIONS = ("quality",)
+#: Smallest paper-chain grid [grasps] that :func:`sweep` (automatic chunks) gives to local
+#: worker processes; smaller ones run in the calling process. A forked worker costs ~30 ms
+#: of start-up, the time the compiled chain takes for ~30,000 grasps, so below this size
+#: the pool costs about as much as it saves even on idle cores. The contact engine, ~100
+#: times slower a grasp, always pays.
+PROCESS_MIN_PAPER_GRASPS = 2**17
 
 UNITS_NOTE = (
     "Non-dimensional units of Dollar & Howe (2011): lengths in link lengths l, forces "
@@ -350,6 +356,12 @@ def _engine(backend: str, jobs: int | None, address: str | None, todo: int) -> t
     return backend, workers
 
 
+def _small_paper_grid(p: Plan) -> bool:
+    """Whether ``p`` is a paper-chain grid below :data:`PROCESS_MIN_PAPER_GRASPS` grasps."""
+    mechanics = p.labels.get("mechanics", [p.fixed_choices.get("mechanics", "")])
+    return all(m == "paper" for m in mechanics) and p.n_grasps < PROCESS_MIN_PAPER_GRASPS
+
+
 def _memory_task(chunk: Chunk) -> tuple[int, NDArray[np.int8], NDArray[np.float64]]:
     return (chunk.index, *compute_chunk(chunk))
 
@@ -417,7 +429,10 @@ def sweep(
     distal_force : str or sequence of str
         Model option (OPEN-QUESTIONS 9), ``"derived"`` or ``"paper"``.
     jobs : int, optional
-        Worker processes; default all available cores.
+        Worker processes; default all available cores. With automatic chunks
+        a paper-chain grid of fewer than :data:`PROCESS_MIN_PAPER_GRASPS`
+        grasps runs in the calling process (a worker's start-up would cost
+        about what it saves).
     chunk_size : int, optional
         Most grasps per task; default about 1/64 of the grid, within
         [4096, 2^20]. Results do not depend on it.
@@ -454,6 +469,8 @@ def sweep(
              force_limit=force_limit, side_contact=side_contact, distal_force=distal_force,
              chunk_size=chunk_size)
     engine, workers = _engine(backend, jobs, dask_address, p.n_chunks)
+    if engine == "process" and chunk_size is None and _small_paper_grid(p):
+        engine, workers = "serial", 1
     outcome, max_force = np.empty(p.sizes, dtype=np.int8), np.empty(p.sizes)
     with _bar(p.n_grasps, progress) as bar, \
             closing(run_tasks(_memory_task, p.chunks(), backend=engine, jobs=workers,
