@@ -408,6 +408,18 @@ def _loop_parallel(scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
         _grasp(i, scenario, wrap, paper, inputs, rest, out)
 
 
+def _read_only(v: Array) -> Array:
+    """A read-only view of ``v``: every call passes the loops one type of input.
+
+    Inputs arrive writable or not (broadcast views, unpickled arrays in
+    worker processes); each mix of flags would be a specialisation of its
+    own, compiled or loaded from the cache on first use in every process.
+    """
+    view = v.view()
+    view.flags.writeable = False
+    return view
+
+
 def evaluate(scenario: str, side_contact: str, distal_force: str, values: Sequence[ArrayLike],
              parallel: bool = False) -> tuple[NDArray[Any], ...]:
     """Per-grasp results of a batch: the arrays of ``chain.BatchResult``, in its field order.
@@ -422,8 +434,9 @@ def evaluate(scenario: str, side_contact: str, distal_force: str, values: Sequen
     """
     arrays = [np.asarray(v, dtype=float) for v in values]
     shape = np.broadcast_shapes(*(v.shape for v in arrays))
-    inputs = tuple(v.reshape(1) if v.size == 1 else
-                   np.ascontiguousarray(np.broadcast_to(v, shape)).reshape(-1) for v in arrays)
+    inputs = tuple(_read_only(v.reshape(1) if v.size == 1 else
+                              np.ascontiguousarray(np.broadcast_to(v, shape)).reshape(-1))
+                   for v in arrays)
     n = math.prod(shape)
     out = (np.empty(n, np.int8), np.empty(n), np.empty(n, np.int8), np.empty(n), np.empty(n),
            np.empty(n), np.empty(n))
