@@ -9,9 +9,12 @@ prints a table::
 
 ``wall s`` is the time of the fastest of ``--repeat`` ``sweep()`` calls
 (process pool start, grid evaluation and Dataset assembly), after an untimed
-two-grasp sweep has done the one-time lazy imports and JIT-cache loads. ``peak MiB`` is the peak resident memory of the
-main process plus that of the largest worker times the number of workers: an
-upper bound, as forked workers share the pages of the libraries.
+two-grasp sweep has done the one-time lazy imports and JIT-cache loads.
+``cpu s`` is the least CPU time of those calls (user + system, this process
+and its workers) and ``cpu rate`` the grasps per CPU second: on a shared
+machine they move less than wall time. ``peak MiB`` is the peak resident
+memory of the main process plus that of the largest worker times the number
+of workers: an upper bound, as forked workers share the pages of the libraries.
 """
 
 from __future__ import annotations
@@ -28,6 +31,12 @@ import time
 CASES = {"1": 0.0, "1a": 0.09, "2": 0.0, "2b": 0.0}
 
 
+def _cpu() -> float:
+    """CPU time [s] of this process and its finished workers (user + system)."""
+    own, workers = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + workers.ru_utime + workers.ru_stime
+
+
 def run_case(mechanics: str, scenario: str, jobs: int, repeat: int) -> dict[str, float]:
     """Sweep the default grid ``repeat`` times; the fastest run (runs in the child process)."""
     from underact.parameters import dollar_howe_2011 as dh
@@ -35,15 +44,16 @@ def run_case(mechanics: str, scenario: str, jobs: int, repeat: int) -> dict[str,
 
     sweep(0.5, [0.0, 0.1], 1.0, scenario=scenario, mechanics=mechanics,
           backend="serial")  # lazy imports, JIT caches
-    walls = []
+    walls, cpus = [], []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), _cpu()
         ds = sweep(dh.RADII, dh.offsets(), dh.TORQUE_RATIOS, scenario=scenario,
                    mechanics=mechanics, travel=CASES[scenario], jobs=jobs, progress=False)
         walls.append(time.perf_counter() - start)
+        cpus.append(_cpu() - cpu)
     main = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     worker = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    return {"grasps": int(ds["outcome"].size), "wall": min(walls),
+    return {"grasps": int(ds["outcome"].size), "wall": min(walls), "cpu": min(cpus),
             "peak": main + (jobs * worker if jobs > 1 else 0.0)}
 
 
@@ -69,7 +79,7 @@ def main() -> None:
         print(json.dumps(run_case(args.case[0], args.case[1], int(args.case[2]), int(args.case[3]))))
         return
     header = (f"{'mechanics':>9} {'scenario':>8} {'jobs':>4} {'grasps':>8} {'wall s':>7} "
-              f"{'grasps/s':>9} {'per core':>9} {'peak MiB':>8}")
+              f"{'grasps/s':>9} {'per core':>9} {'cpu s':>6} {'cpu rate':>9} {'peak MiB':>8}")
     print(header)
     for mechanics in args.mechanics.split(","):
         for scenario in args.scenarios.split(","):
@@ -77,7 +87,8 @@ def main() -> None:
                 m = measure(mechanics, scenario, jobs, args.repeat)
                 rate = m["grasps"] / m["wall"]
                 print(f"{mechanics:>9} {scenario:>8} {jobs:>4} {m['grasps']:>8} {m['wall']:>7.2f} "
-                      f"{rate:>9.0f} {rate / jobs:>9.0f} {m['peak']:>8.0f}", flush=True)
+                      f"{rate:>9.0f} {rate / jobs:>9.0f} {m['cpu']:>6.2f} "
+                      f"{m['grasps'] / m['cpu']:>9.0f} {m['peak']:>8.0f}", flush=True)
 
 
 if __name__ == "__main__":
