@@ -362,6 +362,15 @@ def _small_paper_grid(p: Plan) -> bool:
     return all(m == "paper" for m in mechanics) and p.n_grasps < PROCESS_MIN_PAPER_GRASPS
 
 
+def _load_kernel(p: Plan) -> None:
+    """Compute the grid's first grasp here before workers are forked: they inherit the
+    compiled kernel, loaded once from the JIT cache instead of once in every worker."""
+    c = p.chunk(0)
+    first = Chunk(0, tuple(slice(r.start, r.start + 1) for r in c.region), c.choices,
+                  {k: v[:1] for k, v in c.values.items()}, c.fixed)
+    compute_chunk(first)
+
+
 def _memory_task(chunk: Chunk) -> tuple[int, NDArray[np.int8], NDArray[np.float64]]:
     return (chunk.index, *compute_chunk(chunk))
 
@@ -471,6 +480,8 @@ def sweep(
     engine, workers = _engine(backend, jobs, dask_address, p.n_chunks)
     if engine == "process" and chunk_size is None and _small_paper_grid(p):
         engine, workers = "serial", 1
+    if engine == "process":
+        _load_kernel(p)
     outcome, max_force = np.empty(p.sizes, dtype=np.int8), np.empty(p.sizes)
     with _bar(p.n_grasps, progress) as bar, \
             closing(run_tasks(_memory_task, p.chunks(), backend=engine, jobs=workers,
@@ -665,6 +676,8 @@ def _run_chunks(path: Path, p: Plan, red: Reduction | None, todo: list[int], bac
                 jobs: int | None, address: str | None, progress: bool | None) -> None:
     """Compute and write the chunks ``todo`` of the store at ``path``."""
     engine, workers = _engine(backend, jobs, address, len(todo))
+    if engine == "process":
+        _load_kernel(p)
     location = str(path.resolve())
     tasks = (StoreTask(location, c, tuple(p.labels), p.x_c_whole, red) for c in p.chunks(todo))
     per_chunk = p.n_grasps / p.n_chunks
