@@ -70,6 +70,12 @@ KERNEL_BATCH = 16384
 MIN_CHUNK, MAX_CHUNK, CHUNKS_PER_GRID = 4096, 2**20, 64
 #: Reductions of :func:`sweep_to_file`.
 REDUCTIONS = ("quality",)
+#: Smallest paper-chain grid [grasps] that :func:`sweep` (automatic chunks) gives to local
+#: worker processes; smaller ones run in the calling process. A forked worker costs ~30 ms
+#: of start-up, the time the compiled chain takes for ~30,000 grasps, so below this size
+#: the pool costs about as much as it saves even on idle cores. The contact engine, ~100
+#: times slower a grasp, always pays.
+PROCESS_MIN_PAPER_GRASPS = 2**17
 
 UNITS_NOTE = (
     "Non-dimensional units of Dollar & Howe (2011): lengths in link lengths l, forces "
@@ -131,8 +137,13 @@ def grasps(choices: Mapping[str, str], values: Mapping[str, ArrayLike]
     options = {k: v for k, v in choices.items() if k != "scenario"}
     res = grasp_batch(choices["scenario"], kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"),
                       **options, **kw)
-    defined = np.isin(res.outcome, np.array(FORCE_DEFINED, dtype=np.int8))
-    return res.outcome.astype(np.int8), np.where(defined, res.max_force, np.nan)
+    outcome = res.outcome.astype(np.int8, copy=False)
+    return outcome, np.where(_FORCE_DEFINED[outcome.view(np.uint8)], res.max_force, np.nan)
+
+
+#: Whether an outcome code (as an unsigned byte) has a force: a lookup table for :func:`grasps`.
+_FORCE_DEFINED = np.zeros(256, dtype=bool)
+_FORCE_DEFINED[np.array(FORCE_DEFINED, dtype=np.int8).view(np.uint8)] = True
 
 
 @dataclass(frozen=True)
@@ -159,10 +170,19 @@ def compute_chunk(chunk: Chunk) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
 
     The kernel is called on :data:`KERNEL_BATCH` grasps at a time, so memory
     does not depend on the chunk size beyond its 9 bytes of results a grasp.
+    A chunk of at most that many grasps is one call on its axes broadcast
+    together (the same grasps in the same order).
     """
     shape = chunk.shape
     axis_shape = shape[len(shape) - len(chunk.values):]
     n = math.prod(shape)
+    if n <= KERNEL_BATCH:
+        k = len(chunk.values)
+        values = {name: v.reshape((1,) * i + (-1,) + (1,) * (k - 1 - i))
+                  for i, (name, v) in enumerate(chunk.values.items())}
+        with deferring_signals():
+            code, force = grasps(chunk.choices, {**chunk.fixed, **values})
+        return code.reshape(shape), force.reshape(shape)
     outcome, max_force = np.empty(n, dtype=np.int8), np.empty(n)
     for start in range(0, n, KERNEL_BATCH):
         stop = min(n, start + KERNEL_BATCH)
@@ -336,6 +356,21 @@ def _engine(backend: str, jobs: int | None, address: str | None, todo: int) -> t
     return backend, workers
 
 
+def _small_paper_grid(p: Plan) -> bool:
+    """Whether ``p`` is a paper-chain grid below :data:`PROCESS_MIN_PAPER_GRASPS` grasps."""
+    mechanics = p.labels.get("mechanics", [p.fixed_choices.get("mechanics", "")])
+    return all(m == "paper" for m in mechanics) and p.n_grasps < PROCESS_MIN_PAPER_GRASPS
+
+
+def _load_kernel(p: Plan) -> None:
+    """Compute the grid's first grasp here before workers are forked: they inherit the
+    compiled kernel, loaded once from the JIT cache instead of once in every worker."""
+    c = p.chunk(0)
+    first = Chunk(0, tuple(slice(r.start, r.start + 1) for r in c.region), c.choices,
+                  {k: v[:1] for k, v in c.values.items()}, c.fixed)
+    compute_chunk(first)
+
+
 def _memory_task(chunk: Chunk) -> tuple[int, NDArray[np.int8], NDArray[np.float64]]:
     return (chunk.index, *compute_chunk(chunk))
 
@@ -403,7 +438,10 @@ def sweep(
     distal_force : str or sequence of str
         Model option (OPEN-QUESTIONS 9), ``"derived"`` or ``"paper"``.
     jobs : int, optional
-        Worker processes; default all available cores.
+        Worker processes; default all available cores. With automatic chunks
+        a paper-chain grid of fewer than :data:`PROCESS_MIN_PAPER_GRASPS`
+        grasps runs in the calling process (a worker's start-up would cost
+        about what it saves).
     chunk_size : int, optional
         Most grasps per task; default about 1/64 of the grid, within
         [4096, 2^20]. Results do not depend on it.
@@ -440,6 +478,10 @@ def sweep(
              force_limit=force_limit, side_contact=side_contact, distal_force=distal_force,
              chunk_size=chunk_size)
     engine, workers = _engine(backend, jobs, dask_address, p.n_chunks)
+    if engine == "process" and chunk_size is None and _small_paper_grid(p):
+        engine, workers = "serial", 1
+    if engine == "process":
+        _load_kernel(p)
     outcome, max_force = np.empty(p.sizes, dtype=np.int8), np.empty(p.sizes)
     with _bar(p.n_grasps, progress) as bar, \
             closing(run_tasks(_memory_task, p.chunks(), backend=engine, jobs=workers,
@@ -459,27 +501,28 @@ def _bar(total: int, progress: bool | None) -> tqdm:
 def _dataset(labels: Mapping[str, Sequence[str]], axes: Mapping[str, NDArray[np.float64]],
              outcome: NDArray[np.int8], max_force: NDArray[np.float64], ranges: bool,
              attrs: Mapping[str, Any]) -> xr.Dataset:
-    """Assemble a sweep Dataset (the whole grid or one chunk) with units and provenance."""
+    """Assemble a sweep Dataset (the whole grid or one chunk) with units and provenance.
+
+    Built in one step from the arrays given (not copied); with ``ranges`` the
+    ``x_cmax`` variables of :data:`RANGES` are derived along the ``x_c`` axis.
+    """
     dims = [*labels, *axes]
     coords = {k: (k, np.array(v), {"long_name": CHOICES[k][1]}) for k, v in labels.items()}
     coords.update({k: (k, v, {"long_name": PARAMETERS[k].long_name, "units": PARAMETERS[k].units})
                    for k, v in axes.items()})
-    ds = xr.Dataset(
-        {
-            "success": (dims, outcome == Outcome.SUCCESS, {
-                "long_name": "grasp succeeded: enveloped within the force limit",
-                "units": "1"}),
-            "max_force": (dims, max_force, {
-                "long_name": "maximum unbalanced object force F_Ru l/k1", "units": "k1/l"}),
-            "outcome": (dims, outcome, {
-                "long_name": "grasp outcome code", "units": "1", **flag_attributes()}),
-        },
-        coords=coords,
-    )
+    variables: dict[str, Any] = {
+        "success": (dims, outcome == Outcome.SUCCESS, {
+            "long_name": "grasp succeeded: enveloped within the force limit",
+            "units": "1"}),
+        "max_force": (dims, max_force, {
+            "long_name": "maximum unbalanced object force F_Ru l/k1", "units": "k1/l"}),
+        "outcome": (dims, outcome, {
+            "long_name": "grasp outcome code", "units": "1", **flag_attributes()}),
+    }
     if ranges:
-        ds = _with_ranges(ds)
-    ds.attrs.update(attrs)
-    return ds
+        variables.update(_ranges(dims, np.asarray(axes["x_c"], dtype=float), outcome,
+                                 variables["outcome"][2]))
+    return xr.Dataset(variables, coords=coords, attrs=dict(attrs))
 
 
 def _range_attrs(rule: str, what: str) -> dict[str, str]:
@@ -495,13 +538,18 @@ RANGES = {
 }
 
 
-def _with_ranges(ds: xr.Dataset) -> xr.Dataset:
-    x_c = ds["x_c"].values
-    return ds.assign({
-        name: xr.apply_ufunc(largest_contiguous_range, xr.apply_ufunc(accept, ds["outcome"]),
-                             input_core_dims=[["x_c"]], kwargs={"x_c": x_c, "axis": -1}
-                             ).assign_attrs(attrs)
-        for name, (accept, attrs) in RANGES.items()})
+def _ranges(dims: Sequence[str], x_c: NDArray[np.float64], outcome: NDArray[np.int8],
+            outcome_attrs: Mapping[str, Any]) -> dict[str, tuple[list[str], NDArray[Any], dict[str, Any]]]:
+    """The variables of :data:`RANGES` from the outcome codes, ``x_c`` being dimension ``dims``'s.
+
+    Their attributes are the outcome's updated with the range's own, as the
+    files written so far have them.
+    """
+    a = list(dims).index("x_c")
+    other = [d for d in dims if d != "x_c"]
+    return {name: (other, largest_contiguous_range(accept(outcome), x_c=x_c, axis=a),
+                   {**outcome_attrs, **attrs})
+            for name, (accept, attrs) in RANGES.items()}
 
 
 @dataclass(frozen=True)
@@ -628,6 +676,8 @@ def _run_chunks(path: Path, p: Plan, red: Reduction | None, todo: list[int], bac
                 jobs: int | None, address: str | None, progress: bool | None) -> None:
     """Compute and write the chunks ``todo`` of the store at ``path``."""
     engine, workers = _engine(backend, jobs, address, len(todo))
+    if engine == "process":
+        _load_kernel(p)
     location = str(path.resolve())
     tasks = (StoreTask(location, c, tuple(p.labels), p.x_c_whole, red) for c in p.chunks(todo))
     per_chunk = p.n_grasps / p.n_chunks
