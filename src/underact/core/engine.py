@@ -1211,7 +1211,8 @@ def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: Array
         r, x_c, torque_ratio, stiffness_ratio, skin_stiffness, friction, rest1, rest2,
         force_limit, travel)))
     shape = arrays[0].shape
-    r_, x_, rho, k_r, k_s, mu, phi1, phi2, limit, trav = (np.ascontiguousarray(a).ravel() for a in arrays)
+    # copies: a broadcast view is read-only (and NumPy warns when Numba asks)
+    r_, x_, rho, k_r, k_s, mu, phi1, phi2, limit, trav = (np.array(a).ravel() for a in arrays)
     xc = np.abs(x_)
     if scenario != "1a":
         trav = np.zeros_like(trav)
