@@ -8,6 +8,7 @@ start-up leaves the heavy libraries of the others unimported.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -18,21 +19,54 @@ import typer.main
 from underact.cli import app
 from underact.cli._app import COMMAND_MODULES, ORDER, SUMMARIES
 
+CASES = [["--help"], [], ["reproduce", "--help"], ["reprodcue"], ["sweep", "--bogus"],
+         ["--version"]]
+ENV = {**os.environ, "COLUMNS": "100", "TERM": "dumb"}
 
-def _console(args: list[str], *, preload: bool = False, report: tuple[str, ...] = ()) -> str:
-    """Output and exit code of ``underact args`` in a new interpreter (every command module
-    imported first with ``preload``); then the names of ``report`` that were imported."""
+
+def _console(args: list[str], *, report: tuple[str, ...] = ()) -> str:
+    """Output and exit code of ``underact args`` in a new interpreter; then the names of
+    ``report`` that were imported."""
     code = (
         "import atexit, sys\n"
         f"sys.argv = ['underact', *{args!r}]\n"
-        f"atexit.register(lambda: print('imported:', [m for m in {report!r} if m in sys.modules]))\n"
-        + ("import underact.cli._commands\n" if preload else "")
+        + (f"atexit.register(lambda: print('imported:', [m for m in {report!r} "
+           "if m in sys.modules]))\n" if report else "")
         + "from underact.cli import main\nmain()\n"
     )
-    env = {**os.environ, "COLUMNS": "100", "TERM": "dumb"}
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV,
                           timeout=120)
     return f"{done.stdout}{done.stderr}exit {done.returncode}"
+
+
+def _full_console(cases: list[list[str]]) -> list[str]:
+    """:func:`_console` of each of ``cases`` with every command module imported first, all
+    in one new interpreter (importing is what differs; the output of each case is caught
+    as a process's would be)."""
+    code = (
+        "import contextlib, io, json, sys\n"
+        "import underact.cli._commands\n"
+        "from underact.cli import main\n"
+        "outs = []\n"
+        f"for args in {cases!r}:\n"
+        "    sys.argv = ['underact', *args]\n"
+        "    out, err, status = io.StringIO(), io.StringIO(), 0\n"
+        "    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):\n"
+        "        try:\n"
+        "            main()\n"
+        "        except SystemExit as stop:\n"
+        "            status = stop.code if isinstance(stop.code, int) else (stop.code is not None)\n"
+        "    outs.append(f'{out.getvalue()}{err.getvalue()}exit {status}')\n"
+        "print(json.dumps(outs))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV,
+                          timeout=120, check=True)
+    return json.loads(done.stdout)
+
+
+@pytest.fixture(scope="module")
+def full_outputs() -> dict[str, str]:
+    return dict(zip((" ".join(c) for c in CASES), _full_console(CASES), strict=True))
 
 
 def test_every_command_has_a_module_and_its_summary():
@@ -43,11 +77,9 @@ def test_every_command_has_a_module_and_its_summary():
         assert " ".join(first.split()) == SUMMARIES[name], name
 
 
-@pytest.mark.parametrize("args", [["--help"], [], ["reproduce", "--help"], ["reprodcue"],
-                                  ["sweep", "--bogus"], ["--version"]])
-def test_lazy_console_reads_as_the_full_one(args):
-    lazy, full = _console(args), _console(args, preload=True)
-    assert lazy.split("imported:")[0] == full.split("imported:")[0]
+@pytest.mark.parametrize("args", CASES)
+def test_lazy_console_reads_as_the_full_one(args, full_outputs):
+    assert _console(args) == full_outputs[" ".join(args)]
 
 
 def test_a_command_imports_only_its_module():

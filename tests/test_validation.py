@@ -59,10 +59,12 @@ def test_parse_grid_refuses_huge_ranges_before_allocating():
 
 
 def test_estimate_follows_the_stated_costs():
-    """1e9 grasps at 4 us and 19 bytes each: 4000 s = 1.11 h on one core, 17.7 GiB."""
+    """1e9 grasps at 2 us and 19 bytes each: 2000 s = 33.3 min on one core, 17.7 GiB;
+    under the contact engine at 50 us: 50,000 s = 13.9 h."""
     text = validation.estimate(1e9)
-    assert "1.11 h on 1 core" in text and "17.7 GiB" in text
-    assert "33.3 min on 2 cores" in validation.estimate(1e9, jobs=2)
+    assert "33.3 min on 1 core" in text and "17.7 GiB" in text
+    assert "16.7 min on 2 cores" in validation.estimate(1e9, jobs=2)
+    assert "13.9 h on 1 core" in validation.estimate(1e9, mechanics="contacts")
 
 
 def test_sweep_checks_across_parameters():

@@ -99,10 +99,11 @@ MAX_GRASPS = 100_000_000
 #: is bounded by a chunk and whose store by the designs: 10^10 grasps, hours on
 #: a laptop. A sweep that keeps every grasp stays within :data:`MAX_GRASPS`.
 MAX_STORE_GRASPS = 10_000_000_000
-#: Serial cost of one grasp of the paper's chain [s] (benchmarks/bench_sweep.py,
-#: scenario 1 on the paper grid: 3.7 us) and memory of its results [bytes]:
-#: outcome (1), success (1) and max_force (8), plus the evaluation buffers (9).
-SECONDS_PER_GRASP = 4e-6
+#: Serial cost of one grasp [s] by mechanics, rounded up from
+#: benchmarks/bench_sweep.py (scenario 1 on the paper grid, one core: the chain
+#: about 1 us, the contact engine about 40 us), and memory of its results
+#: [bytes]: outcome (1), success (1) and max_force (8), plus the evaluation buffers (9).
+SECONDS_PER_GRASP = {"paper": 2e-6, "contacts": 5e-5}
 BYTES_PER_GRASP = 19
 
 
@@ -374,19 +375,21 @@ def _size(n_bytes: float) -> str:
     return f"{n_bytes:.3g} bytes"
 
 
-def estimate(grasps: float, jobs: int = 1) -> str:
-    """Time and memory a sweep of ``grasps`` would take, in words."""
-    return (f"about {_duration(grasps * SECONDS_PER_GRASP / max(jobs, 1))} on {jobs} "
-            f"core{'s' if jobs > 1 else ''} and {_size(grasps * BYTES_PER_GRASP)} of memory")
+def estimate(grasps: float, jobs: int = 1, mechanics: str = "paper") -> str:
+    """Time and memory a sweep of ``grasps`` would take under ``mechanics``, in words."""
+    seconds = grasps * SECONDS_PER_GRASP[mechanics] / max(jobs, 1)
+    return (f"about {_duration(seconds)} on {jobs} core{'s' if jobs > 1 else ''} "
+            f"and {_size(grasps * BYTES_PER_GRASP)} of memory")
 
 
 def check_grid_size(grasps: int, jobs: int = 1, name: str = "grid", *,
-                    limit: int | None = None) -> None:
+                    limit: int | None = None, mechanics: str = "paper") -> None:
     """Refuse a sweep of more than ``limit`` (default :data:`MAX_GRASPS`) grasps, with its cost."""
     limit = MAX_GRASPS if limit is None else limit
     if grasps > limit:
+        cost = estimate(grasps, jobs, mechanics)
         raise InvalidParameterError(name, f"{grasps:,} grasps",
-                                    f"at most {limit:,} grasps per sweep ({estimate(grasps, jobs)}); "
+                                    f"at most {limit:,} grasps per sweep ({cost}); "
                                     "split it or use coarser steps")
 
 
@@ -459,7 +462,10 @@ def check_sweep(choices: Mapping[str, str | Sequence[str]],
     check_fits(float(np.max(grids["r"])), gap, "r", f" with rest angles {phi1:g}/{phi2:g} deg")
     n = math.prod(np.size(v) for v in grids.values())
     n *= math.prod(1 if isinstance(v, str) else len(v) for v in choices.values())
-    check_grid_size(n, limit=max_grasps)
+    mechanics = choices.get("mechanics", "paper")
+    slowest = "contacts" if "contacts" in ([mechanics] if isinstance(mechanics, str) else mechanics) \
+        else "paper"
+    check_grid_size(n, limit=max_grasps, mechanics=slowest)
 
 
 def hand_reach(phi1: float, phi2: float) -> float:
