@@ -228,3 +228,50 @@ def test_chain_is_the_small_deflection_special_case():
     assert np.all(rel[cells] <= bound[cells])
     differ = cells & (e.outcome != c.outcome)
     assert np.all(np.abs(c.max_force[differ] - 1.0) <= bound[differ] * c.max_force[differ])
+
+
+def test_a_cycling_grasp_is_not_converged_at_once_with_the_force_of_the_full_run():
+    """Scenario 1, r = 0.5, x_c = 0.7, tau_r/k_r = 0.1 cycles through make, slip, roll and
+    release at one progress with period 3 (rows). Before the cycle detection it ran to the
+    20,000-step limit and ended ``not_converged`` with max force 51.98347950886688 k1/l
+    (the value of that run); it must end the same, with the same force, within a few rows."""
+    tr = en.trace_grasp("1", 0.5, 0.7, 0.1)
+    assert tr.outcome == Outcome.NOT_CONVERGED
+    assert tr.max_force == 51.98347950886688
+    assert len(tr.rows) < 64
+    assert tr.events[-1, 0] == en.EV_NOT_CONVERGED
+    progress = tr.rows[:, 1]
+    assert np.all(progress[-6:] == progress[-1])  # stopped while stalled
+
+
+def test_a_batch_does_not_depend_on_the_order_of_its_grasps():
+    """One scratch serves every grasp of a batch: nothing of one grasp may leak into the
+    next. Reversed and shuffled orders give the same results, element for element."""
+    rng = np.random.default_rng(3)
+    r = rng.choice([0.3, 0.5, 0.7, 0.9], 60)
+    x_c = rng.uniform(0.0, 0.8, 60)
+    rho = rng.choice([0.1, 0.5, 1.0, 2.0, 3.0], 60)
+    order = rng.permutation(60)
+    for scenario in ("1", "2", "1a"):
+        travel = 0.09 if scenario == "1a" else 0.0
+        a = en.grasp_batch(scenario, r, x_c, rho, travel=travel)
+        b = en.grasp_batch(scenario, r[order], x_c[order], rho[order], travel=travel)
+        c = en.grasp_batch(scenario, r[::-1], x_c[::-1], rho[::-1], travel=travel)
+        for name in ("outcome", "max_force", "end_progress", "final_contacts"):
+            np.testing.assert_array_equal(getattr(b, name), getattr(a, name)[order])
+            np.testing.assert_array_equal(getattr(c, name), getattr(a, name)[::-1])
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_small_solve_agrees_with_lapack(n):
+    """Cramer's rule (n = 2) and Gaussian elimination with partial pivoting (n > 2, no
+    allocation) solve what numpy.linalg.solve solves, to round-off; a singular system is
+    refused."""
+    rng = np.random.default_rng(n)
+    for _ in range(50):
+        a = rng.normal(size=(n, n)) + n * np.eye(n) * rng.choice([-1, 1])
+        b = rng.normal(size=n)
+        x = np.empty(n)
+        assert en._solve_small(a.copy(), b.copy(), x)
+        np.testing.assert_allclose(x, np.linalg.solve(a, b), rtol=1e-12, atol=1e-12)
+    assert not en._solve_small(np.zeros((n, n)), np.ones(n), np.empty(n))
