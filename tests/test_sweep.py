@@ -198,3 +198,25 @@ def test_dask_backend_equals_serial():
     serial = sweep(R, XC, TAU, backend="serial", **kwargs)
     dask = sweep(R, XC, TAU, backend="dask", jobs=2, **kwargs)
     assert dask.identical(serial)
+
+
+@pytest.mark.parametrize("where", ["memory", "store, x_c in one chunk", "store, x_c cut"])
+def test_range_variables_carry_their_own_attributes_only(where, tmp_path):
+    """x_cmax and x_cmax_strict are ranges in l: their attributes say so, and they carry
+    none of the outcome code's flags, in memory and in a store whether x_c is whole in a
+    chunk or cut across chunks (the ranges then joined afterwards)."""
+    from underact.io import read_dataset
+    from underact.sweep import sweep_to_file
+
+    x_c = np.round(np.arange(0.0, 0.4, 0.05), 10)
+    if where == "memory":
+        ds = sweep([0.5, 0.7], x_c, [0.5, 1.0], backend="serial")
+    else:
+        chunk = 16 if where == "store, x_c in one chunk" else 3
+        ds = read_dataset(sweep_to_file(tmp_path / "s.zarr", [0.5, 0.7], x_c, [0.5, 1.0],
+                                        chunk_size=chunk, backend="serial", progress=False).path)
+    assert "flag_values" in ds["outcome"].attrs
+    for name in ("x_cmax", "x_cmax_strict"):
+        attrs = ds[name].attrs
+        assert attrs["units"] == "l" and "x_cmax" in attrs["long_name"]
+        assert not {"flag_values", "flag_meanings"} & set(attrs)

@@ -520,8 +520,7 @@ def _dataset(labels: Mapping[str, Sequence[str]], axes: Mapping[str, NDArray[np.
             "long_name": "grasp outcome code", "units": "1", **flag_attributes()}),
     }
     if ranges:
-        variables.update(_ranges(dims, np.asarray(axes["x_c"], dtype=float), outcome,
-                                 variables["outcome"][2]))
+        variables.update(_ranges(dims, np.asarray(axes["x_c"], dtype=float), outcome))
     return xr.Dataset(variables, coords=coords, attrs=dict(attrs))
 
 
@@ -538,17 +537,15 @@ RANGES = {
 }
 
 
-def _ranges(dims: Sequence[str], x_c: NDArray[np.float64], outcome: NDArray[np.int8],
-            outcome_attrs: Mapping[str, Any]) -> dict[str, tuple[list[str], NDArray[Any], dict[str, Any]]]:
+def _ranges(dims: Sequence[str], x_c: NDArray[np.float64],
+            outcome: NDArray[np.int8]) -> dict[str, tuple[list[str], NDArray[Any], dict[str, Any]]]:
     """The variables of :data:`RANGES` from the outcome codes, ``x_c`` being dimension ``dims``'s.
 
-    Their attributes are the outcome's updated with the range's own, as the
-    files written so far have them.
+    Each has its own attributes only (a range in ``l`` has no outcome flags).
     """
     a = list(dims).index("x_c")
     other = [d for d in dims if d != "x_c"]
-    return {name: (other, largest_contiguous_range(accept(outcome), x_c=x_c, axis=a),
-                   {**outcome_attrs, **attrs})
+    return {name: (other, largest_contiguous_range(accept(outcome), x_c=x_c, axis=a), dict(attrs))
             for name, (accept, attrs) in RANGES.items()}
 
 
