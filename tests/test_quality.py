@@ -5,6 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import xarray as xr
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 from scipy.integrate import quad
 
 from underact.core import quality as cq
@@ -178,6 +181,53 @@ def test_figure12_curves_and_best():
     assert "leave out r/l = 0.9" in table and "nan" not in table
     with pytest.raises(InvalidParameterError, match="^sigma"):
         best(qds, 0.5)
+
+
+def _first_argmax(q: xr.DataArray) -> tuple[dict[str, float], float] | None:
+    """The first maximum of ``q`` in C order and its value, None unless it is > 0 (as best)."""
+    values = q.values
+    if not np.isfinite(values).any() or not np.nanmax(values) > 0:
+        return None
+    index = np.unravel_index(int(np.nanargmax(values)), values.shape)
+    return {str(d): float(q[d][i]) for d, i in zip(q.dims, index, strict=True)}, float(values[index])
+
+
+@settings(max_examples=150, deadline=None)
+@given(arrays(np.float64, st.tuples(st.integers(1, 4), st.integers(1, 4), st.just(1), st.integers(1, 3)),
+              elements=st.sampled_from([0.0, 0.25, 0.5, 1.0, 3.0, np.nan])),
+       st.lists(st.booleans(), min_size=4, max_size=4))
+def test_best_agrees_with_the_public_reductions(q, no_success):
+    """``best`` (on arrays) picks what the xarray reductions of Figs. 11 (d) and 12 give.
+
+    Ties, NaN and zero sizes included: the per-size choice is the first maximum
+    of that size's ``Q``; the average and worst case are the first maxima of
+    :func:`figure12_curves`'s mean and minimum over the sizes with a choice;
+    the fixed target that of :func:`normalised_average` over them.
+    """
+    nr, nt, _, nx = q.shape
+    qds = xr.Dataset({"Q": (("r", "torque_ratio", "sigma", "x_t"), q),
+                      "no_success": ("r", no_success[:nr])},
+                     coords={"r": 0.1 + 0.2 * np.arange(nr), "torque_ratio": 0.5 + np.arange(nt),
+                             "sigma": [0.1], "x_t": 0.1 * np.arange(nx)})
+    rec = best(qds, 0.1)
+    for k, c in enumerate(rec.per_size):
+        want = _first_argmax(qds["Q"].isel(r=k, sigma=0))
+        assert (c.torque_ratio, c.target, c.quality) == (
+            (None, None, None) if want is None else (want[0]["torque_ratio"], want[0]["x_t"], want[1]))
+        # a note says why there is no choice, or that a choice rests on force-limited grasps
+        assert bool(c.note) == (want is None or no_success[k])
+    kept = [c.r for c in rec.per_size if c.defined]
+    if not kept:
+        assert rec.average_torque_ratio is None and rec.fixed_target is None
+        return
+    curves = figure12_curves(qds.sel(r=kept), 0.1)
+    for got, name in (((rec.average_torque_ratio, rec.average_quality), "mean"),
+                      ((rec.worst_case_torque_ratio, rec.worst_case_quality), "minimum")):
+        want = _first_argmax(curves[name])
+        assert got == ((None, None) if want is None else (want[0]["torque_ratio"], want[1]))
+    want = _first_argmax(normalised_average(qds.sel(r=kept)).isel(sigma=0))
+    assert (rec.fixed_target_torque_ratio, rec.fixed_target, rec.fixed_target_quality) == (
+        (None, None, None) if want is None else (want[0]["torque_ratio"], want[0]["x_t"], want[1]))
 
 
 def test_best_needs_single_extra_values():

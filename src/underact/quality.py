@@ -341,25 +341,58 @@ class Recommendation:
 
 def _argmax(q: xr.DataArray) -> dict[str, float] | None:
     """Coordinates and value of the first maximum of ``q`` (C order); None if it is not > 0."""
-    values = q.values
+    return _argmax_array(np.asarray(q.values, dtype=float), [q[d].values for d in q.dims],
+                         [str(d) for d in q.dims])
+
+
+def _argmax_array(values: np.ndarray, axes: Sequence[np.ndarray],
+                  names: Sequence[str] = ("torque_ratio", "x_t")) -> dict[str, float] | None:
+    """:func:`_argmax` of an array whose axes have the coordinates ``axes``, named ``names``
+    (by default ``torque_ratio`` then ``x_t``)."""
     if not np.any(np.isfinite(values)) or not np.nanmax(values) > 0:
         return None
-    flat = int(np.nanargmax(values))
-    index = np.unravel_index(flat, values.shape)
-    coords = {str(d): float(q[d].values[i]) for d, i in zip(q.dims, index, strict=True)}
+    index = np.unravel_index(int(np.nanargmax(values)), values.shape)
+    coords = {name: float(axis[i]) for name, axis, i in zip(names[:len(axes)], axes, index, strict=True)}
     return {**coords, "value": float(values[index])}
 
 
-def _size_choice(qds: xr.Dataset, q: xr.DataArray, r: float) -> SizeChoice:
-    """The choice for radius ``r``: none where nothing succeeds or ``Q`` is 0 everywhere."""
-    failed = "no_success" in qds and bool(qds["no_success"].sel(r=r).all())
-    m = _argmax(q.sel(r=r))
+def _fmax(values: np.ndarray, axis: int | tuple[int, ...]) -> np.ndarray:
+    """``DataArray.max``: the largest value along ``axis`` ignoring NaN, NaN where all are."""
+    axes = (axis,) if isinstance(axis, int) else axis
+    for a in sorted(axes, reverse=True):
+        values = np.fmax.reduce(values, axis=a)
+    return values
+
+
+def _normalised_array(values: np.ndarray, axis: tuple[int, ...]) -> np.ndarray:
+    """:func:`_normalised` on an array: over ``axis``, 0 where the maximum is not > 0."""
+    peak = np.expand_dims(_fmax(values, axis), axis)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = values / np.where(peak > 0, peak, np.nan)
+    return np.where(np.isnan(out), 0.0, out)
+
+
+def _no_success_per_size(qds: xr.Dataset, radii: np.ndarray) -> np.ndarray:
+    """Per radius of ``radii``: whether no grasp of that size succeeds (all False without the flag)."""
+    if "no_success" not in qds:
+        return np.zeros(len(radii), dtype=bool)
+    flag = qds["no_success"]
+    if "r" in flag.dims:
+        flag = flag.sel(r=radii).transpose("r", ...)
+        values = np.asarray(flag.values, dtype=bool)
+        return np.asarray(values.all(axis=tuple(range(1, values.ndim))))
+    return np.array([bool(flag.sel(r=r).all()) for r in radii])
+
+
+def _size_choice(r: float, m: dict[str, float] | None, failed: bool, rule: str) -> SizeChoice:
+    """The choice for radius ``r`` from the argmax ``m`` of its ``Q``: none where nothing
+    succeeds or ``Q`` is 0 everywhere."""
     if m is None:
         why = "no successful grasp" if failed else "no grasp range from the centre (Q = 0)"
-        return SizeChoice(float(r), None, None, None, why)
+        return SizeChoice(r, None, None, None, why)
     note = (f"every grasp exceeds the force limit: the choice rests on force-limited grasps "
-            f"({qds.attrs.get('range_rule', 'envelope')} rule)") if failed else ""
-    return SizeChoice(float(r), m["torque_ratio"], m["x_t"], m["value"], note)
+            f"({rule} rule)") if failed else ""
+    return SizeChoice(r, m["torque_ratio"], m["x_t"], m["value"], note)
 
 
 def _value(m: dict[str, float] | None, key: str) -> float | None:
@@ -392,14 +425,21 @@ def best(qds: xr.Dataset, sigma: float) -> Recommendation:
         raise InvalidParameterError("qds", f"dimensions {q.dims}",
                                     f"only r, torque_ratio, sigma, x_t; select {sorted(map(str, extra))} first")
     q = q.transpose("r", "torque_ratio", "x_t")
-    per_size = tuple(_size_choice(qds, q, r) for r in q["r"].values)
-    defined = [c.r for c in per_size if c.defined]
+    radii, ratios, targets = (q[d].values for d in ("r", "torque_ratio", "x_t"))
+    values = np.asarray(q.values, dtype=float)
+    failed = _no_success_per_size(qds, radii)
+    per_size = tuple(_size_choice(float(r), _argmax_array(values[k], (ratios, targets)),
+                                  failed[k], qds.attrs.get("range_rule", "envelope"))
+                     for k, r in enumerate(radii))
+    kept = values[[k for k, c in enumerate(per_size) if c.defined]]
     avg = worst = fixed = None
-    if defined:
-        kept = qds.sel(r=defined)
-        curves = figure12_curves(kept, sigma)
-        avg, worst = _argmax(curves["mean"]), _argmax(curves["minimum"])
-        fixed = _argmax(normalised_average(kept).isel(sigma=i).transpose("torque_ratio", "x_t"))
+    if kept.size:
+        # figure12_curves and normalised_average of the kept sizes, on arrays
+        curve = _normalised_array(_fmax(kept, axis=2), axis=(1,))
+        avg = _argmax_array(np.nanmean(curve, axis=0), (ratios,))
+        worst = _argmax_array(np.fmin.reduce(curve, axis=0), (ratios,))
+        fixed = _argmax_array(np.nanmean(_normalised_array(kept, axis=(1, 2)), axis=0),
+                              (ratios, targets))
     counts = {k: int(qds.attrs[k]) for k in ("grasps", "successful_grasps") if k in qds.attrs}
     return Recommendation(
         sigma=float(q["sigma"]), per_size=per_size,
