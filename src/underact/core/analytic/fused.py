@@ -259,18 +259,22 @@ def _classify(outcome: np.int8, max_force: float, force_limit: float, liftoff: b
 
 
 @_jit
-def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
-           rest: tuple[float, float, float, float, float, float], out: tuple[Any, ...]) -> None:
-    """Plan and evaluate grasp ``i``; writes element ``i`` of each output array.
+def _grasp(scenario: int, wrap: bool, paper: bool, r: float, x_signed: float, rho: float,
+           k_r: float, k_s: float, mu: float, phi1: float, phi2: float, limit: float,
+           travel: float, rest: tuple[float, float, float, float, float, float]
+           ) -> tuple[np.int8, float, np.int8, float, float, float, float]:
+    """Plan and evaluate one grasp: the fields of ``chain.BatchResult``, in order.
 
+    Returns ``(outcome, max_force, first_contact, link3_torque, distal_torque,
+    end_progress, lever_arm)``. Parameters are those of :data:`PARAMETERS`
+    (``x_signed`` is ``x_c``, ``rho`` the torque ratio, ``k_r``, ``k_s`` and
+    ``mu`` the stiffness ratio, skin stiffness and friction, ``phi1, phi2``
+    the rest angles, ``limit`` the force limit; units in :mod:`.chain`).
     ``rest`` holds the rest-shape points shared by all grasps, NaN where the
-    rest angles vary by grasp.
+    rest angles vary by grasp. Scalars in and out: a call that passed the
+    arrays would update their reference counts (atomic operations) grasp by
+    grasp.
     """
-    r, x_signed, rho = _pick(inputs[0], i), _pick(inputs[1], i), _pick(inputs[2], i)
-    k_r, k_s, mu = _pick(inputs[3], i), _pick(inputs[4], i), _pick(inputs[5], i)
-    phi1, phi2 = _pick(inputs[6], i), _pick(inputs[7], i)
-    limit = _pick(inputs[8], i)
-    travel = _pick(inputs[9], i) if scenario == _S1A else 0.0
     one_actuator = scenario == _S1 or scenario == _S1A
     side = -1.0 if x_signed < 0 else 1.0
     xc = abs(x_signed)
@@ -374,13 +378,7 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
             liftoff |= f1[3] or f3[3]
         outcome = _classify(outcome, max_force, limit, liftoff, converged)
 
-    out[0][i] = outcome
-    out[1][i] = max_force
-    out[2][i] = first
-    out[3][i] = t3
-    out[4][i] = td
-    out[5][i] = s_end
-    out[6][i] = a
+    return outcome, max_force, first, t3, td, s_end, a
 
 
 @_jit
@@ -392,12 +390,36 @@ def _shared_rest_points(inputs: tuple[Array, ...]
     return np.nan, np.nan, np.nan, np.nan, np.nan, np.nan
 
 
+#: Inlined into the loops (Numba IR), so the input and output arrays cross no
+#: call and their reference counts are not touched grasp by grasp.
+_inline = numba.njit(cache=True, error_model="numpy", inline="always")
+
+
+@_inline
+def _grasp_at(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
+              rest: tuple[float, float, float, float, float, float]
+              ) -> tuple[np.int8, float, np.int8, float, float, float, float]:
+    """:func:`_grasp` of grasp ``i`` of the flattened ``inputs``."""
+    return _grasp(scenario, wrap, paper, _pick(inputs[0], i), _pick(inputs[1], i),
+                  _pick(inputs[2], i), _pick(inputs[3], i), _pick(inputs[4], i),
+                  _pick(inputs[5], i), _pick(inputs[6], i), _pick(inputs[7], i),
+                  _pick(inputs[8], i), _pick(inputs[9], i) if scenario == _S1A else 0.0, rest)
+
+
+@_inline
+def _store(out: tuple[Any, ...], i: int,
+           res: tuple[np.int8, float, np.int8, float, float, float, float]) -> None:
+    """Write the results ``res`` of grasp ``i`` (:func:`_grasp`) to the output arrays."""
+    out[0][i], out[1][i], out[2][i], out[3][i] = res[0], res[1], res[2], res[3]
+    out[4][i], out[5][i], out[6][i] = res[4], res[5], res[6]
+
+
 @numba.njit(cache=True)
 def _loop(scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
           out: tuple[Any, ...]) -> None:
     rest = _shared_rest_points(inputs)
     for i in range(out[0].shape[0]):
-        _grasp(i, scenario, wrap, paper, inputs, rest, out)
+        _store(out, i, _grasp_at(i, scenario, wrap, paper, inputs, rest))
 
 
 @numba.njit(cache=True, parallel=True)
@@ -405,7 +427,7 @@ def _loop_parallel(scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
                    out: tuple[Any, ...]) -> None:
     rest = _shared_rest_points(inputs)
     for i in numba.prange(out[0].shape[0]):
-        _grasp(i, scenario, wrap, paper, inputs, rest, out)
+        _store(out, i, _grasp_at(i, scenario, wrap, paper, inputs, rest))
 
 
 def _read_only(v: Array) -> Array:
