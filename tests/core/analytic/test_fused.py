@@ -153,3 +153,25 @@ def test_certified_bisection_is_plain_bisection():
         hits += np.isfinite(t_hit)
         tips += at_tip
     assert hits > 200 and tips > 20
+
+
+def test_link4_inside_is_the_sign_of_the_clearance():
+    """The sign of link 4's clearance from the squared distance agrees with that of
+    the clearance itself, for radii within a few ulp of the distance (where the
+    clearance decides) and further off (where the squared distance does)."""
+    rng = np.random.default_rng(5)
+    decided = undecided = 0
+    for _ in range(300):
+        x, y = rng.uniform(-0.8, 0.2), rng.uniform(0.3, 1.8)
+        psi3, psi4 = rng.uniform(0.3, 2.0), rng.uniform(0.5, 2.5)
+        dist = closing._link4_gap(x, y, 0.0, psi3, psi4)[0]
+        for k in range(-60, 61):
+            r = dist * (1.0 + k * 2.0**-52 * (1.0 if abs(k) < 30 else 1e3))
+            g, s = closing._link4_gap(x, y, r, psi3, psi4)
+            assert closing._link4_inside(x, y, r, psi3, psi4) == (g < 0.0, s)
+            ratio = (g + r) ** 2 / r**2
+            if abs(ratio - 1.0) > 2 * closing.SIGN_MARGIN:
+                decided += 1
+            elif abs(ratio - 1.0) < 0.5 * closing.SIGN_MARGIN:
+                undecided += 1
+    assert decided > 1000 and undecided > 1000

@@ -26,6 +26,11 @@ BISECTION_STEPS = 40
 GAP_ROUNDOFF = 2e-14
 #: Secant steps that locate the clearance's root for the certified bisection.
 SECANT_STEPS = 8
+#: Relative margin of :func:`_link4_inside`: a squared distance further than
+#: this from ``r**2`` decides the sign of the clearance without its square
+#: root. The roundings of the squares, their sum, ``r**2`` and ``hypot`` (at
+#: most 1 ulp) move the comparison by less than ``9e-16``.
+SIGN_MARGIN = 1e-14
 
 
 @numba.njit(cache=True)
@@ -40,6 +45,26 @@ def _gap_at(x: float, y: float, r: float, jx: float, jy: float, dx: float,
     """:func:`_link4_gap` from joint 3 ``(jx, jy)`` and link 4's direction ``(dx, dy)``."""
     s = min(max((x - jx) * dx + (y - jy) * dy, 0.0), 1.0)
     return np.hypot(x - jx - s * dx, y - jy - s * dy) - r, s
+
+
+@numba.njit(cache=True)
+def _link4_inside(x: float, y: float, r: float, psi3: float,
+                  psi4: float) -> tuple[bool, float]:
+    """Whether :func:`_link4_gap` is negative, and its closest-point parameter.
+
+    The same sign as ``_link4_gap(...)[0] < 0.0``, from the squared distance
+    where it is clear (:data:`SIGN_MARGIN`), else from the clearance itself.
+    """
+    jx, jy = np.cos(psi3), np.sin(psi3)
+    dx, dy = np.cos(psi3 + psi4), np.sin(psi3 + psi4)
+    s = min(max((x - jx) * dx + (y - jy) * dy, 0.0), 1.0)
+    ex, ey = x - jx - s * dx, y - jy - s * dy
+    q, rr = ex * ex + ey * ey, r * r
+    if q < rr * (1.0 - SIGN_MARGIN):
+        return True, s
+    if q > rr * (1.0 + SIGN_MARGIN):
+        return False, s
+    return np.hypot(ex, ey) - r < 0.0, s
 
 
 @numba.njit(cache=True)
@@ -100,8 +125,9 @@ def _bisect(x: float, y: float, r: float, phi1: float, phi2: float, rho: float, 
     Each step needs only the sign of the computed clearance ``g`` at the
     midpoint. It is evaluated until ``g`` is certified strictly decreasing
     on the bracket; from then on the sign is known from the midpoint's
-    position relative to the root (found by secant steps), and ``g`` is
-    evaluated only within round-off of the root. The result is that of plain
+    position relative to the root (found by secant steps), and the sign of
+    ``g`` is computed only within round-off of the root (mostly without its
+    square root, :func:`_link4_inside`). The result is that of plain
     bisection, at about a third of the evaluations.
 
     Certificate: in link 4's frame the object centre is ``q = R(-theta)(C -
@@ -121,20 +147,22 @@ def _bisect(x: float, y: float, r: float, phi1: float, phi2: float, rho: float, 
     root, delta = _certified_root(x, y, r, phi1, phi2, rho, lo, hi, g_lo, g_hi, eps, v, acc)
     for _ in range(BISECTION_STEPS):
         mid = 0.5 * (lo + hi)
-        if root == root and abs(mid - root) > delta:
-            if mid < root:
-                lo = mid
+        if root == root:  # certified: only the sign at mid is needed
+            if abs(mid - root) > delta:
+                inside, s = mid > root, np.nan
             else:
-                hi, s_hi = mid, np.nan
+                inside, s = _link4_inside(x, y, r, phi1 + mid, phi2 + rho * mid)
+            if inside:
+                hi, s_hi = mid, s
+            else:
+                lo = mid
             continue
         g, s = _link4_gap(x, y, r, phi1 + mid, phi2 + rho * mid)
         if g < 0.0:
             hi, g_hi, s_hi = mid, g, s
         else:
             lo, g_lo = mid, g
-        if root != root:
-            root, delta = _certified_root(x, y, r, phi1, phi2, rho, lo, hi, g_lo, g_hi, eps, v,
-                                          acc)
+        root, delta = _certified_root(x, y, r, phi1, phi2, rho, lo, hi, g_lo, g_hi, eps, v, acc)
     return hi, s_hi
 
 
