@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 
 from underact.core.analytic import chain, closing
 from underact.core.options import SCENARIOS
+from underact.core.outcomes import Outcome
 from underact.errors import InvalidParameterError
 from underact.parameters import dollar_howe_2011 as dh
 
@@ -175,3 +176,42 @@ def test_link4_inside_is_the_sign_of_the_clearance():
             elif abs(ratio - 1.0) < 0.5 * closing.SIGN_MARGIN:
                 undecided += 1
     assert decided > 1000 and undecided > 1000
+
+
+def test_search_stopped_by_the_clearance_bound_is_the_full_search(default_grid):
+    """On closings of the default grid, the search that stops where the bound proves
+    link 4 clear for the rest of the closing ends as the full search does."""
+    r, x_c, rho = (v.ravel()[::41] for v in default_grid)
+    p = chain.plan("1", r, x_c, rho)
+    closing_ = np.flatnonzero((p.outcome != Outcome.DISTAL_FIRST_CONTACT)
+                              & (p.outcome != Outcome.MISS) & (p.outcome != Outcome.BASE_CONTACT)
+                              & (p.tc3 > 0))
+    clear = 0
+    for i in closing_:
+        args = (-float(p.x_c[i]), float(p.y_c[i]), float(r[i]), chain.REST1, chain.REST2,
+                float(rho[i]), float(p.tc3[i]))
+        t_hit, at_tip = closing.link4_contact(*args)
+        assert (t_hit, at_tip) == plain_search(*args)
+        clear += not np.isfinite(t_hit)
+    assert clear > 300
+
+
+def test_stays_clear_is_a_proof():
+    """Where the bound says link 4 stays clear for a further torque span, the clearance
+    sampled over that span stays above the margin; and it says so often."""
+    rng = np.random.default_rng(9)
+    proved = 0
+    for _ in range(3000):
+        x, y, r = rng.uniform(-0.9, 0.3), rng.uniform(0.2, 1.8), rng.uniform(0.05, 0.9)
+        phi1, phi2, rho = rng.uniform(0.1, 1.5), rng.uniform(0.1, 2.0), rng.uniform(0.1, 4.0)
+        t0, span = rng.uniform(0.0, 1.0), rng.uniform(0.0, 0.8) ** 2
+        psi3, psi34 = phi1 + t0, phi1 + t0 + phi2 + rho * t0
+        margin = closing.CLEAR_MARGIN * closing.GAP_ROUNDOFF * (2.0 + abs(x) + abs(y) + r)
+        if not closing._stays_clear(x, y, r, np.cos(psi3), np.sin(psi3), np.cos(psi34),
+                                    np.sin(psi34), 1.0 + rho, span, margin):
+            continue
+        proved += 1
+        g = [closing._link4_gap(x, y, r, phi1 + t, phi2 + rho * t)[0]
+             for t in t0 + span * np.linspace(0.0, 1.0, 201)]
+        assert min(g) > margin
+    assert proved > 500

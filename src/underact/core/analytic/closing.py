@@ -24,6 +24,13 @@ BISECTION_STEPS = 40
 #: size of the coordinates (a few ulp: at most 4e-16 measured against
 #: 120-bit arithmetic, so a 50-fold margin).
 GAP_ROUNDOFF = 2e-14
+#: Clearance that :func:`_stays_clear` must prove for the rest of the closing,
+#: in units of the round-off bound ``eps`` of one computed clearance
+#: (``GAP_ROUNDOFF``): the bound, computed from the same link position with a
+#: few more operations of the same size, is within ``eps`` of the exact one, so
+#: the exact clearance stays above ``2 eps`` and every clearance the full
+#: search would compute later is positive: it would end clear too.
+CLEAR_MARGIN = 3.0
 #: Secant steps that locate the clearance's root for the certified bisection.
 SECANT_STEPS = 8
 #: Relative margin of :func:`_link4_inside`: a squared distance further than
@@ -78,26 +85,38 @@ def link4_contact(x: float, y: float, r: float, phi1: float, phi2: float, rho: f
     ``g`` cannot close within a torque step ``g / (2 + rho)``: the search
     advances by that certified step (never less than ``t_max /
     CLOSING_SAMPLES``) and bisects the first step that ends inside the
-    object (:func:`_bisect`). Returns ``(T_hit, at_tip)``, ``T_hit = inf`` where link 4 stays clear.
+    object (:func:`_bisect`). It stops early where :func:`_stays_clear`
+    proves that link 4 stays clear for the rest of the closing. Returns
+    ``(T_hit, at_tip)``, ``T_hit = inf`` where link 4 stays clear.
     """
-    return link4_contact_from(x, y, r, phi1, phi2, rho, t_max, _link4_gap(x, y, r, phi1, phi2)[0])
+    return link4_contact_from(x, y, r, phi1, phi2, rho, t_max, np.cos(phi1), np.sin(phi1),
+                              np.cos(phi1 + phi2), np.sin(phi1 + phi2))
 
 
 @numba.njit(cache=True)
 def link4_contact_from(x: float, y: float, r: float, phi1: float, phi2: float, rho: float,
-                       t_max: float, gap: float) -> tuple[float, bool]:
-    """:func:`link4_contact` given link 4's clearance ``gap`` at the rest shape (``T = 0``).
+                       t_max: float, jx: float, jy: float, dx: float,
+                       dy: float) -> tuple[float, bool]:
+    """:func:`link4_contact` given the rest shape's joint 3 ``(jx, jy)`` and link 4's direction.
 
-    Grasps that share the rest angles share the trigonometry of that clearance
-    (:func:`_gap_at`).
+    Grasps that share the rest angles share this trigonometry (``(cos phi1,
+    sin phi1)`` and ``(cos(phi1 + phi2), sin(phi1 + phi2))``).
     """
     speed = 2.0 + rho
     min_step = t_max / CLOSING_SAMPLES
+    margin = CLEAR_MARGIN * GAP_ROUNDOFF * (2.0 + abs(x) + abs(y) + r)
     lo = 0.0
+    gap, _ = _gap_at(x, y, r, jx, jy, dx, dy)
     g_lo = gap
     while lo < t_max:
+        if gap > t_max - lo + margin and _stays_clear(x, y, r, jx, jy, dx, dy, 1.0 + rho,
+                                                      t_max - lo, margin):
+            return np.inf, False
         hi = min(lo + max(gap / speed, min_step), t_max)
-        gap, s = _link4_gap(x, y, r, phi1 + hi, phi2 + rho * hi)
+        psi3 = phi1 + hi
+        psi34 = psi3 + (phi2 + rho * hi)
+        jx, jy, dx, dy = np.cos(psi3), np.sin(psi3), np.cos(psi34), np.sin(psi34)
+        gap, s = _gap_at(x, y, r, jx, jy, dx, dy)
         if gap < 0.0:
             hi, s = _bisect(x, y, r, phi1, phi2, rho, lo, hi, g_lo, gap, s)
             if s != s:  # the last bisection step was decided without evaluating there
@@ -105,6 +124,36 @@ def link4_contact_from(x: float, y: float, r: float, phi1: float, phi2: float, r
             return hi, s > 1.0 - 1e-6
         lo, g_lo = hi, gap
     return np.inf, False
+
+
+@numba.njit(cache=True)
+def _stays_clear(x: float, y: float, r: float, jx: float, jy: float, dx: float, dy: float,
+                 omega: float, span: float, margin: float) -> bool:
+    """Whether link 4 stays further than ``margin`` [l] from the object for a further torque ``span``.
+
+    Link 4 runs from joint 3 ``J = (jx, jy)`` along ``D = (dx, dy)`` [l];
+    over a torque ``span`` its point ``P(s) = J + s D`` moves at most ``(1 +
+    s omega) span`` (``J`` turns at rate 1, ``D`` at ``omega = 1 + rho``), so
+    the clearance stays above ``min_s phi(s) - span - r`` with ``phi(s) =
+    |C - P(s)| - k s``, ``k = omega span``. With ``u = C - J``, ``p = u . D``
+    and ``d = |u x D|``, ``|C - P(s)| = sqrt(d**2 + (s - p)**2)``, so ``phi``
+    is convex and its minimum on ``[0, 1]`` is at least each of: the
+    unconstrained minimum ``d sqrt(1 - k**2) - k p`` (where ``k < 1``), and
+    the tangents at either end, ``phi(0) + min(phi'(0), 0)`` and ``phi(1) -
+    max(phi'(1), 0)``. The largest of these is the minimum itself (exact
+    arithmetic); ``margin`` covers its round-off and that of later
+    clearances.
+    """
+    ux, uy = x - jx, y - jy
+    p = ux * dx + uy * dy
+    d = abs(ux * dy - uy * dx)
+    k = omega * span
+    f0, f1 = np.sqrt(d * d + p * p), np.sqrt(d * d + (1.0 - p) * (1.0 - p))
+    low = max(f0 + min(-p / f0 - k, 0.0) if f0 > 0.0 else -k,
+              f1 - k - max((1.0 - p) / f1 - k, 0.0) if f1 > 0.0 else -k)
+    if k < 1.0:
+        low = max(low, d * np.sqrt(1.0 - k * k) - k * p)
+    return low - span - r > margin
 
 
 @numba.njit(cache=True)

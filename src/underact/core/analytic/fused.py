@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import geometry as geo
 from ..options import SCENARIOS
 from ..outcomes import Outcome
-from .closing import _gap_at, _link4_gap, link4_contact_from
+from .closing import link4_contact_from
 from .skin import TWO_LINK_MAX_ITER, TWO_LINK_TOL, skin_tangential, solve_two_link
 
 Array = NDArray[np.float64]
@@ -280,8 +280,9 @@ def _grasp(scenario: int, wrap: bool, paper: bool, r: float, x_signed: float, rh
     xc = abs(x_signed)
 
     # chain.plan: first contact, travel, tangent angles (Section 2.1.1)
-    shared = rest[0] == rest[0]
-    first, y0 = _first_contact(xc, r, rest if shared else _rest_points(phi1, phi2))
+    if rest[0] != rest[0]:  # rest angles of this grasp's own
+        rest = _rest_points(phi1, phi2)
+    first, y0 = _first_contact(xc, r, rest)
     outcome = _SUCCESS
     if first == _FIRST_NONE:
         outcome = _MISS
@@ -316,9 +317,8 @@ def _grasp(scenario: int, wrap: bool, paper: bool, r: float, x_signed: float, rh
     # finger 2 closes freely until link 3 touches; link 4 may reach first
     t_hit, at_tip = np.inf, False
     if alive and tc3 > 0:
-        gap0 = (_gap_at(-xc, y_c, r, rest[0], rest[1], rest[4], rest[5])[0] if shared
-                else _link4_gap(-xc, y_c, r, phi1, phi2)[0])
-        t_hit, at_tip = link4_contact_from(-xc, y_c, r, phi1, phi2, rho, tc3, gap0)
+        t_hit, at_tip = link4_contact_from(-xc, y_c, r, phi1, phi2, rho, tc3, rest[0], rest[1],
+                                           rest[4], rest[5])
     t_fold = (np.pi - phi2) / rho
     t_fail = np.inf
     if alive:
