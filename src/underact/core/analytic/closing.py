@@ -35,8 +35,9 @@ CLEAR_MARGIN = 3.0
 SECANT_STEPS = 8
 #: Relative margin of :func:`_link4_inside`: a squared distance further than
 #: this from ``r**2`` decides the sign of the clearance without its square
-#: root. The roundings of the squares, their sum, ``r**2`` and ``hypot`` (at
-#: most 1 ulp) move the comparison by less than ``9e-16``.
+#: root. The roundings of the squares, their sum, ``r**2``, the margin's own
+#: product and ``hypot`` (at most 1 ulp) move the comparison by less than
+#: ``12 * 2**-53 = 1.4e-15``.
 SIGN_MARGIN = 1e-14
 
 
