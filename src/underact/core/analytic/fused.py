@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import geometry as geo
 from ..options import SCENARIOS
 from ..outcomes import Outcome
-from .closing import _gap_at, _link4_gap, link4_contact_from
+from .closing import link4_contact_from
 from .skin import TWO_LINK_MAX_ITER, TWO_LINK_TOL, skin_tangential, solve_two_link
 
 Array = NDArray[np.float64]
@@ -259,25 +259,30 @@ def _classify(outcome: np.int8, max_force: float, force_limit: float, liftoff: b
 
 
 @_jit
-def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
-           rest: tuple[float, float, float, float, float, float], out: tuple[Any, ...]) -> None:
-    """Plan and evaluate grasp ``i``; writes element ``i`` of each output array.
+def _grasp(scenario: int, wrap: bool, paper: bool, r: float, x_signed: float, rho: float,
+           k_r: float, k_s: float, mu: float, phi1: float, phi2: float, limit: float,
+           travel: float, rest: tuple[float, float, float, float, float, float]
+           ) -> tuple[np.int8, float, np.int8, float, float, float, float]:
+    """Plan and evaluate one grasp: the fields of ``chain.BatchResult``, in order.
 
+    Returns ``(outcome, max_force, first_contact, link3_torque, distal_torque,
+    end_progress, lever_arm)``. Parameters are those of :data:`PARAMETERS`
+    (``x_signed`` is ``x_c``, ``rho`` the torque ratio, ``k_r``, ``k_s`` and
+    ``mu`` the stiffness ratio, skin stiffness and friction, ``phi1, phi2``
+    the rest angles, ``limit`` the force limit; units in :mod:`.chain`).
     ``rest`` holds the rest-shape points shared by all grasps, NaN where the
-    rest angles vary by grasp.
+    rest angles vary by grasp. Scalars in and out: a call that passed the
+    arrays would update their reference counts (atomic operations) grasp by
+    grasp.
     """
-    r, x_signed, rho = _pick(inputs[0], i), _pick(inputs[1], i), _pick(inputs[2], i)
-    k_r, k_s, mu = _pick(inputs[3], i), _pick(inputs[4], i), _pick(inputs[5], i)
-    phi1, phi2 = _pick(inputs[6], i), _pick(inputs[7], i)
-    limit = _pick(inputs[8], i)
-    travel = _pick(inputs[9], i) if scenario == _S1A else 0.0
     one_actuator = scenario == _S1 or scenario == _S1A
     side = -1.0 if x_signed < 0 else 1.0
     xc = abs(x_signed)
 
     # chain.plan: first contact, travel, tangent angles (Section 2.1.1)
-    shared = rest[0] == rest[0]
-    first, y0 = _first_contact(xc, r, rest if shared else _rest_points(phi1, phi2))
+    if rest[0] != rest[0]:  # rest angles of this grasp's own
+        rest = _rest_points(phi1, phi2)
+    first, y0 = _first_contact(xc, r, rest)
     outcome = _SUCCESS
     if first == _FIRST_NONE:
         outcome = _MISS
@@ -312,9 +317,8 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
     # finger 2 closes freely until link 3 touches; link 4 may reach first
     t_hit, at_tip = np.inf, False
     if alive and tc3 > 0:
-        gap0 = (_gap_at(-xc, y_c, r, rest[0], rest[1], rest[4], rest[5])[0] if shared
-                else _link4_gap(-xc, y_c, r, phi1, phi2)[0])
-        t_hit, at_tip = link4_contact_from(-xc, y_c, r, phi1, phi2, rho, tc3, gap0)
+        t_hit, at_tip = link4_contact_from(-xc, y_c, r, phi1, phi2, rho, tc3, rest[0], rest[1],
+                                           rest[4], rest[5])
     t_fold = (np.pi - phi2) / rho
     t_fail = np.inf
     if alive:
@@ -374,13 +378,7 @@ def _grasp(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
             liftoff |= f1[3] or f3[3]
         outcome = _classify(outcome, max_force, limit, liftoff, converged)
 
-    out[0][i] = outcome
-    out[1][i] = max_force
-    out[2][i] = first
-    out[3][i] = t3
-    out[4][i] = td
-    out[5][i] = s_end
-    out[6][i] = a
+    return outcome, max_force, first, t3, td, s_end, a
 
 
 @_jit
@@ -392,12 +390,36 @@ def _shared_rest_points(inputs: tuple[Array, ...]
     return np.nan, np.nan, np.nan, np.nan, np.nan, np.nan
 
 
+#: Inlined into the loops (Numba IR), so the input and output arrays cross no
+#: call and their reference counts are not touched grasp by grasp.
+_inline = numba.njit(cache=True, error_model="numpy", inline="always")
+
+
+@_inline
+def _grasp_at(i: int, scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
+              rest: tuple[float, float, float, float, float, float]
+              ) -> tuple[np.int8, float, np.int8, float, float, float, float]:
+    """:func:`_grasp` of grasp ``i`` of the flattened ``inputs``."""
+    return _grasp(scenario, wrap, paper, _pick(inputs[0], i), _pick(inputs[1], i),
+                  _pick(inputs[2], i), _pick(inputs[3], i), _pick(inputs[4], i),
+                  _pick(inputs[5], i), _pick(inputs[6], i), _pick(inputs[7], i),
+                  _pick(inputs[8], i), _pick(inputs[9], i) if scenario == _S1A else 0.0, rest)
+
+
+@_inline
+def _store(out: tuple[Any, ...], i: int,
+           res: tuple[np.int8, float, np.int8, float, float, float, float]) -> None:
+    """Write the results ``res`` of grasp ``i`` (:func:`_grasp`) to the output arrays."""
+    out[0][i], out[1][i], out[2][i], out[3][i] = res[0], res[1], res[2], res[3]
+    out[4][i], out[5][i], out[6][i] = res[4], res[5], res[6]
+
+
 @numba.njit(cache=True)
 def _loop(scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, ...],
           out: tuple[Any, ...]) -> None:
     rest = _shared_rest_points(inputs)
     for i in range(out[0].shape[0]):
-        _grasp(i, scenario, wrap, paper, inputs, rest, out)
+        _store(out, i, _grasp_at(i, scenario, wrap, paper, inputs, rest))
 
 
 @numba.njit(cache=True, parallel=True)
@@ -405,7 +427,7 @@ def _loop_parallel(scenario: int, wrap: bool, paper: bool, inputs: tuple[Array, 
                    out: tuple[Any, ...]) -> None:
     rest = _shared_rest_points(inputs)
     for i in numba.prange(out[0].shape[0]):
-        _grasp(i, scenario, wrap, paper, inputs, rest, out)
+        _store(out, i, _grasp_at(i, scenario, wrap, paper, inputs, rest))
 
 
 def _read_only(v: Array) -> Array:
