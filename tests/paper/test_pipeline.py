@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import re
 
 import numpy as np
@@ -13,6 +14,7 @@ from underact.cli import app
 from underact.io import read_dataset, write_dataset
 from underact.paper.claims import CHECKS
 from underact.paper.pipeline import (
+    DRAWING_GC_THRESHOLD,
     FIGURES,
     PAPER_OPTIONS,
     QUALITY_FIGURES,
@@ -22,6 +24,7 @@ from underact.paper.pipeline import (
     FigureInputs,
     SweepRequest,
     cached,
+    drawing_gc,
     figure,
     grids,
     pick_cases,
@@ -208,3 +211,19 @@ def test_interrupted_reproduce_keeps_the_earlier_results(faults, quick_run, tmp_
 @pytest.mark.parametrize("seed", REPRODUCE_SLOW_SEEDS)
 def test_interrupted_reproduce_then_rerun(faults, quick_run, tmp_path, seed):
     _interrupted_reproduce(faults, quick_run, tmp_path, seed, rerun=True)
+
+
+def test_drawing_gc_leaves_the_collector_as_it_was():
+    threshold, frozen = gc.get_threshold(), gc.get_freeze_count()
+    with drawing_gc():
+        assert gc.get_threshold()[0] >= DRAWING_GC_THRESHOLD
+        assert gc.get_freeze_count() > 0  # the objects alive before are left out
+    assert (gc.get_threshold(), gc.get_freeze_count()) == (threshold, frozen)
+    gc.freeze()  # a caller's frozen objects stay frozen
+    try:
+        count = gc.get_freeze_count()
+        with drawing_gc():
+            pass
+        assert gc.get_freeze_count() == count
+    finally:
+        gc.unfreeze()

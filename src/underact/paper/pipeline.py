@@ -9,6 +9,7 @@ measures under both range rules (OPEN-QUESTIONS 7), checks every claim of
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import sys
@@ -353,11 +354,40 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
     return makers[stem]()
 
 
+#: Garbage collection of the objects a drawing makes: a collection of the youngest
+#: generation after this many allocations (Python's default is 700).
+DRAWING_GC_THRESHOLD = 10_000
+
+
+@contextmanager
+def drawing_gc() -> Iterator[None]:
+    """Garbage collection while a figure or an animation is drawn: the objects alive
+    before it (in a figure worker, those inherited from the main process: sweeps, quality,
+    compiled kernels) are left out (:func:`gc.freeze`), and the young generation is
+    collected after :data:`DRAWING_GC_THRESHOLD` allocations.
+
+    Drawing makes many short-lived matplotlib objects; each full collection they trigger
+    would otherwise walk every older object again. What is drawn does not depend on it.
+    """
+    threshold = gc.get_threshold()
+    freeze = gc.get_freeze_count() == 0  # else the caller's frozen objects stay frozen
+    if freeze:
+        gc.freeze()
+    gc.set_threshold(max(DRAWING_GC_THRESHOLD, threshold[0]), *threshold[1:])
+    try:
+        yield
+    finally:
+        gc.set_threshold(*threshold)
+        if freeze:
+            gc.unfreeze()
+
+
 def render_figure(stem: str, inputs: FigureInputs, out: Path) -> list[Path]:
     """Draw one figure and write it as PNG and SVG into ``out``: a pure task."""
     from ..figures import save_figure
 
-    return save_figure(figure(stem, inputs), out, stem)
+    with drawing_gc():
+        return save_figure(figure(stem, inputs), out, stem)
 
 
 def animation_file(out: Path, outcome: Outcome) -> Path:
@@ -370,8 +400,9 @@ def render_animation(case: GalleryCase, grasp: GraspResult, out: Path) -> list[P
     ``out``: a pure task."""
     from ..figures.animation import animate_grasp
 
-    return [animate_grasp(grasp, animation_file(out, case.outcome), frames=ANIMATION_FRAMES,
-                          dpi=ANIMATION_DPI)]
+    with drawing_gc():
+        return [animate_grasp(grasp, animation_file(out, case.outcome), frames=ANIMATION_FRAMES,
+                              dpi=ANIMATION_DPI)]
 
 
 class FigureQueue:
