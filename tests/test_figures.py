@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from matplotlib.colors import to_rgba
@@ -36,11 +37,26 @@ def test_force_panel_colours_success_and_limit_cells(small_sweep):
     ax = force_panel(ds)
     in_limit, limited = ax.collections[:2]
     code = ds["outcome"].transpose("x_c", "torque_ratio").values
+    # The meshes hold the rows up to two beyond the y range; every grasp of either outcome is
+    # among them.
+    rows = in_limit.get_coordinates().shape[0] - 1
+    top = ax.get_ylim()[1]
+    assert rows == min(code.shape[0], int(np.sum(ds["x_c"].values <= top)) + 2)
+    assert rows < code.shape[0]  # this case leaves rows out
+    assert not np.isin(code[rows:], [Outcome.SUCCESS, Outcome.FORCE_LIMIT]).any()
+    # The cells kept have the lower edges they have in the whole grid; the last of them
+    # starts above the y range, so the cells left out are out of view.
+    whole = plt.figure().subplots().pcolormesh(ds["torque_ratio"].values, ds["x_c"].values,
+                                                np.zeros(code.shape), shading="nearest")
+    edges = in_limit.get_coordinates()[:rows, 0, 1]
+    assert np.array_equal(edges, whole.get_coordinates()[:rows, 0, 1])
+    assert edges[-1] >= top
     # Unmasked cells of each mesh are exactly the grasps of that outcome.
-    assert np.array_equal(~np.ma.getmaskarray(in_limit.get_array()).reshape(code.shape),
-                          code == Outcome.SUCCESS)
-    assert np.array_equal(~np.ma.getmaskarray(limited.get_array()).reshape(code.shape),
-                          code == Outcome.FORCE_LIMIT)
+    shape = (rows, code.shape[1])
+    assert np.array_equal(~np.ma.getmaskarray(in_limit.get_array()).reshape(shape),
+                          code[:rows] == Outcome.SUCCESS)
+    assert np.array_equal(~np.ma.getmaskarray(limited.get_array()).reshape(shape),
+                          code[:rows] == Outcome.FORCE_LIMIT)
     assert limited.cmap(0.0) == to_rgba("black")
     assert ax.patches[0].get_hatch()  # unsuccessful background is hatched
     assert ax.get_ylim()[1] <= float(ds["x_c"][-1])

@@ -49,7 +49,9 @@ def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
     Returns
     -------
     Axes
-        The axes drawn on; its first QuadMesh holds the in-limit forces.
+        The axes drawn on; its first QuadMesh holds the in-limit forces, its second the
+        grasps over the limit, each over the rows of ``x_c`` up to two beyond the y range
+        (above it every grasp is outside the enveloped range).
     """
     if ax is None:
         _, ax = plt.subplots()
@@ -58,6 +60,14 @@ def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
     xc = ds_r["x_c"].values
     code = _cells(ds_r, "outcome")
     force = _cells(ds_r, "max_force")
+    enveloped = is_enveloped(code)
+    top = xc[enveloped.any(axis=1)].max(initial=0.0)
+    step = xc[1] - xc[0] if xc.size > 1 else 0.0
+    ylim = (0.0, min(xc[-1], top * (1 + _HEADROOM) + step) or xc[-1])
+    # The cells above the y range are clipped away: the meshes leave them out but for two
+    # rows, so that every cell in view has the edges it has in the whole grid.
+    rows = slice(0, int(np.searchsorted(xc, ylim[1], side="right")) + 2)
+    xc, code, force = xc[rows], code[rows], force[rows]
     ax.add_patch(Rectangle((0, 0), 1, 1, transform=ax.transAxes, facecolor="white",
                            edgecolor="0.6", hatch=_HATCH, linewidth=0, zorder=0))
     ax.pcolormesh(tr, xc, np.ma.masked_where(code != Outcome.SUCCESS, force),
@@ -65,10 +75,7 @@ def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
     ax.pcolormesh(tr, xc, np.ma.masked_where(code != Outcome.FORCE_LIMIT, np.ones_like(force)),
                   cmap=ListedColormap([_LIMIT_COLOUR]), shading="nearest", rasterized=True)
     ax.step(tr, ds_r[range_var].values, where="mid", color=_RANGE_COLOUR, linewidth=0.9)
-    enveloped = is_enveloped(code)
-    top = xc[enveloped.any(axis=1)].max(initial=0.0)
-    step = xc[1] - xc[0] if xc.size > 1 else 0.0
-    ax.set_ylim(0.0, min(xc[-1], top * (1 + _HEADROOM) + step) or xc[-1])
+    ax.set_ylim(*ylim)
     ax.set_xlim(tr[0], tr[-1])
     ax.set_xlabel(LABELS["torque_ratio"])
     ax.set_ylabel(LABELS["x_c"])
