@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import io
+
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
+from PIL import Image
 
 from underact.core.outcomes import Outcome
 from underact.design import GraspObject, HandDesign
-from underact.figures import panel_figure, save_figure
+from underact.figures import STYLE, panel_figure, save_figure
 from underact.figures import quality as qfig
 from underact.figures.gallery import gallery
 from underact.figures.maps import force_map, force_panel
@@ -130,3 +134,16 @@ def test_save_figure_writes_png_and_svg(tmp_path):
     assert paths[0].read_bytes().startswith(PNG_SIGNATURE)
     assert b"<svg" in paths[1].read_bytes()
     assert isinstance(fig, Figure)
+
+
+def test_saved_png_has_the_pixels_and_metadata_of_the_default_compression(tmp_path):
+    fig, axes = panel_figure(1, 1, (2.0, 2.0))
+    axes[0, 0].plot([0, 1], [0, 1])
+    axes[0, 0].set_title(r"$x_c$ and τᵣ")
+    png = save_figure(fig, tmp_path, "x", formats=("png",))[0]
+    default = io.BytesIO()
+    with matplotlib.rc_context(STYLE):
+        fig.savefig(default, format="png")
+    saved, expected = Image.open(png), Image.open(default)
+    assert np.array_equal(np.asarray(saved.convert("RGBA")), np.asarray(expected.convert("RGBA")))
+    assert saved.info["Title"] == "x" and "underact" in saved.info["Software"]

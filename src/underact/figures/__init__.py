@@ -45,6 +45,10 @@ STYLE: dict[RcKeyType, Any] = {
 #: axes of the row on each draw, which dominates the cost of a multi-panel save.
 TITLE: dict[str, Any] = {"y": 1.0, "pad": 5.0}
 
+#: Extra arguments of ``savefig`` by format: PNG files compressed at zlib's fastest level
+#: (the same pixels as the default level 6 in a fifth more bytes, a third less encoding time).
+SAVE_OPTIONS: dict[str, dict[str, Any]] = {"png": {"pil_kwargs": {"compress_level": 1}}}
+
 #: Colour maps: forces (low is good) and quality measures (high is good).
 FORCE_CMAP = "YlOrRd"
 QUALITY_CMAP = "viridis"
@@ -117,7 +121,7 @@ def save_figure(fig: Figure, directory: Path, stem: str,
         for fmt in formats:
             path = directory / f"{stem}.{fmt}"
             with replacing(path) as tmp:  # an interrupted write leaves the earlier figure
-                fig.savefig(tmp, format=fmt, metadata=metadata(fmt, stem))
+                fig.savefig(tmp, format=fmt, metadata=metadata(fmt, stem), **SAVE_OPTIONS.get(fmt, {}))
             paths.append(path)
     plt.close(fig)
     return paths
