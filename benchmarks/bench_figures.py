@@ -4,7 +4,8 @@ Runs the drawing tasks of the pipeline (:func:`underact.paper.pipeline.render_fi
 for every figure, the contact engine's force maps included, and
 :func:`underact.paper.pipeline.render_animation` for every gallery grasp) one after
 the other in this process, from the paper grids' sweeps, and prints a table of the
-fastest CPU time of each over the repeats::
+fastest and the mean CPU time of each over the repeats (garbage collections
+of the older objects come now and then: the mean counts them, the fastest mostly not)::
 
     python benchmarks/bench_figures.py                  # sweeps in a temporary folder
     python benchmarks/bench_figures.py --cache DIR      # sweeps cached in DIR (reused)
@@ -68,19 +69,21 @@ def main() -> None:
         out = args.files or Path(tmp) / "figures"
         cache.mkdir(parents=True, exist_ok=True)
         todo = tasks(cache, out)
-        best = {name: float("inf") for name, _ in todo}
+        times: dict[str, list[float]] = {name: [] for name, _ in todo}
         for _ in range(args.repeat):
             for name, task in todo:
                 start = time.process_time()
                 task()
-                best[name] = min(best[name], time.process_time() - start)
-    print(f"{'task':<24} {'cpu s':>7}")
-    for name, seconds in best.items():
-        print(f"{name:<24} {seconds:>7.3f}")
-    figures = sum(s for n, s in best.items() if not n.startswith("grasp-"))
-    print(f"{'figures':<24} {figures:>7.3f}")
-    print(f"{'animations':<24} {sum(best.values()) - figures:>7.3f}")
-    print(f"{'all drawing':<24} {sum(best.values()):>7.3f}")
+                times[name].append(time.process_time() - start)
+    best = {name: min(t) for name, t in times.items()}
+    mean = {name: sum(t) / len(t) for name, t in times.items()}
+    print(f"{'task':<24} {'best s':>7} {'mean s':>7}")
+    for name in times:
+        print(f"{name:<24} {best[name]:>7.3f} {mean[name]:>7.3f}")
+    for label, names in (("figures", [n for n in times if not n.startswith("grasp-")]),
+                         ("animations", [n for n in times if n.startswith("grasp-")]),
+                         ("all drawing", list(times))):
+        print(f"{label:<24} {sum(best[n] for n in names):>7.3f} {sum(mean[n] for n in names):>7.3f}")
 
 
 if __name__ == "__main__":

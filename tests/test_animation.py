@@ -132,3 +132,33 @@ def test_gif_frames_are_those_with_the_legend_drawn_each_frame(radius, offset, r
         plt.close(fig)
     assert len(frames[0]) == len(frames[1]) == 12
     assert all(np.array_equal(a, b) for a, b in zip(*frames, strict=True))
+
+
+@pytest.mark.parametrize(("radius", "offset", "ratio"), [(0.5, 0.2, 1.0), (0.3, 0.0, 0.4), (0.5, 0.45, 1.5)])
+def test_gif_frames_are_those_of_a_drawing_of_each_instant_alone(radius, offset, ratio):
+    """Each frame (the event marks kept from one instant to the next, pixels reused where an
+    artist drawn before is drawn onto the same pixels) is the frame of its instant drawn by a
+    drawing of its own: every artist new, each drawn, on that drawing's background."""
+    import matplotlib.pyplot as plt
+
+    from underact.figures.animation import _gif_frames, summary_drawing
+    from underact.figures.grasp import SUMMARY_SIZE
+
+    result = simulate(HandDesign(torque_ratio=ratio), GraspObject(radius, offset), mechanics="paper")
+    fig = plt.figure(figsize=SUMMARY_SIZE, dpi=60)
+    drawing = summary_drawing(fig, result)
+    index = frame_indices(drawing.progress, 8)
+    frames = [np.asarray(f) for f in _gif_frames(drawing, index)]
+    assert len(drawing.marks) == len({e.progress for e in result.events}) > 1  # one mark per event instant
+    plt.close(fig)
+    for i, frame in zip(index, frames, strict=True):
+        alone = plt.figure(figsize=SUMMARY_SIZE, dpi=60)
+        own = summary_drawing(alone, result)
+        alone.canvas.draw()
+        background = alone.canvas.copy_from_bbox(alone.bbox)
+        artists = own.show(int(i))
+        alone.canvas.restore_region(background)
+        for artist in artists:
+            alone.draw_artist(artist)
+        assert np.array_equal(frame, np.asarray(alone.canvas.buffer_rgba())[..., :3])
+        plt.close(alone)

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import animation
+from matplotlib.artist import Artist
 from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox
 from numpy.typing import ArrayLike
@@ -106,8 +107,8 @@ def check_animation_file(path: Path | str, frames: int = FRAMES, fps: int = FPS)
     return path
 
 
-#: Pixels around the legend's box that drawing it may touch (anti-aliased edges) [px].
-_LEGEND_MARGIN = 3
+#: Pixels around an artist's box that drawing it may touch (anti-aliased edges) [px].
+_MARGIN = 3
 
 
 def _pixel_box(extent: Bbox, size: tuple[int, int], margin: int) -> tuple[slice, slice]:
@@ -124,36 +125,41 @@ def _gif_frames(drawing: SummaryDrawing, index: np.ndarray) -> list[Image.Image]
     """Each instant's frame: the fixed parts are drawn once, then only each instant's artists
     (and the legend above them) on a copy of that background.
 
-    The legend is drawn on top of the instant's curves; where the pixels it is drawn onto
-    are those of an earlier frame (no curve under it, or the same ones), the pixels that
-    drawing gave are reused instead: the same frame, without drawing the legend again.
+    An artist drawn again (the legend, the marks of the events reached: the same objects,
+    unchanged) over the pixels it was drawn onto in an earlier frame (the same curves under
+    it, or none) gives the pixels it gave then: those are reused instead of drawing it again.
     """
     fig = drawing.fig
     canvas = fig.canvas
     canvas.draw()
     background = canvas.copy_from_bbox(fig.bbox)  # type: ignore[attr-defined]
     size = canvas.get_width_height()
-    box: tuple[slice, slice] | None = None
-    legends: dict[bytes, np.ndarray] = {}  # pixels under the legend -> with the legend drawn
+    drawn_before: set[Artist] = {drawing.legend}
+    # artist -> its pixel box and, for each content of that box before it was drawn, after
+    reused: dict[Artist, tuple[tuple[slice, slice], dict[bytes, np.ndarray]]] = {}
     frames = []
     for i in index:
         artists = drawing.show(int(i))
         canvas.restore_region(background)  # type: ignore[attr-defined]
-        on_top = artists[-1] if artists and artists[-1] is drawing.legend else None
-        for artist in artists if on_top is None else artists[:-1]:
-            fig.draw_artist(artist)
-        if on_top is not None:
-            if box is None:
-                box = _pixel_box(on_top.get_window_extent(), size, _LEGEND_MARGIN)
-            under = np.asarray(canvas.buffer_rgba())[box].tobytes()  # type: ignore[attr-defined]
-            drawn = legends.get(under)
+        for artist in artists:
+            if artist not in drawn_before:
+                fig.draw_artist(artist)
+                drawn_before.add(artist)
+                continue
+            if artist not in reused:
+                reused[artist] = (_pixel_box(artist.get_window_extent(), size, _MARGIN), {})
+            box, after = reused[artist]
+            pixels = np.asarray(canvas.buffer_rgba())  # type: ignore[attr-defined]
+            under = pixels[box].tobytes()
+            drawn = after.get(under)
             if drawn is None:
-                fig.draw_artist(on_top)
-                legends[under] = np.array(np.asarray(canvas.buffer_rgba())[box])  # type: ignore[attr-defined]
+                fig.draw_artist(artist)
+                after[under] = np.array(pixels[box])
             else:
-                np.asarray(canvas.buffer_rgba())[box] = drawn  # type: ignore[attr-defined]
+                pixels[box] = drawn
         # RGB: Pillow's palette for an opaque frame is much closer than for RGBA.
-        rgba = Image.frombuffer("RGBA", size, bytes(canvas.buffer_rgba()))  # type: ignore[attr-defined]
+        # The canvas's buffer itself: convert() copies it before the next frame is drawn.
+        rgba = Image.frombuffer("RGBA", size, canvas.buffer_rgba(), "raw", "RGBA", 0, 1)  # type: ignore[attr-defined]
         frames.append(rgba.convert("RGB"))
     return frames
 

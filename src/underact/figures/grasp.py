@@ -253,11 +253,20 @@ def history_frame(ax: Axes, curves: Sequence[tuple[str, str, float]], force_limi
     return ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.03, 0.92))
 
 
+#: The event marks of a drawing, kept from one instant to the next: (progress [k1], label,
+#: top [k1/l]) -> the line and the label drawn (:func:`mark_events`).
+EventMarks = dict[tuple[float, str, float], tuple[Artist, Artist]]
+
+
 def mark_events(ax: Axes, events: Sequence[tuple[float, str]], progress: float,
-                top: float) -> list[Artist]:
+                top: float, marks: EventMarks | None = None) -> list[Artist]:
     """A vertical line and a label at each of ``events`` (progress [k1], name) reached at
     ``progress``, labels hanging from ``top`` [k1/l]; events at the same progress share one
-    line and one label (their names joined by " / ")."""
+    line and one label (their names joined by " / ").
+
+    With ``marks``, the line and label of an event drawn before and still on ``ax`` are
+    returned again, unchanged, instead of new ones; new ones are added to ``marks``.
+    """
     groups: list[tuple[float, list[str]]] = []
     for p, name in events:
         if p > progress:
@@ -268,9 +277,15 @@ def mark_events(ax: Axes, events: Sequence[tuple[float, str]], progress: float,
             groups.append((p, [name]))
     artists: list[Artist] = []
     for p, names in groups:
-        artists.append(ax.axvline(p, color="0.7", lw=0.8))
-        artists.append(ax.text(p, top, " " + " / ".join(names), rotation=90, va="top", fontsize=7,
-                               color="0.4"))
+        label = " " + " / ".join(names)
+        key = (p, label, top)
+        pair = None if marks is None else marks.get(key)
+        if pair is None or any(a.axes is not ax for a in pair):
+            pair = (ax.axvline(p, color="0.7", lw=0.8),
+                    ax.text(p, top, label, rotation=90, va="top", fontsize=7, color="0.4"))
+            if marks is not None:
+                marks[key] = pair
+        artists += pair
     return artists
 
 
@@ -285,13 +300,15 @@ def history_axes(ax: Axes, result: GraspResult) -> Legend:
                          _history_top(result), "actuator torque τ/k1 (finger 2 proximal) [rad]")
 
 
-def history_instant(ax: Axes, result: GraspResult, index: int) -> list[Artist]:
-    """Draw the forces up to trace sample ``index`` and the events reached; return the artists."""
+def history_instant(ax: Axes, result: GraspResult, index: int,
+                    marks: EventMarks | None = None) -> list[Artist]:
+    """Draw the forces up to trace sample ``index`` and the events reached (``marks``: see
+    :func:`mark_events`); return the artists."""
     i = _index(result, index)
     t = result.trace
     upto = slice(0, i + 1)
     artists = mark_events(ax, [(e.progress, e.name) for e in result.events], float(t.progress[i]),
-                          1.08 * _history_top(result))
+                          1.08 * _history_top(result), marks)
     artists += ax.plot(t.progress[upto], t.force_magnitude[upto], color="black", lw=2)
     for k, colour in enumerate(LINK_COLOURS):
         if np.any(t.normal[:, k] > 0):
@@ -343,6 +360,8 @@ class SummaryDrawing:
         #: Drawn above the instant's curves, so redrawn after them when only those are drawn.
         self.legend = self.draw_fixed()
         self.artists: list[Artist] = []
+        #: The event marks drawn, kept from one instant to the next (:func:`mark_events`).
+        self.marks: EventMarks = {}
 
     @property
     def progress(self) -> np.ndarray:
@@ -368,13 +387,21 @@ class SummaryDrawing:
     def draw_instant(self, index: int) -> list[Artist]:
         """Draw instant ``index`` on both axes; return its artists."""
         return (grasp_instant(self.grasp_ax, self.result, index, self.scale)
-                + history_instant(self.history_ax, self.result, index))
+                + history_instant(self.history_ax, self.result, index, self.marks))
 
     def show(self, index: int) -> list[Artist]:
-        """Replace the instant drawn by trace sample ``index``; return its artists, in drawing order."""
-        for artist in self.artists:
-            artist.remove()
+        """Replace the instant drawn by trace sample ``index``; return its artists, in drawing order.
+
+        The artists of the instant shown before that this one returns again (the marks of
+        the events reached by both, :attr:`marks`) stay as they were: an artist returned
+        again draws what it drew before.
+        """
+        previous = self.artists
         self.artists = self.draw_instant(index)
+        kept = set(self.artists)
+        for artist in previous:
+            if artist not in kept:
+                artist.remove()
         return sorted(self.artists, key=lambda a: a.get_zorder()) + [self.legend]
 
 

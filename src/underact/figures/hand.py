@@ -45,6 +45,7 @@ from .grasp import (
     LINK_COLOURS,
     OBJECT_STYLE,
     SUMMARY_SIZE,
+    EventMarks,
     SummaryDrawing,
     draw_arrows,
     draw_fingers,
@@ -362,9 +363,11 @@ def hand_history_axes(ax: Axes, result: HandGrasp) -> Legend:
                          _history_top(result), xlabel)
 
 
-def hand_history_instant(ax: Axes, result: HandGrasp, index: int) -> list[Artist]:
+def hand_history_instant(ax: Axes, result: HandGrasp, index: int,
+                         marks: EventMarks | None = None) -> list[Artist]:
     """Draw ``|F_Ru|`` and each loaded link's ``|F|`` against progress up to row ``index`` and the
-    events reached; return the artists. A travel (scenario 1a, phase 0) is dashed."""
+    events reached (``marks``: see :func:`underact.figures.grasp.mark_events`); return the
+    artists. A travel (scenario 1a, phase 0) is dashed."""
     rows, row = _row(result, index)
     idx, n = _columns(result), result.hand.links
     i = index % rows.shape[0]
@@ -372,7 +375,8 @@ def hand_history_instant(ax: Axes, result: HandGrasp, index: int) -> list[Artist
     total = np.hypot(*unbalanced_force(result)[: i + 1].T)
     links = np.hypot(*link_forces(result, upto).T).T  # (rows, 2n)
     colours = link_colours(n)
-    artists = mark_events(ax, result.events, float(row[idx["progress"]]), 1.08 * _history_top(result))
+    artists = mark_events(ax, result.events, float(row[idx["progress"]]), 1.08 * _history_top(result),
+                          marks)
     for phase in np.unique(upto[:, idx["phase"]]):
         sel = upto[:, idx["phase"]] == phase
         ls = "--" if phase == 0 else "-"
@@ -408,7 +412,7 @@ class HandDrawing(SummaryDrawing):
 
     def draw_instant(self, index: int) -> list[Artist]:
         return (hand_instant(self.grasp_ax, self.result, index, self.scale)
-                + hand_history_instant(self.history_ax, self.result, index))
+                + hand_history_instant(self.history_ax, self.result, index, self.marks))
 
 
 def plot_hand_grasp(result: HandGrasp, ax: Axes | Sequence[Axes] | None = None, *,
