@@ -275,3 +275,41 @@ def test_small_solve_agrees_with_lapack(n):
         assert en._solve_small(a.copy(), b.copy(), x)
         np.testing.assert_allclose(x, np.linalg.solve(a, b), rtol=1e-12, atol=1e-12)
     assert not en._solve_small(np.zeros((n, n)), np.ones(n), np.empty(n))
+
+
+def test_forward_travel_does_not_chatter_make_and_release():
+    """Scenario 1a, r 0.9, x_c 0.2575, tau_r/k_r 1.5, travel 0.09 (Fig. 13). Finger 1's distal
+    contact unloads as the object travels with tangential load on it: it leaves its cone and
+    slides. Releasing it instead (while it still sticks) made it again a hair further on,
+    about 90 times over the travel; it must slide and make at most once."""
+    tr = en.trace_grasp("1a", 0.9, 0.2575, 1.5, travel=0.09)
+    travel = tr.events[tr.events[:, 3] == 0]
+    link2 = (travel[:, 1] == 0) & (travel[:, 2] == 1)
+    assert np.sum(link2 & (travel[:, 0] == en.EV_MAKE)) <= 2
+    assert np.sum(link2 & (travel[:, 0] == en.EV_RELEASE)) <= 1
+    assert np.any(link2 & (travel[:, 0] == en.EV_SLIP))
+
+
+@pytest.mark.parametrize("scenario", ["1", "2", "1a"])
+def test_a_contact_slips_before_it_releases(scenario):
+    """A sticking contact that unloads leaves its friction cone ``|F_T| <= mu F_N`` before
+    ``F_N`` reaches 0 whenever ``F_T != 0`` (at ``F_N = 0`` the cone is a point), so each
+    release follows a slip of the same contact since it was made, at no later progress. Of
+    the grid's 48 grasps 6 (1), 9 (2) and 8 (1a) release; releasing a sticking contact, the
+    rule fails on most of them."""
+    releases = 0
+    for r in (0.3, 0.5, 0.9):
+        for x_c in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8):
+            for rho in (0.5, 1.5):
+                tr = en.trace_grasp(scenario, r, x_c, rho, travel=0.09)
+                for k, (code, f, j, phase, p) in enumerate(tr.events):
+                    if code != en.EV_RELEASE:
+                        continue
+                    releases += 1
+                    mine = (tr.events[:k, 1] == f) & (tr.events[:k, 2] == j)
+                    made = np.flatnonzero(mine & (tr.events[:k, 0] == en.EV_MAKE))
+                    since = tr.events[made[-1] + 1 if made.size else 0:k]
+                    slips = since[(since[:, 0] == en.EV_SLIP) & (since[:, 1] == f) & (since[:, 2] == j)]
+                    assert slips.size, (r, x_c, rho, p)
+                    assert np.all((slips[:, 3] < phase) | (slips[:, 4] <= p))
+    assert releases >= 5

@@ -431,25 +431,25 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
     """List the events that have happened in the state ``q``; returns their count.
 
     ``found`` rows: (event code, finger, link). A link not in contact can make
-    one; a sticking contact can release or slip; a sliding one can release.
+    one; a sticking contact can slip; a sliding one can release. A sticking
+    contact does not release: it leaves its friction cone ``|F_T| <= mu F_N``
+    before its normal force reaches zero (where the cone is a point), so every
+    state past its release (``F_N < 0``) is past its slip too, and the slip,
+    located first, is the event; it releases later as a sliding contact.
     """
     n = q.shape[1]
     k = 0
     for f in range(2):
         for j in range(n):
             if cs[f, j, _ACT] == 0.0:
-                first, second = EV_MAKE, EV_MAKE
+                ev = EV_MAKE
             elif cs[f, j, _SLIP] == 0.0:
-                first, second = EV_RELEASE, EV_SLIP
+                ev = EV_SLIP
             else:
-                first, second = EV_RELEASE, EV_RELEASE
-            if _event_value(first, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
+                ev = EV_RELEASE
+            if _event_value(ev, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
                             gj, gq) <= 0.0:
-                found[k, 0], found[k, 1], found[k, 2] = first, f, j
-                k += 1
-            elif second != first and _event_value(second, f, j, kind, sp, q, hand, cs, forces,
-                                                  base, xc, yc, mu, gj, gq) <= 0.0:
-                found[k, 0], found[k, 1], found[k, 2] = second, f, j
+                found[k, 0], found[k, 1], found[k, 2] = ev, f, j
                 k += 1
             if _event_value(EV_FOLD, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
                             gj, gq) <= 0.0:
