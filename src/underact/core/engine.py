@@ -25,8 +25,9 @@ Model (docs/model.md, "The contact engine"):
   closest point, keeping its force.
 * **Events** are located by root finding on the progress variable: a link
   reaching the object (make), a normal force falling to zero (release: lift-off
-  is an event, not a failure), a tangential force reaching the cone (slip), a
-  joint reaching its limit (fold), the object reaching the palm or base joint.
+  is an event, not a failure), a tangential force reaching the cone (slip; a
+  sticking contact slips before it can release), a joint reaching its limit
+  (fold), the object reaching the palm or base joint.
 * **Ends**: the first moment the active contacts envelop the object (largest
   angular gap between contact normals below 180 deg, Section 2.2.1); the
   maximum unbalanced force is taken over every step before it. Failures: a
