@@ -230,18 +230,18 @@ def test_chain_is_the_small_deflection_special_case():
     assert np.all(np.abs(c.max_force[differ] - 1.0) <= bound[differ] * c.max_force[differ])
 
 
-def test_a_cycling_grasp_is_not_converged_at_once_with_the_force_of_the_full_run():
-    """Scenario 1, r = 0.5, x_c = 0.7, tau_r/k_r = 0.1 cycles through make, slip, roll and
-    release at one progress with period 3 (rows). Before the cycle detection it ran to the
-    20,000-step limit and ended ``not_converged`` with max force 51.98347950886688 k1/l
-    (the value of that run); it must end the same, with the same force, within a few rows."""
+def test_a_grasp_that_cycled_at_one_progress_now_slides_on():
+    """Scenario 1, r = 0.5, x_c = 0.7, tau_r/k_r = 0.1 cycled through release, make, slip and
+    roll at one progress (period 3 rows; the cycle detection ended it ``not_converged`` at
+    once): finger 2's distal contact was released while it stuck. Slipping first, it slides on
+    and the progress no longer stalls: no progress holds more than a few rows or events.
+    (No cell of the paper's grids cycles since; the cycle detection stays as a safeguard.)"""
     tr = en.trace_grasp("1", 0.5, 0.7, 0.1)
-    assert tr.outcome == Outcome.NOT_CONVERGED
-    assert tr.max_force == 51.98347950886688
-    assert len(tr.rows) < 64
-    assert tr.events[-1, 0] == en.EV_NOT_CONVERGED
-    progress = tr.rows[:, 1]
-    assert np.all(progress[-6:] == progress[-1])  # stopped while stalled
+    _, rows_at = np.unique(tr.rows[:, 1], return_counts=True)
+    _, events_at = np.unique(tr.events[:, 4], return_counts=True)
+    assert rows_at.max() <= 3
+    assert events_at.max() <= 4
+    assert not np.any(tr.events[:, 0] == en.EV_RELEASE)
 
 
 def test_a_batch_does_not_depend_on_the_order_of_its_grasps():
