@@ -22,7 +22,12 @@ CLOSING_SAMPLES = 512
 BISECTION_STEPS = 40
 #: Bound on the round-off of a computed link-4 clearance, relative to the
 #: size of the coordinates (a few ulp: at most 4e-16 measured against
-#: 120-bit arithmetic, so a 50-fold margin).
+#: 120-bit arithmetic, so a 50-fold margin). The rounding of the angle
+#: ``psi3 + psi4`` adds about ``|psi3 + psi4| * 1.1e-16`` and is covered while
+#: link 4 has not folded (``psi4 <= pi``): a search result matters only there,
+#: since a fold before the contact decides the outcome (``fused._grasp``). At
+#: the largest torque ratios ``psi4`` passes thousands of radians after the
+#: fold, where the bound no longer holds and nothing depends on it.
 GAP_ROUNDOFF = 2e-14
 #: Clearance that :func:`_stays_clear` must prove for the rest of the closing,
 #: in units of the round-off bound ``eps`` of one computed clearance
