@@ -82,3 +82,30 @@ def test_interrupted_sweep_stops_cleanly_and_resumes_slow(faults, tmp_path, earl
     if backend == "dask" and not HAS_DASK:
         pytest.skip("dask.distributed not installed")
     _fault(faults, tmp_path, earlier, backend, sig, group, seed)
+
+
+@pytest.mark.parametrize("stopping", [True, False])
+def test_an_interrupt_lost_in_a_c_callback_is_not_printed_as_a_traceback(stopping):
+    """A signal that raises KeyboardInterrupt inside a C callback (the JIT compiler's object
+    cache calls back into Python) cannot propagate: Python reports it as "Exception ignored"
+    with a traceback. Once the stop is under way (``STOP`` set) that report is noise, and the
+    installed hook keeps it quiet; any other lost exception is still reported."""
+    import subprocess
+    import sys
+
+    code = (
+        "import ctypes\n"
+        "from underact.backends import STOP\n"
+        "from underact.cli import _signals\n"
+        "_signals.install()\n"
+        f"if {stopping}: STOP.set()\n"
+        "def callback(): raise KeyboardInterrupt\n"
+        "ctypes.CFUNCTYPE(None)(callback)()\n"
+        "print('went on')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.stdout == "went on\n"
+    if stopping:
+        assert done.stderr == ""
+    else:
+        assert "Exception ignored" in done.stderr and "KeyboardInterrupt" in done.stderr

@@ -8,6 +8,9 @@ temporary names. Inside one (a sweep, a reproduction) it raises
 between kernel batches and while waiting for workers, in case the exception
 is swallowed by a C callback), so the work in progress stops its worker
 processes and reports what is kept; further signals are ignored while it does.
+A C callback that swallows it (the JIT compiler's object cache, say) would
+have Python print it as "Exception ignored" with a traceback:
+:func:`_unraisable` keeps that one quiet, since :data:`STOP` carries the stop on.
 """
 
 from __future__ import annotations
@@ -61,10 +64,19 @@ def _watchdog() -> None:
     os._exit(EXIT_INTERRUPTED)
 
 
+def _unraisable(unraisable: sys.UnraisableHookArgs) -> None:
+    """``sys.unraisablehook``: silent for this module's KeyboardInterrupt, lost in a C callback
+    once :data:`STOP` is set (the stop goes on from there); the default hook otherwise."""
+    if isinstance(unraisable.exc_value, KeyboardInterrupt) and STOP.is_set():
+        return
+    sys.__unraisablehook__(unraisable)
+
+
 def install() -> None:
     """Handle SIGINT and SIGTERM as described in the module docstring."""
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _handler)
+    sys.unraisablehook = _unraisable
 
 
 @contextmanager
