@@ -56,8 +56,16 @@ def _link4_gap(x: float, y: float, r: float, psi3: float, psi4: float) -> tuple[
 def _gap_at(x: float, y: float, r: float, jx: float, jy: float, dx: float,
             dy: float) -> tuple[float, float]:
     """:func:`_link4_gap` from joint 3 ``(jx, jy)`` and link 4's direction ``(dx, dy)``."""
+    ex, ey, s = _offset(x, y, jx, jy, dx, dy)
+    return np.hypot(ex, ey) - r, s
+
+
+@numba.njit(cache=True)
+def _offset(x: float, y: float, jx: float, jy: float, dx: float,
+            dy: float) -> tuple[float, float, float]:
+    """The object centre's offset [l] from link 4's closest point and that point's parameter."""
     s = min(max((x - jx) * dx + (y - jy) * dy, 0.0), 1.0)
-    return np.hypot(x - jx - s * dx, y - jy - s * dy) - r, s
+    return x - jx - s * dx, y - jy - s * dy, s
 
 
 @numba.njit(cache=True)
@@ -68,10 +76,8 @@ def _link4_inside(x: float, y: float, r: float, psi3: float,
     The same sign as ``_link4_gap(...)[0] < 0.0``, from the squared distance
     where it is clear (:data:`SIGN_MARGIN`), else from the clearance itself.
     """
-    jx, jy = np.cos(psi3), np.sin(psi3)
-    dx, dy = np.cos(psi3 + psi4), np.sin(psi3 + psi4)
-    s = min(max((x - jx) * dx + (y - jy) * dy, 0.0), 1.0)
-    ex, ey = x - jx - s * dx, y - jy - s * dy
+    ex, ey, s = _offset(x, y, np.cos(psi3), np.sin(psi3), np.cos(psi3 + psi4),
+                        np.sin(psi3 + psi4))
     q, rr = ex * ex + ey * ey, r * r
     if q < rr * (1.0 - SIGN_MARGIN):
         return True, s
