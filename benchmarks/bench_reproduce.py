@@ -12,7 +12,9 @@ run to its end (``at s``) and its own time in the main process (``step s``;
 figures drawn by worker processes finish while other steps run, so their
 steps take no time of their own here), then the import of the package, the
 whole run, and the CPU time of the process and its workers (``cpu s``). The
-run is the one of the README's first command, less the interpreter start.
+run is the one of the README's first command, less the interpreter start
+(the process is set up as the console script sets it up:
+:func:`underact.cli.set_process_defaults`).
 """
 
 from __future__ import annotations
@@ -31,6 +33,9 @@ from typing import Any
 
 def run_case(out: str, quick: bool) -> dict[str, Any]:
     """One timed run into ``out`` (runs in the child process)."""
+    from underact.cli import set_process_defaults
+
+    set_process_defaults()  # as the console script, before NumPy loads
     start = time.perf_counter()
     from underact.paper import pipeline
 

@@ -90,3 +90,27 @@ def test_a_command_imports_only_its_module():
     assert "imported: []" in out
     out = _console(["--help"], report=heavy)
     assert "reproduce" in out and "imported: []" in out
+
+
+def test_the_console_script_sets_one_blas_thread_before_numpy_loads():
+    """BLAS reads its thread count when NumPy is first imported, so the console script sets it
+    first (``import underact`` imports no NumPy); a value the user set is kept."""
+    code = (
+        "import os, sys\n"
+        "sys.argv = ['underact', '--version']\n"
+        "import underact, underact.cli\n"
+        "print('numpy before:', 'numpy' in sys.modules)\n"
+        "try:\n"
+        "    underact.cli.main()\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "print('blas:', os.environ.get('OPENBLAS_NUM_THREADS'), os.environ.get('MPLBACKEND'))\n"
+    )
+    env = {k: v for k, v in ENV.items() if k not in ("OPENBLAS_NUM_THREADS", "MPLBACKEND")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         timeout=120, check=True).stdout
+    assert "numpy before: False" in out and "blas: 1 Agg" in out
+    env["OPENBLAS_NUM_THREADS"] = "2"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         timeout=120, check=True).stdout
+    assert "blas: 2 Agg" in out

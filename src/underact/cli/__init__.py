@@ -11,19 +11,31 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["app", "main"]
+__all__ = ["PROCESS_DEFAULTS", "app", "main", "set_process_defaults"]
+
+#: Environment of a command-line run, each unless the user set it: matplotlib's file
+#: backend (the command line draws into files; the library leaves the backend alone,
+#: so a notebook keeps its own), and one thread for BLAS. underact runs its parallel
+#: work in processes, one per core; a BLAS thread pool beside them only competes for
+#: the same cores, and OpenBLAS's threads spin for a while after each use and start
+#: again after every fork of a worker (as Dask does for its workers).
+PROCESS_DEFAULTS = {"MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def set_process_defaults() -> None:
+    """Set :data:`PROCESS_DEFAULTS` in ``os.environ`` where unset. BLAS reads its thread
+    count when NumPy is first imported: call this before (``import underact`` does not
+    import NumPy)."""
+    import os
+
+    for name, value in PROCESS_DEFAULTS.items():
+        os.environ.setdefault(name, value)
 
 
 def main() -> None:
-    """Console-script entry point.
-
-    The command line draws into files: it picks matplotlib's file backend
-    unless the user chose one (the library itself leaves the backend alone,
-    so a notebook keeps its own).
-    """
-    import os
-
-    os.environ.setdefault("MPLBACKEND", "Agg")
+    """Console-script entry point: :func:`set_process_defaults`, the signal handling, then
+    the command."""
+    set_process_defaults()
     from ._signals import install
 
     install()
