@@ -14,7 +14,7 @@ from underact.cli import app
 from underact.io import read_dataset, write_dataset
 from underact.paper.claims import CHECKS
 from underact.paper.pipeline import (
-    DRAWING_GC_THRESHOLD,
+    BULK_GC_THRESHOLD,
     FIGURES,
     PAPER_OPTIONS,
     QUALITY_FIGURES,
@@ -23,8 +23,8 @@ from underact.paper.pipeline import (
     VARIANTS,
     FigureInputs,
     SweepRequest,
+    bulk_gc,
     cached,
-    drawing_gc,
     figure,
     grids,
     pick_cases,
@@ -213,16 +213,16 @@ def test_interrupted_reproduce_then_rerun(faults, quick_run, tmp_path, seed):
     _interrupted_reproduce(faults, quick_run, tmp_path, seed, rerun=True)
 
 
-def test_drawing_gc_leaves_the_collector_as_it_was():
+def test_bulk_gc_leaves_the_collector_as_it_was():
     threshold, frozen = gc.get_threshold(), gc.get_freeze_count()
-    with drawing_gc():
-        assert gc.get_threshold()[0] >= DRAWING_GC_THRESHOLD
+    with bulk_gc():
+        assert gc.get_threshold()[0] >= BULK_GC_THRESHOLD
         assert gc.get_freeze_count() > 0  # the objects alive before are left out
     assert (gc.get_threshold(), gc.get_freeze_count()) == (threshold, frozen)
     gc.freeze()  # a caller's frozen objects stay frozen
     try:
         count = gc.get_freeze_count()
-        with drawing_gc():
+        with bulk_gc():
             pass
         assert gc.get_freeze_count() == count
     finally:

@@ -354,26 +354,28 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
     return makers[stem]()
 
 
-#: Garbage collection of the objects a drawing makes: a collection of the youngest
-#: generation after this many allocations (Python's default is 700).
-DRAWING_GC_THRESHOLD = 10_000
+#: Garbage collection of the objects a run or a drawing makes: a collection of the
+#: youngest generation after this many allocations (Python's default is 700).
+BULK_GC_THRESHOLD = 10_000
 
 
 @contextmanager
-def drawing_gc() -> Iterator[None]:
-    """Garbage collection while a figure or an animation is drawn: the objects alive
-    before it (in a figure worker, those inherited from the main process: sweeps, quality,
-    compiled kernels) are left out (:func:`gc.freeze`), and the young generation is
-    collected after :data:`DRAWING_GC_THRESHOLD` allocations.
+def bulk_gc() -> Iterator[None]:
+    """Garbage collection while :func:`reproduce` runs, and while a figure or an animation
+    is drawn: the objects alive before it (the imported libraries; in a figure worker,
+    those inherited from the main process: sweeps, quality, compiled kernels) are left out
+    (:func:`gc.freeze`), and the young generation is collected after
+    :data:`BULK_GC_THRESHOLD` allocations.
 
-    Drawing makes many short-lived matplotlib objects; each full collection they trigger
-    would otherwise walk every older object again. What is drawn does not depend on it.
+    Datasets and drawings make many short-lived objects; each full collection they
+    trigger would otherwise walk every older object again (in the main process of a
+    reproduce run that was 0.25 s of CPU in three collections). No result depends on it.
     """
     threshold = gc.get_threshold()
     freeze = gc.get_freeze_count() == 0  # else the caller's frozen objects stay frozen
     if freeze:
         gc.freeze()
-    gc.set_threshold(max(DRAWING_GC_THRESHOLD, threshold[0]), *threshold[1:])
+    gc.set_threshold(max(BULK_GC_THRESHOLD, threshold[0]), *threshold[1:])
     try:
         yield
     finally:
@@ -386,7 +388,7 @@ def render_figure(stem: str, inputs: FigureInputs, out: Path) -> list[Path]:
     """Draw one figure and write it as PNG and SVG into ``out``: a pure task."""
     from ..figures import save_figure
 
-    with drawing_gc():
+    with bulk_gc():
         return save_figure(figure(stem, inputs), out, stem)
 
 
@@ -400,7 +402,7 @@ def render_animation(case: GalleryCase, grasp: GraspResult, out: Path) -> list[P
     ``out``: a pure task."""
     from ..figures.animation import animate_grasp
 
-    with drawing_gc():
+    with bulk_gc():
         return [animate_grasp(grasp, animation_file(out, case.outcome), frames=ANIMATION_FRAMES,
                               dpi=ANIMATION_DPI)]
 
@@ -517,9 +519,16 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     -------
     ReproduceOutput
     """
+    with bulk_gc():
+        return _reproduce(out, quick, jobs, progress,
+                          {"mechanics": check_option("mechanics", mechanics), **dict(options or {})})
+
+
+def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool,
+               options: Mapping[str, Any]) -> ReproduceOutput:
+    """:func:`reproduce`'s run."""
     from .report import write_report
 
-    options = {"mechanics": check_option("mechanics", mechanics), **dict(options or {})}
     start = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
