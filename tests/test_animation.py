@@ -48,7 +48,9 @@ def test_gif_has_the_frames_asked_for(rendered):
 
 
 def test_last_frame_is_the_still_plot(rendered):
-    """GIF palettes round colours a little: the last frame matches the PNG to within that, the first does not."""
+    """The GIF's palette rounds colours a little (one octree palette for every frame: each
+    channel about one level in 255, none by more than 32): the last frame matches the PNG to
+    within that, the first does not."""
     still = rgb(Image.open(rendered / "still.png"))
     with Image.open(rendered / "grasp.gif") as gif:
         gif.seek(0)
@@ -57,7 +59,7 @@ def test_last_frame_is_the_still_plot(rendered):
         last = rgb(gif)
     assert last.shape == still.shape
     mean, off = difference(last, still)
-    assert mean < 0.5 and off < 0.001  # measured: 0.04 and 0.0001
+    assert mean < 2.0 and off < 0.001  # measured: 1.1 and 0 (a median-cut palette per frame: 0.04, 0.0001)
     mean0, off0 = difference(first, still)
     assert off0 > 0.01  # the open hand at the start is another picture (measured: 0.019)
 
