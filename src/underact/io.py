@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 import xarray as xr
-import zarr
 
 from . import __version__
 from .errors import InvalidParameterError, ResultFileError
@@ -217,6 +216,8 @@ def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
 
 def _check_zarr(path: Path) -> None:
     """Refuse a Zarr folder that is not a complete result: partial, chunk-missing, foreign."""
+    import zarr
+
     try:
         group = zarr.open_group(str(path), mode="r", zarr_format=2)
     except Exception as exc:  # zarr raises several types for a damaged hierarchy

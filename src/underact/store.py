@@ -26,7 +26,6 @@ from typing import Any, cast
 
 import numpy as np
 import xarray as xr
-import zarr
 
 from . import __version__
 from .errors import ResultFileError
@@ -95,6 +94,8 @@ def create(path: Path, schema: xr.Dataset, sizes: Mapping[str, int], coords: Map
     request : what the store is made for (:func:`request_record`).
     n_chunks : number of chunks (tasks) to write.
     """
+    import zarr
+
     _remove(path)
     xr.Dataset(coords=dict(coords)).to_zarr(path, mode="w", zarr_format=2, consolidated=False)
     group = zarr.open_group(str(path), mode="r+", zarr_format=2)
@@ -113,6 +114,8 @@ def create(path: Path, schema: xr.Dataset, sizes: Mapping[str, int], coords: Map
 
 def write_region(path: str | Path, region: Mapping[str, slice], ds: xr.Dataset) -> None:
     """Write every data variable of ``ds`` into its region of the store (a pure task's output)."""
+    import zarr
+
     with zarr.config.set({"array.write_empty_chunks": True}):
         group = zarr.open_group(str(path), mode="r+", zarr_format=2)
         for name, var in ds.data_vars.items():
@@ -132,6 +135,8 @@ def mark_done(path: str | Path, index: int) -> None:
 
 def done(path: Path) -> set[int]:
     """Indices of the chunks recorded complete (all, once the store is marked complete)."""
+    import zarr
+
     folder = path / MARKERS
     if folder.is_dir():
         return {int(p) for p in os.listdir(folder) if p.isdigit()}
@@ -143,6 +148,8 @@ def _attributes(path: Path) -> dict[str, Any]:
     if path.suffix == ".nc":
         with xr.open_dataset(path, engine="h5netcdf") as ds:
             return _decode_attrs(ds.attrs)
+    import zarr
+
     return dict(zarr.open_group(str(path), mode="r", zarr_format=2).attrs.asdict())
 
 
@@ -211,6 +218,8 @@ def finalize(path: Path, out: Path) -> None:
     ResultFileError
         If some chunk is not recorded complete.
     """
+    import zarr
+
     group = zarr.open_group(str(path), mode="r+", zarr_format=2)
     total, finished = int(cast(int, group.attrs[STORE_ATTR])), len(done(path))
     if finished < total:

@@ -23,11 +23,10 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import xarray as xr
-import zarr
 from numpy.typing import ArrayLike, NDArray
 from tqdm.auto import tqdm
 
@@ -56,7 +55,8 @@ from .parameters import dollar_howe_2011 as dh
 from .validation import BACKENDS, MAX_STORE_GRASPS, PARAMETERS, check_sweep, parse_grid
 from .validation import sweep_values as _grid
 
-__all__ = ["BACKENDS", "PARAMETERS", "parse_grid", "sweep"]
+if TYPE_CHECKING:  # zarr is imported where a store is read or written
+    import zarr
 
 __all__ = ["BACKENDS", "Backend", "Chunk", "Plan", "SweepSummary", "parse_grid", "plan", "sweep",
            "sweep_to_file"]
@@ -608,11 +608,15 @@ def _ranges_pass(path: Path, p: Plan) -> None:
 
     Holds one chunk and one chunk-column of run lengths (a chunk without ``x_c``).
     """
+    import zarr
+
     with zarr.config.set({"array.write_empty_chunks": True}):
         _join_ranges(zarr.open_group(str(path), mode="r+", zarr_format=2), p)
 
 
 def _join_ranges(group: zarr.Group, p: Plan) -> None:
+    import zarr
+
     outcome = cast(zarr.Array, group["outcome"])
     a = p.dims.index("x_c")
     x_c = p.axes["x_c"]
