@@ -11,10 +11,10 @@ Rows: each step the progress bar counts, with the time from the start of the
 run to its end (``at s``) and its own time in the main process (``step s``;
 figures drawn by worker processes finish while other steps run, so their
 steps take no time of their own here), then the import of the package, the
-whole run, and the CPU time of the process and its workers (``cpu s``). The
-run is the one of the README's first command, less the interpreter start
-(the process is set up as the console script sets it up:
-:func:`underact.cli.set_process_defaults`).
+whole run, the whole process (interpreter start, import, run and exit: what
+the command takes), and the CPU time of the process and its workers
+(``cpu s``). The run is the one of the README's first command (the process
+set up as the console script sets it up: :func:`underact.cli.set_process_defaults`).
 """
 
 from __future__ import annotations
@@ -59,11 +59,14 @@ def run_case(out: str, quick: bool) -> dict[str, Any]:
 
 
 def measure(quick: bool) -> dict[str, Any]:
-    """:func:`run_case` in a fresh interpreter and a fresh folder."""
+    """:func:`run_case` in a fresh interpreter and a fresh folder; ``process``: that
+    interpreter's wall time, from its start to its exit."""
     with tempfile.TemporaryDirectory() as out:
         args = [sys.executable, __file__, "--case", out] + (["--quick"] if quick else [])
+        start = time.perf_counter()
         done = subprocess.run(args, check=True, capture_output=True, text=True)
-    return json.loads(done.stdout)
+        process = time.perf_counter() - start
+    return {**json.loads(done.stdout), "process": process}
 
 
 def main() -> None:
@@ -84,8 +87,10 @@ def main() -> None:
             print(f"{name:<28} {at:>7.2f} {own:>7.2f}")
     print(f"{'import underact':<28} {'':>7} {best['import']:>7.2f}")
     print(f"{'reproduce' + (' --quick' if args.quick else ''):<28} {'':>7} {best['run']:>7.2f}")
+    print(f"{'whole process':<28} {'':>7} {best['process']:>7.2f}")
     print(f"{'cpu s (with workers)':<28} {'':>7} {best['cpu']:>7.2f}")
-    print("runs: " + ", ".join(f"{m['run']:.2f}" for m in runs) + " s")
+    print("runs: " + ", ".join(f"{m['run']:.2f}" for m in runs) + " s; whole processes: "
+          + ", ".join(f"{m['process']:.2f}" for m in runs) + " s")
 
 
 if __name__ == "__main__":
