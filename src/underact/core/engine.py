@@ -54,7 +54,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import geometry as geo
 from . import shapes
 from .analytic.chain import REST1, REST2, BatchResult
-from .kinematics import joints_scalar, point_jacobian_scalar
+from .kinematics import point_jacobian_scalar
 from .options import check_option
 from .outcomes import Outcome
 
@@ -62,7 +62,7 @@ from .outcomes import Outcome
 #: functions allocate nothing (every array comes from :class:`Scratch`, made once
 #: per batch) and keep no array beyond the call, so counting the references of
 #: every array view they make and pass would only cost time (about half of it).
-kernel = numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # a private option
+kernel = numba.njit(cache=True, _nrt=False, error_model="numpy")  # type: ignore[call-overload]  # a private option
 
 Array = NDArray[np.float64]
 
@@ -99,6 +99,11 @@ SCENARIO_CODES = {"1": 0, "1a": 1, "2": 2, "2b": 3}
 _ACT, _U, _AX, _AY, _MX, _MY, _SLIP = range(7)
 # Hand columns (per finger and link).
 _LEN, _REST, _STIFF, _RATIO = range(4)
+# Geometry-cache columns (per finger; row i: joint i, and link i for i < n): joint
+# position; the joint angle the row was computed at (the key); link direction (cos,
+# sin of its absolute angle); the link's clearance from the object, its closest
+# point's distance from the joint, and the object position they are for.
+_JX, _JY, _KEY, _COS, _SIN, _GAP, _GU, _GCX, _GCY = range(9)
 
 #: Event codes of a recorded trace.
 EV_START, EV_MAKE, EV_RELEASE, EV_SLIP, EV_STICK, EV_ROLL, EV_ENVELOPED, EV_TIP, EV_FOLD, \
@@ -147,17 +152,14 @@ class Work(NamedTuple):
     step: Array  #: (n,) Newton step
     r0: Array  #: (n,)
     qs: Array  #: (n,) Newton start
-    joints: Array  #: (n + 1, 2) joint positions (the residual's)
     jac: Array  #: (2, n) point Jacobian
-    gj: Array  #: (2, n + 1, 2) joint positions of each finger for the geometry ...
-    gq: Array  #: (2, n) ... at these joint angles (:func:`_finger_joints`)
+    geom: Array  #: (2, n + 1, 9) each finger's geometry cache (:func:`_finger_joints`)
 
 
 @numba.njit(cache=True)
 def _work(n: int) -> Work:
     return Work(np.empty(n), np.empty((n, n)), np.empty(n), np.empty(n), np.empty(n),
-                np.empty((n + 1, 2)), np.empty((2, n)), np.empty((2, n + 1, 2)),
-                np.full((2, n), np.nan))
+                np.empty((2, n)), np.full((2, n + 1, 9), np.nan))
 
 
 def actuation_end(rest_distal: ArrayLike, torque_ratio: ArrayLike) -> Array:
@@ -183,7 +185,8 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
     (finger frame) for each active contact, zeros otherwise. ``jm`` gets the
     residual's Jacobian ``-K - sum (J^T dF/dq + (dJ^T/dq) F)`` with
     ``dF/dq = k_s D J``, ``D`` the identity for a sticking contact and
-    ``(m - s mu t) m^T`` for one sliding in direction ``s``.
+    ``(m - s mu t) m^T`` for one sliding in direction ``s``. ``joints`` is the
+    finger's geometry cache (:func:`_finger_joints`), filled at ``q`` on the way.
     """
     n = q.shape[0]
     for i in range(n):
@@ -191,21 +194,24 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
         for k in range(n):
             jm[i, k] = 0.0
         jm[i, i] = -hand[i, _STIFF]
-    # the joints as kinematics.joints_scalar, link by link, each link's direction
-    # used again for its contact
+    # the geometry as _fill_geometry, link by link, each link's direction used
+    # again for its contact
     theta = 0.0
-    joints[0, 0] = joints[0, 1] = 0.0
+    joints[0, _JX] = joints[0, _JY] = 0.0
     for j in range(n):
         theta += q[j]
         c, s = np.cos(theta), np.sin(theta)
-        joints[j + 1, 0] = joints[j, 0] + hand[j, _LEN] * c
-        joints[j + 1, 1] = joints[j, 1] + hand[j, _LEN] * s
+        joints[j + 1, _JX] = joints[j, _JX] + hand[j, _LEN] * c
+        joints[j + 1, _JY] = joints[j, _JY] + hand[j, _LEN] * s
+        joints[j, _COS], joints[j, _SIN] = c, s
+        joints[j, _KEY] = q[j]
+        joints[j, _GCY] = np.nan
         if cs[j, _ACT] == 0.0:
             forces[j, 0] = forces[j, 1] = forces[j, 2] = forces[j, 3] = 0.0
             continue
         u = cs[j, _U]
-        px = joints[j, 0] + u * c
-        py = joints[j, 1] + u * s
+        px = joints[j, _JX] + u * c
+        py = joints[j, _JY] + u * s
         mx, my = cs[j, _MX], cs[j, _MY]
         dx, dy = px - (cfx + cs[j, _AX]), py - (cfy + cs[j, _AY])
         fn = -k_s * (dx * mx + dy * my)
@@ -232,7 +238,7 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
                 jm[i, k] -= k_s * (jac[0, i] * dfx + jac[1, i] * dfy)
                 # the Jacobian's own change: d(z x (P - J_i))/dq_k . F = -(P - J_max(i,k)) . F
                 m = max(i, k)
-                jm[i, k] += (px - joints[m, 0]) * fx + (py - joints[m, 1]) * fy
+                jm[i, k] += (px - joints[m, _JX]) * fx + (py - joints[m, _JY]) * fy
 
 
 @kernel
@@ -276,14 +282,15 @@ def _solve_small(a: Array, b: Array, x: Array) -> bool:
 
 @kernel
 def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
-                  k_s: float, mu: float, forces: Array, work: Work) -> bool:
+                  k_s: float, mu: float, forces: Array, work: Work, geom: Array) -> bool:
     """Equilibrium joint angles of one finger, in place from the guess ``q``.
 
     Without contacts the joints move freely, ``q = phi + tau ratio / k``
     (Section 2.1.1, with the sign of OPEN-QUESTIONS 1). Otherwise Newton with
     the Jacobian of :func:`_finger_residual` and backtracking; converged when
     every torque residual is below ``NEWTON_TOL`` times the torque scale.
-    Fills ``forces`` (see :func:`_finger_residual`).
+    Fills ``forces`` (see :func:`_finger_residual`) and, unless the finger is
+    free, its geometry cache ``geom`` at the solution.
     """
     n = q.shape[0]
     res, jm, step = work.res, work.jm, work.step
@@ -297,7 +304,7 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
             forces[i, 0] = forces[i, 1] = forces[i, 2] = forces[i, 3] = 0.0
         return True
     scale = 1.0 + abs(tau) * max(1.0, abs(hand[n - 1, _RATIO]))
-    _finger_residual(q, tau, hand, cs, cfx, cfy, k_s, mu, work.joints, work.jac, res, forces, jm)
+    _finger_residual(q, tau, hand, cs, cfx, cfy, k_s, mu, geom, work.jac, res, forces, jm)
     norm = 0.0
     for i in range(n):
         norm = max(norm, abs(res[i]))
@@ -314,8 +321,8 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
         for _ in range(12):
             for i in range(n):
                 q[i] = work.qs[i] + lam * step[i]
-            _finger_residual(q, tau, hand, cs, cfx, cfy, k_s, mu, work.joints, work.jac, res,
-                             forces, jm)
+            _finger_residual(q, tau, hand, cs, cfx, cfy, k_s, mu, geom, work.jac, res, forces,
+                             jm)
             new = 0.0
             for i in range(n):
                 new = max(new, abs(res[i]))
@@ -368,47 +375,72 @@ def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
         if only >= 0 and f != only:
             continue
         cfx = base[f, 1] * (xc - base[f, 0])
-        if not _solve_finger(q[f], tau[f], hand[f], cs[f], cfx, yc, k_s, mu, forces[f], w):
+        if not _solve_finger(q[f], tau[f], hand[f], cs[f], cfx, yc, k_s, mu, forces[f], w,
+                             w.geom[f]):
             ok = False
     return ok, yc
 
 
-@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
-def _finger_joints(q: Array, hand: Array, joints: Array, key: Array) -> None:
-    """Joint positions of a finger at ``q`` into ``joints``, unless they are there already.
+@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+def _fill_geometry(q: Array, hand: Array, geom: Array) -> None:
+    """A finger's geometry cache ``geom`` (columns ``_JX`` ...) at ``q``: joint positions as
+    :func:`~underact.core.kinematics.joints_scalar` (the same arithmetic), link
+    directions, the key ``q``; no link gap yet."""
+    theta = 0.0
+    geom[0, _JX] = geom[0, _JY] = 0.0
+    for j in range(q.shape[0]):
+        theta += q[j]
+        c, s = np.cos(theta), np.sin(theta)
+        geom[j + 1, _JX] = geom[j, _JX] + hand[j, _LEN] * c
+        geom[j + 1, _JY] = geom[j, _JY] + hand[j, _LEN] * s
+        geom[j, _COS], geom[j, _SIN] = c, s
+        geom[j, _KEY] = q[j]
+        geom[j, _GCY] = np.nan
 
-    ``key`` holds the angles ``joints`` was computed at: the gap, event and
-    contact functions ask for the same state's geometry many times.
+
+@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+def _finger_joints(q: Array, hand: Array, geom: Array) -> None:
+    """A finger's geometry at ``q`` into its cache ``geom`` (``(n + 1, 9)``), unless it is there already.
+
+    Columns ``_JX, _JY``: joint positions [l]; ``_KEY``: the joint angles they
+    are for [rad]; ``_COS, _SIN``: each link's direction; ``_GAP, _GU``: a link's
+    clearance and closest point (:func:`_link_gap`) for the object at ``_GCX,
+    _GCY``. The gap, event and contact functions ask for the same state's
+    geometry many times, and the residual (:func:`_finger_residual`) leaves its
+    solution's there.
     """
     for i in range(q.shape[0]):
-        if key[i] != q[i]:
-            joints_scalar(q, hand[:, _LEN], joints)
-            for k in range(q.shape[0]):
-                key[k] = q[k]
+        if geom[i, _KEY] != q[i]:
+            _fill_geometry(q, hand, geom)
             return
 
 
-@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
+@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
 def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, cfy: float,
-              joints: Array, key: Array) -> tuple[float, float]:
+              geom: Array) -> tuple[float, float]:
     """Clearance [l] of link ``j`` of a finger from the object and the closest point's distance from its joint [l].
 
-    ``joints`` and ``key``: the finger's geometry cache (:func:`_finger_joints`).
+    ``geom``: the finger's geometry cache (:func:`_finger_joints`), which keeps
+    the answer for the object at ``(cfx, cfy)`` (the shape is the grasp's).
     """
-    _finger_joints(q, hand, joints, key)
-    g, u = shapes.segment_gap(kind, sp, cfx, cfy, joints[j, 0], joints[j, 1], joints[j + 1, 0],
-                              joints[j + 1, 1])
-    return g, u * hand[j, _LEN]
+    _finger_joints(q, hand, geom)
+    if geom[j, _GCY] == cfy and geom[j, _GCX] == cfx:
+        return geom[j, _GAP], geom[j, _GU]
+    g, u = shapes.segment_gap(kind, sp, cfx, cfy, geom[j, _JX], geom[j, _JY], geom[j + 1, _JX],
+                              geom[j + 1, _JY])
+    u *= hand[j, _LEN]
+    geom[j, _GAP], geom[j, _GU], geom[j, _GCX], geom[j, _GCY] = g, u, cfx, cfy
+    return g, u
 
 
-@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
+@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
 def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
                  forces: Array, base: Array, xc: float, yc: float, mu: float,
-                 gj: Array, gq: Array) -> float:
+                 geom: Array) -> float:
     """Value of an event function: positive before the event, <= 0 once it happened."""
     cfx = base[f, 1] * (xc - base[f, 0])
     if ev == EV_MAKE:
-        return _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, gj[f], gq[f])[0] + GAP_EPS
+        return _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, geom[f])[0] + GAP_EPS
     if ev == EV_RELEASE:
         return forces[f, j, 0] + FORCE_EPS
     if ev == EV_SLIP:
@@ -427,7 +459,7 @@ def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: 
 
 @kernel
 def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, forces: Array,
-            base: Array, xc: float, yc: float, mu: float, gj: Array, gq: Array,
+            base: Array, xc: float, yc: float, mu: float, geom: Array,
             found: Array) -> int:
     """List the events that have happened in the state ``q``; returns their count.
 
@@ -449,39 +481,36 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
             else:
                 ev = EV_RELEASE
             if _event_value(ev, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
-                            gj, gq) <= 0.0:
+                            geom) <= 0.0:
                 found[k, 0], found[k, 1], found[k, 2] = ev, f, j
                 k += 1
             if _event_value(EV_FOLD, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
-                            gj, gq) <= 0.0:
+                            geom) <= 0.0:
                 found[k, 0], found[k, 1], found[k, 2] = EV_FOLD, f, j
                 k += 1
         for j in range(2 if phase == 0 else 1):
             if _event_value(EV_BASE, f, j, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
-                            gj, gq) <= 0.0:
+                            geom) <= 0.0:
                 found[k, 0], found[k, 1], found[k, 2] = EV_BASE, f, j
                 k += 1
     return k
 
 
-@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
+@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
 def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, cfx: float,
-                   cfy: float, gj: Array, gq: Array) -> tuple[float, float, float]:
+                   cfy: float, geom: Array) -> tuple[float, float, float]:
     """The point of link ``j`` of finger ``f`` closest to the object (finger frame) and its distance from the joint [l]."""
-    joints = gj[f]
-    _, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, cfy, joints, gq[f])
-    theta = 0.0
-    for i in range(j + 1):
-        theta += q[f, i]
-    return joints[j, 0] + u * np.cos(theta), joints[j, 1] + u * np.sin(theta), u
+    g = geom[f]
+    _, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, cfy, g)
+    return g[j, _JX] + u * g[j, _COS], g[j, _JY] + u * g[j, _SIN], u
 
 
 @kernel
 def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
-                  base: Array, xc: float, yc: float, gj: Array, gq: Array) -> None:
+                  base: Array, xc: float, yc: float, geom: Array) -> None:
     """Activate a sticking contact on link ``j`` of finger ``f`` at its closest point."""
     cfx = base[f, 1] * (xc - base[f, 0])
-    px, py, u = _closest_point(kind, sp, q, hand, f, j, cfx, yc, gj, gq)
+    px, py, u = _closest_point(kind, sp, q, hand, f, j, cfx, yc, geom)
     ax, ay = shapes.project(kind, sp[f], cfx, yc, px, py)
     mx, my = shapes.outward_normal(kind, sp[f], cfx, yc, px, py)
     cs[f, j, _ACT] = 1.0
@@ -494,7 +523,7 @@ def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, c
 @kernel
 def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forces: Array,
                     base: Array, xc: float, yc: float, k_s: float, mu: float,
-                    gj: Array, gq: Array) -> int:
+                    geom: Array) -> int:
     """After an accepted step: slide sliding anchors onto the cone, re-stick, roll.
 
     Returns a code of what changed (0 nothing, else the last EV_* applied).
@@ -503,17 +532,15 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
     n = q.shape[1]
     for f in range(2):
         cfx = base[f, 1] * (xc - base[f, 0])
-        joints = gj[f]
-        _finger_joints(q[f], hand[f], joints, gq[f])
-        theta = 0.0
+        g = geom[f]
+        _finger_joints(q[f], hand[f], g)
         for j in range(n):
-            theta += q[f, j]
             if cs[f, j, _ACT] == 0.0:
                 continue
             mx, my = cs[f, j, _MX], cs[f, j, _MY]
             u = cs[f, j, _U]
-            px = joints[j, 0] + u * np.cos(theta)
-            py = joints[j, 1] + u * np.sin(theta)
+            px = g[j, _JX] + u * g[j, _COS]
+            py = g[j, _JY] + u * g[j, _SIN]
             slip = cs[f, j, _SLIP]
             if slip != 0.0:
                 dx, dy = px - (cfx + cs[f, j, _AX]), py - (yc + cs[f, j, _AY])
@@ -532,12 +559,12 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
                     dn = (ax - bx) * nx + (ay - by) * ny
                     cs[f, j, _AX], cs[f, j, _AY] = bx + dn * nx, by + dn * ny
                     cs[f, j, _MX], cs[f, j, _MY] = nx, ny
-            g, uc = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, joints, gq[f])
+            _, uc = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, g)
             if abs(uc - u) > ROLL_TOLERANCE:
                 # the contact rolled along the link: new material point, same force
                 fx, fy = forces[f, j, 2], forces[f, j, 3]
-                cx_ = joints[j, 0] + uc * np.cos(theta)
-                cy_ = joints[j, 1] + uc * np.sin(theta)
+                cx_ = g[j, _JX] + uc * g[j, _COS]
+                cy_ = g[j, _JY] + uc * g[j, _SIN]
                 nx, ny = shapes.outward_normal(kind, sp[f], cfx, yc, cx_, cy_)
                 cs[f, j, _U] = uc
                 cs[f, j, _AX] = cx_ - fx / k_s - cfx
@@ -549,7 +576,7 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
 
 @kernel
 def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Array, xc: float,
-              yc: float, gj: Array, gq: Array, ang: Array) -> bool:
+              yc: float, geom: Array, ang: Array) -> bool:
     """Whether the active contacts envelop the object (Section 2.2.1; OPEN-QUESTIONS 5).
 
     Each contact's direction is from the object centre to the closest point of
@@ -570,7 +597,7 @@ def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Arra
         for j in range(cs.shape[1]):
             if cs[f, j, _ACT] == 0.0:
                 continue
-            px, py, _ = _closest_point(kind, sp, q, hand, f, j, cfx, yc, gj, gq)
+            px, py, _ = _closest_point(kind, sp, q, hand, f, j, cfx, yc, geom)
             nx, ny = shapes.outward_normal(kind, sp[f], cfx, yc, px, py)
             # insertion into the sorted ang[:k] (``ang`` is a scratch row of 2 n)
             a = np.arctan2(ny, base[f, 1] * nx)
@@ -690,8 +717,7 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
             q_mid[f, i] = q_lo[f, i] + t * (q_hi[f, i] - q_lo[f, i])
         _, ycm = _solve_state(scenario, phase, mid, travel, yc0, s_start1, s_hold, xc, hand, base,
                               cs, q_mid, k_s, mu, tau, forces, w, f)
-        vm = _event_value(ev, f, j, kind, sp, q_mid, hand, cs, forces, base, xc, ycm, mu,
-                          w.gj, w.gq)
+        vm = _event_value(ev, f, j, kind, sp, q_mid, hand, cs, forces, base, xc, ycm, mu, w.geom)
         if vm <= 0.0:
             hi, vb = mid, vm
             for i in range(q_mid.shape[1]):
@@ -707,7 +733,7 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
     return hi
 
 
-@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]
+@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
 def _link_speed(phase: int, f: int, j: int, q: Array, q_prev: Array, dp: float, hand: Array,
                 touching: bool) -> float:
     """Bound on how fast [l per unit progress] a point of link ``j`` of finger ``f`` moves.
@@ -736,7 +762,7 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
                     yc0: float, s_start1: float, s_hold: float, kind: int, sp: Array, q: Array,
                     q_prev: Array, dp: float, hand: Array, cs: Array, base: Array, xc: float,
                     yc: float, reach_step: float, tau: Array, q_free: Array,
-                    gj: Array, gq: Array) -> float:
+                    geom: Array) -> float:
     """Progress step (at most ``limit``) over which no link that is not touching crosses the object unseen.
 
     A clearance ``g`` cannot close in a step ``g / speed`` (:func:`_link_speed`).
@@ -760,7 +786,7 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
                 if cs[f, j, _ACT] != 0.0:
                     continue
                 speed = _link_speed(phase, f, j, q, q_prev, dp, hand, touching)
-                g, _ = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, gj[f], gq[f])
+                g, _ = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc, geom[f])
                 step = min(step, max(g, reach_step) / speed)
             continue
         # a free finger: march its certified steps ahead in closed form
@@ -773,7 +799,7 @@ def _certified_step(scenario: int, phase: int, p: float, limit: float, travel: f
                 speed = _link_speed(phase, f, j, q, q_prev, dp, hand, False)
                 if speed <= 0.0:
                     continue
-                g, _ = _link_gap(kind, sp[f], q_free, hand[f], j, cfx, yc, gj[f], gq[f])
+                g, _ = _link_gap(kind, sp[f], q_free, hand[f], j, cfx, yc, geom[f])
                 least = min(least, max(g, 0.0) / speed)
             if least * 4.0 * n <= reach_step or not np.isfinite(least):
                 ahead = max(ahead, reach_step / max(_link_speed(phase, f, n - 1, q, q_prev, dp,
@@ -870,7 +896,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
     forces[:] = 0.0
     forces_acc[:] = 0.0
     tau[:] = 0.0
-    w.gq[:] = np.nan  # the geometry cache is of the last grasp's hand
+    w.geom[:] = np.nan  # the geometry cache is of the last grasp's hand and object
     reach_step = 0.25 * min(shapes.inner_size(kind, sp[0]), 0.2)
     for f in range(2):
         for i in range(n):
@@ -890,9 +916,9 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
     for f in range(2):
         cfx = base[f, 1] * (xc - base[f, 0])
         for j in range(n):
-            g, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc0, w.gj[f], w.gq[f])
+            g, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc0, w.geom[f])
             if g <= 1e-9 and not (j > 0 and u <= TIP_TOLERANCE and cs[f, j - 1, _ACT] != 0.0):
-                _make_contact(f, j, kind, sp, q, hand, cs, base, xc, yc0, w.gj, w.gq)
+                _make_contact(f, j, kind, sp, q, hand, cs, base, xc, yc0, w.geom)
                 if record:
                     ne = _log(events, ne, EV_MAKE, f, j, 0, 0.0)
                 if np.isnan(lever):
@@ -905,7 +931,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                     s_start1 = 0.0
     if record:
         ne = _log(events, ne, EV_START, -1, -1, 0, 0.0)
-    if _tip_loaded(cs, hand) and not _envelops(kind, sp, q, hand, cs, base, xc, yc0, w.gj, w.gq,
+    if _tip_loaded(cs, hand) and not _envelops(kind, sp, q, hand, cs, base, xc, yc0, w.geom,
                                                ang):
         outcome = Outcome.TIP_CONTACT
         if record:  # the path is the rest shape where the approach stopped
@@ -942,7 +968,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 break
             step = max(_certified_step(scenario, phase, p, ds, travel, yc0, s_start1, s_hold,
                                        kind, sp, q, q_prev, p - p_prev, hand, cs, base, xc, yc,
-                                       reach_step, tau, q_free, w.gj, w.gq), min(ds, ds_min))
+                                       reach_step, tau, q_free, w.geom), min(ds, ds_min))
             p_try = min(p + step, p_stop)
             # predictor: extrapolate the joint angles linearly in p
             slope = (p_try - p) / (p - p_prev) if p > p_prev else 0.0
@@ -964,7 +990,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 ds = 0.25 * (p_try - p)
                 continue
             nfound = _detect(phase, kind, sp, q_try, hand, cs, forces, base, xc, yc_try, mu,
-                             w.gj, w.gq, found)
+                             w.geom, found)
             event = -1
             ev_f = -1
             ev_j = -1
@@ -975,7 +1001,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 for e in range(nfound):
                     ev, f, j = found[e, 0], found[e, 1], found[e, 2]
                     va = _event_value(ev, f, j, kind, sp, q, hand, cs, forces_acc, base, xc, yc,
-                                      mu, w.gj, w.gq)
+                                      mu, w.geom)
                     if va <= 0.0:
                         hi = p
                         _copy(q_hi, q)
@@ -985,7 +1011,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                                                 s_hold, xc, hand, base, cs, q_hi, k_s, mu, tau,
                                                 forces, w, f)
                         vb = _event_value(ev, f, j, kind, sp, q_hi, hand, cs, forces, base, xc,
-                                          yc_hi, mu, w.gj, w.gq)
+                                          yc_hi, mu, w.geom)
                         hi = _locate(ev, f, j, scenario, phase, p, p_try, va, vb, travel, yc0,
                                      s_start1, s_hold, xc, kind, sp, hand, base, cs, q, q_hi,
                                      q_mid, k_s, mu, tau, forces, w)
@@ -1008,7 +1034,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
             if record:
                 nt = _record(trace, nt, phase, p, tau, q, forces, base, fx, fy, yc)
             if event == EV_MAKE:
-                _make_contact(ev_f, ev_j, kind, sp, q, hand, cs, base, xc, yc, w.gj, w.gq)
+                _make_contact(ev_f, ev_j, kind, sp, q, hand, cs, base, xc, yc, w.geom)
                 if ev_f == 1 and ev_j == 0 and np.isnan(s_link3):
                     s_link3 = p
                 if ev_j > 0 and np.isnan(s_distal):
@@ -1039,14 +1065,14 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
             if outcome >= 0:
                 break
             relaxed = _relax_contacts(kind, sp, q, hand, cs, forces, base, xc, yc, k_s, mu,
-                                      w.gj, w.gq)
+                                      w.geom)
             if record and relaxed > 0:
                 ne = _log(events, ne, relaxed, -1, -1, phase, p)
             if relaxed > 0 or event >= 0:
                 ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand,
                                       base, cs, q, k_s, mu, tau, forces, w)
             _copy(forces_acc, forces)
-            if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.gj, w.gq, ang):
+            if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.geom, ang):
                 outcome = Outcome.SUCCESS
                 if record:
                     ne = _log(events, ne, EV_ENVELOPED, -1, -1, phase, p)
