@@ -175,6 +175,34 @@ def actuation_end(rest_distal: ArrayLike, torque_ratio: ArrayLike) -> Array:
 # --------------------------------------------------------------------------- finger statics
 
 
+@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+def _skin_force(c: Array, px: float, py: float, cfx: float, cfy: float, k_s: float,
+                mu: float) -> tuple[float, float, float, float, float, float, float, float]:
+    """Skin force of the active contact ``c`` (a row of contact states) whose material point is at ``(px, py)``.
+
+    Returns ``(F_N, F_T, F_x, F_y)`` [k1/l] (the link's force on the object,
+    finger frame) and ``D`` (row by row) of ``dF/dP = k_s D`` (see
+    :func:`_finger_residual`).
+    """
+    mx, my = c[_MX], c[_MY]
+    dx, dy = px - (cfx + c[_AX]), py - (cfy + c[_AY])
+    fn = -k_s * (dx * mx + dy * my)
+    slip = c[_SLIP]
+    if slip == 0.0:
+        ft = k_s * (-dx * my + dy * mx)
+        d00, d01, d10, d11 = 1.0, 0.0, 0.0, 1.0
+    else:
+        ft = slip * mu * fn
+        # F = k_s (m m^T - s mu t m^T) (P - A), t = (-my, mx)
+        d00 = mx * mx + slip * mu * my * mx
+        d01 = mx * my + slip * mu * my * my
+        d10 = my * mx - slip * mu * mx * mx
+        d11 = my * my - slip * mu * mx * my
+    fx = -fn * mx - ft * my
+    fy = -fn * my + ft * mx
+    return fn, ft, fx, fy, d00, d01, d10, d11
+
+
 @kernel
 def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
                      k_s: float, mu: float, joints: Array, jac: Array, res: Array,
@@ -212,22 +240,7 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
         u = cs[j, _U]
         px = joints[j, _JX] + u * c
         py = joints[j, _JY] + u * s
-        mx, my = cs[j, _MX], cs[j, _MY]
-        dx, dy = px - (cfx + cs[j, _AX]), py - (cfy + cs[j, _AY])
-        fn = -k_s * (dx * mx + dy * my)
-        slip = cs[j, _SLIP]
-        if slip == 0.0:
-            ft = k_s * (-dx * my + dy * mx)
-            d00, d01, d10, d11 = 1.0, 0.0, 0.0, 1.0
-        else:
-            ft = slip * mu * fn
-            # F = k_s (m m^T - s mu t m^T) (P - A), t = (-my, mx)
-            d00 = mx * mx + slip * mu * my * mx
-            d01 = mx * my + slip * mu * my * my
-            d10 = my * mx - slip * mu * mx * mx
-            d11 = my * my - slip * mu * mx * my
-        fx = -fn * mx - ft * my
-        fy = -fn * my + ft * mx
+        fn, ft, fx, fy, d00, d01, d10, d11 = _skin_force(cs[j], px, py, cfx, cfy, k_s, mu)
         forces[j, 0], forces[j, 1], forces[j, 2], forces[j, 3] = fn, ft, fx, fy
         point_jacobian_scalar(joints, px, py, j, jac)
         for i in range(j + 1):
@@ -239,6 +252,127 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
                 # the Jacobian's own change: d(z x (P - J_i))/dq_k . F = -(P - J_max(i,k)) . F
                 m = max(i, k)
                 jm[i, k] += (px - joints[m, _JX]) * fx + (py - joints[m, _JY]) * fy
+
+
+@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+def _residual2(q0: float, q1: float, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
+               k_s: float, mu: float) -> tuple[float, ...]:
+    """:func:`_finger_residual` of a two-link finger in scalars, operation for operation.
+
+    Returns the residual ``(r0, r1)``, its Jacobian ``(j00, j01, j10, j11)``,
+    the links' directions ``(c0, s0, c1, s1)``, the joints ``(x1, y1, x2, y2)``
+    and each link's force ``(F_N, F_T, F_x, F_y)`` (zeros without contact),
+    writing nothing: inlined into :func:`_newton2`, whose loop then reads its
+    inputs once.
+    """
+    r0 = tau * hand[0, _RATIO] - hand[0, _STIFF] * (q0 - hand[0, _REST])
+    r1 = tau * hand[1, _RATIO] - hand[1, _STIFF] * (q1 - hand[1, _REST])
+    j00, j01, j10, j11 = -hand[0, _STIFF], 0.0, 0.0, -hand[1, _STIFF]
+    theta = 0.0
+    theta += q0
+    c0, s0 = np.cos(theta), np.sin(theta)
+    x1 = 0.0 + hand[0, _LEN] * c0
+    y1 = 0.0 + hand[0, _LEN] * s0
+    theta += q1
+    c1, s1 = np.cos(theta), np.sin(theta)
+    x2 = x1 + hand[1, _LEN] * c1
+    y2 = y1 + hand[1, _LEN] * s1
+    fn0 = ft0 = fx0 = fy0 = 0.0
+    fn1 = ft1 = fx1 = fy1 = 0.0
+    if cs[0, _ACT] != 0.0:
+        u = cs[0, _U]
+        px = 0.0 + u * c0
+        py = 0.0 + u * s0
+        fn0, ft0, fx0, fy0, d00, d01, d10, d11 = _skin_force(cs[0], px, py, cfx, cfy, k_s, mu)
+        a0, b0 = -(py - 0.0), px - 0.0  # the point Jacobian's column 0
+        r0 -= a0 * fx0 + b0 * fy0
+        dfx = d00 * a0 + d01 * b0
+        dfy = d10 * a0 + d11 * b0
+        j00 -= k_s * (a0 * dfx + b0 * dfy)
+        j00 += (px - 0.0) * fx0 + (py - 0.0) * fy0
+    if cs[1, _ACT] != 0.0:
+        u = cs[1, _U]
+        px = x1 + u * c1
+        py = y1 + u * s1
+        fn1, ft1, fx1, fy1, d00, d01, d10, d11 = _skin_force(cs[1], px, py, cfx, cfy, k_s, mu)
+        a0, b0 = -(py - 0.0), px - 0.0
+        a1, b1 = -(py - y1), px - x1
+        r0 -= a0 * fx1 + b0 * fy1
+        r1 -= a1 * fx1 + b1 * fy1
+        dfx0 = d00 * a0 + d01 * b0
+        dfy0 = d10 * a0 + d11 * b0
+        dfx1 = d00 * a1 + d01 * b1
+        dfy1 = d10 * a1 + d11 * b1
+        j00 -= k_s * (a0 * dfx0 + b0 * dfy0)
+        j00 += (px - 0.0) * fx1 + (py - 0.0) * fy1
+        j01 -= k_s * (a0 * dfx1 + b0 * dfy1)
+        j01 += (px - x1) * fx1 + (py - y1) * fy1
+        j10 -= k_s * (a1 * dfx0 + b1 * dfy0)
+        j10 += (px - x1) * fx1 + (py - y1) * fy1
+        j11 -= k_s * (a1 * dfx1 + b1 * dfy1)
+        j11 += (px - x1) * fx1 + (py - y1) * fy1
+    return (r0, r1, j00, j01, j10, j11, c0, s0, c1, s1, x1, y1, x2, y2,
+            fn0, ft0, fx0, fy0, fn1, ft1, fx1, fy1)
+
+
+@kernel
+def _newton2(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float, k_s: float,
+             mu: float, forces: Array, geom: Array) -> bool:
+    """:func:`_solve_finger`'s Newton iteration for a two-link finger, in scalars.
+
+    The iterates, their order and every operation are the generic loop's (with
+    :func:`_residual2` and Cramer's rule of :func:`_solve_small`); the arrays
+    are written once, at the last residual evaluated: ``q``, ``forces`` and the
+    geometry cache ``geom`` there, as the generic loop leaves them.
+    """
+    scale = 1.0 + abs(tau) * max(1.0, abs(hand[1, _RATIO]))
+    q0, q1 = q[0], q[1]
+    e = _residual2(q0, q1, tau, hand, cs, cfx, cfy, k_s, mu)
+    norm = 0.0
+    norm = max(norm, abs(e[0]))
+    norm = max(norm, abs(e[1]))
+    ok = False
+    done = False
+    for _ in range(NEWTON_ITER):
+        if norm <= NEWTON_TOL * scale:
+            ok = done = True
+            break
+        b0, b1 = -e[0], -e[1]
+        det = e[2] * e[5] - e[3] * e[4]
+        if abs(det) < 1e-300:
+            done = True
+            break
+        st0 = (b0 * e[5] - e[3] * b1) / det
+        st1 = (e[2] * b1 - e[4] * b0) / det
+        qs0, qs1 = q0, q1
+        lam = 1.0
+        new = 0.0
+        for _ in range(12):
+            q0 = qs0 + lam * st0
+            q1 = qs1 + lam * st1
+            e = _residual2(q0, q1, tau, hand, cs, cfx, cfy, k_s, mu)
+            new = 0.0
+            new = max(new, abs(e[0]))
+            new = max(new, abs(e[1]))
+            if new < norm:
+                break
+            lam *= 0.5
+        if new >= norm:  # no descent left: at the round-off floor or stuck
+            ok = new <= NEWTON_FLOOR * scale
+            done = True
+            break
+        norm = new
+    if not done:
+        ok = norm <= NEWTON_TOL * scale
+    q[0], q[1] = q0, q1
+    forces[0, 0], forces[0, 1], forces[0, 2], forces[0, 3] = e[14], e[15], e[16], e[17]
+    forces[1, 0], forces[1, 1], forces[1, 2], forces[1, 3] = e[18], e[19], e[20], e[21]
+    geom[0, _JX] = geom[0, _JY] = 0.0
+    geom[1, _JX], geom[1, _JY], geom[2, _JX], geom[2, _JY] = e[10], e[11], e[12], e[13]
+    geom[0, _COS], geom[0, _SIN], geom[1, _COS], geom[1, _SIN] = e[6], e[7], e[8], e[9]
+    geom[0, _KEY], geom[1, _KEY] = q0, q1
+    geom[0, _GCY] = geom[1, _GCY] = np.nan
+    return ok
 
 
 @kernel
@@ -303,6 +437,8 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
             q[i] = hand[i, _REST] + tau * hand[i, _RATIO] / hand[i, _STIFF]
             forces[i, 0] = forces[i, 1] = forces[i, 2] = forces[i, 3] = 0.0
         return True
+    if n == 2:
+        return _newton2(q, tau, hand, cs, cfx, cfy, k_s, mu, forces, geom)
     scale = 1.0 + abs(tau) * max(1.0, abs(hand[n - 1, _RATIO]))
     _finger_residual(q, tau, hand, cs, cfx, cfy, k_s, mu, geom, work.jac, res, forces, jm)
     norm = 0.0
