@@ -63,6 +63,9 @@ from .outcomes import Outcome
 #: per batch) and keep no array beyond the call, so counting the references of
 #: every array view they make and pass would only cost time (about half of it).
 kernel = numba.njit(cache=True, _nrt=False, error_model="numpy")  # type: ignore[call-overload]  # a private option
+#: The same, inlined into its callers (small functions called in the step loop).
+inline_kernel = numba.njit(cache=True, _nrt=False, error_model="numpy",  # type: ignore[call-overload]
+                           inline="always")
 
 Array = NDArray[np.float64]
 
@@ -175,7 +178,7 @@ def actuation_end(rest_distal: ArrayLike, torque_ratio: ArrayLike) -> Array:
 # --------------------------------------------------------------------------- finger statics
 
 
-@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+@inline_kernel
 def _skin_force(c: Array, px: float, py: float, cfx: float, cfy: float, k_s: float,
                 mu: float) -> tuple[float, float, float, float, float, float, float, float]:
     """Skin force of the active contact ``c`` (a row of contact states) whose material point is at ``(px, py)``.
@@ -254,7 +257,7 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
                 jm[i, k] += (px - joints[m, _JX]) * fx + (py - joints[m, _JY]) * fy
 
 
-@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+@inline_kernel
 def _residual2(q0: float, q1: float, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
                k_s: float, mu: float) -> tuple[float, ...]:
     """:func:`_finger_residual` of a two-link finger in scalars, operation for operation.
@@ -414,7 +417,7 @@ def _solve_small(a: Array, b: Array, x: Array) -> bool:
     return True
 
 
-@kernel
+@inline_kernel
 def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
                   k_s: float, mu: float, forces: Array, work: Work, geom: Array) -> bool:
     """Equilibrium joint angles of one finger, in place from the guess ``q``.
@@ -474,7 +477,7 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
 # --------------------------------------------------------------------------- the grasp path
 
 
-@kernel
+@inline_kernel
 def _schedule(scenario: int, phase: int, p: float, travel: float, yc0: float, s_start1: float,
               s_hold: float, tau: Array) -> float:
     """Proximal actuator torques ``tau`` (fingers 1, 2) [k1] at progress ``p``; returns the object height.
@@ -495,7 +498,7 @@ def _schedule(scenario: int, phase: int, p: float, travel: float, yc0: float, s_
     return yc0 - travel
 
 
-@kernel
+@inline_kernel
 def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
                  s_start1: float, s_hold: float, xc: float, hand: Array, base: Array, cs: Array,
                  q: Array, k_s: float, mu: float, tau: Array, forces: Array,
@@ -517,7 +520,7 @@ def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
     return ok, yc
 
 
-@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+@inline_kernel
 def _fill_geometry(q: Array, hand: Array, geom: Array) -> None:
     """A finger's geometry cache ``geom`` (columns ``_JX`` ...) at ``q``: joint positions as
     :func:`~underact.core.kinematics.joints_scalar` (the same arithmetic), link
@@ -534,7 +537,7 @@ def _fill_geometry(q: Array, hand: Array, geom: Array) -> None:
         geom[j, _GCY] = np.nan
 
 
-@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+@inline_kernel
 def _finger_joints(q: Array, hand: Array, geom: Array) -> None:
     """A finger's geometry at ``q`` into its cache ``geom`` (``(n + 1, 9)``), unless it is there already.
 
@@ -551,7 +554,7 @@ def _finger_joints(q: Array, hand: Array, geom: Array) -> None:
             return
 
 
-@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+@inline_kernel
 def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, cfy: float,
               geom: Array) -> tuple[float, float]:
     """Clearance [l] of link ``j`` of a finger from the object and the closest point's distance from its joint [l].
@@ -569,7 +572,7 @@ def _link_gap(kind: int, sp: Array, q: Array, hand: Array, j: int, cfx: float, c
     return g, u
 
 
-@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+@inline_kernel
 def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
                  forces: Array, base: Array, xc: float, yc: float, mu: float,
                  geom: Array) -> float:
@@ -632,7 +635,7 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
     return k
 
 
-@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+@inline_kernel
 def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, cfx: float,
                    cfy: float, geom: Array) -> tuple[float, float, float]:
     """The point of link ``j`` of finger ``f`` closest to the object (finger frame) and its distance from the joint [l]."""
@@ -751,7 +754,7 @@ def _envelops(kind: int, sp: Array, q: Array, hand: Array, cs: Array, base: Arra
     return gap < np.pi - 1e-12
 
 
-@kernel
+@inline_kernel
 def _tip_loaded(cs: Array, hand: Array) -> bool:
     """Whether a fingertip (the end of a finger's last link) is in contact."""
     n = cs.shape[1]
@@ -761,7 +764,7 @@ def _tip_loaded(cs: Array, hand: Array) -> bool:
     return False
 
 
-@kernel
+@inline_kernel
 def _net_force(forces: Array, base: Array) -> tuple[float, float]:
     """Unbalanced force on the object, hand frame [k1/l]."""
     fx = 0.0
@@ -791,7 +794,7 @@ def _record(trace: Array, nt: int, phase: int, p: float, tau: Array, q: Array, f
     return nt + 1
 
 
-@kernel
+@inline_kernel
 def _copy(dst: Array, src: Array) -> None:
     """``dst[...] = src`` for arrays of the same shape (1 to 3 dimensions), without a temporary."""
     for i in np.ndindex(dst.shape):
@@ -869,7 +872,7 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
     return hi
 
 
-@numba.njit(cache=True, _nrt=False, inline="always", error_model="numpy")  # type: ignore[call-overload]
+@inline_kernel
 def _link_speed(phase: int, f: int, j: int, q: Array, q_prev: Array, dp: float, hand: Array,
                 touching: bool) -> float:
     """Bound on how fast [l per unit progress] a point of link ``j`` of finger ``f`` moves.
