@@ -419,6 +419,17 @@ def test_normal_is_the_gradient_and_projection_is_nearest(shape, ref, p):
 
 
 @HSET
+@given(shapes_any, points, points)
+def test_project_normal_is_project_and_outward_normal(shape, ref, p):
+    """project_normal returns exactly what project and outward_normal return (one search for both)."""
+    kind, params = shape
+    both = np.array(shapes.project_normal(kind, params, *ref, *p))
+    each = np.array(shapes.project(kind, params, *ref, *p) + shapes.outward_normal(kind, params, *ref, *p))
+    assert np.array_equal(both, each, equal_nan=True)  # NaN at a circle's centre
+    assert np.array_equal(np.signbit(both), np.signbit(each))
+
+
+@HSET
 @given(shapes_any, segments)
 def test_segment_gap_is_the_minimum_along_the_segment(shape, seg):
     """segment_gap equals a dense brute-force minimum of signed_distance along the segment,

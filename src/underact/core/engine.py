@@ -650,8 +650,7 @@ def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, c
     """Activate a sticking contact on link ``j`` of finger ``f`` at its closest point."""
     cfx = base[f, 1] * (xc - base[f, 0])
     px, py, u = _closest_point(kind, sp, q, hand, f, j, cfx, yc, geom)
-    ax, ay = shapes.project(kind, sp[f], cfx, yc, px, py)
-    mx, my = shapes.outward_normal(kind, sp[f], cfx, yc, px, py)
+    ax, ay, mx, my = shapes.project_normal(kind, sp[f], cfx, yc, px, py)
     cs[f, j, _ACT] = 1.0
     cs[f, j, _U] = u
     cs[f, j, _AX], cs[f, j, _AY] = ax - cfx, ay - yc
@@ -692,8 +691,7 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
                 else:  # the anchor follows along the surface (return mapping)
                     ax = cs[f, j, _AX] + shift * (-my)
                     ay = cs[f, j, _AY] + shift * mx
-                    bx, by = shapes.project(kind, sp[f], 0.0, 0.0, ax, ay)
-                    nx, ny = shapes.outward_normal(kind, sp[f], 0.0, 0.0, ax, ay)
+                    bx, by, nx, ny = shapes.project_normal(kind, sp[f], 0.0, 0.0, ax, ay)
                     # keep the normal spring length: move along the new normal
                     dn = (ax - bx) * nx + (ay - by) * ny
                     cs[f, j, _AX], cs[f, j, _AY] = bx + dn * nx, by + dn * ny

@@ -39,6 +39,7 @@ where the object's reference point is at ``(cx, cy)``.
 * :func:`outward_normal` -- outward unit normal at the boundary point nearest
   to a point (the gradient of :func:`signed_distance`);
 * :func:`project` -- the boundary point nearest to a point;
+* :func:`project_normal` -- both at once;
 * :func:`support` -- the support function (the object reaching the palm line);
 * :func:`inner_size` -- half the object's minimum width (the engine sizes its
   steps with it);
@@ -505,6 +506,27 @@ def project(kind: int, params: np.ndarray, cx: float, cy: float, x: float,
         d, nx, ny = _polygon_closest(params, x - cx, y - cy)
         d -= params[1]
         return x - d * nx, y - d * ny
+    raise ValueError("unknown shape kind")
+
+
+@numba.njit(cache=True, error_model="numpy")
+def project_normal(kind: int, params: np.ndarray, cx: float, cy: float, x: float,
+                   y: float) -> tuple[float, float, float, float]:
+    """:func:`project` and :func:`outward_normal` of one point from one nearest-point search.
+
+    Arguments as in :func:`signed_distance`; returns ``(bx, by, nx, ny)``, the
+    values those two functions return.
+    """
+    if kind == CIRCLE:
+        nx, ny = outward_normal(kind, params, cx, cy, x, y)
+        return cx + params[0] * nx, cy + params[0] * ny, nx, ny
+    if kind == ELLIPSE:
+        _, bx, by, nx, ny = _ellipse_closest(params, x - cx, y - cy)
+        return cx + bx, cy + by, nx, ny
+    if kind == POLYGON:
+        d, nx, ny = _polygon_closest(params, x - cx, y - cy)
+        d -= params[1]
+        return x - d * nx, y - d * ny, nx, ny
     raise ValueError("unknown shape kind")
 
 
