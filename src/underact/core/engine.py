@@ -208,7 +208,7 @@ def _skin_force(c: Array, px: float, py: float, cfx: float, cfy: float, k_s: flo
 
 @kernel
 def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float,
-                     k_s: float, mu: float, joints: Array, jac: Array, res: Array,
+                     k_s: float, mu: float, geom: Array, jac: Array, res: Array,
                      forces: Array, jm: Array) -> None:
     """Joint torque residual ``tau - K (q - phi) - sum J^T F`` of one finger [k1].
 
@@ -216,7 +216,7 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
     (finger frame) for each active contact, zeros otherwise. ``jm`` gets the
     residual's Jacobian ``-K - sum (J^T dF/dq + (dJ^T/dq) F)`` with
     ``dF/dq = k_s D J``, ``D`` the identity for a sticking contact and
-    ``(m - s mu t) m^T`` for one sliding in direction ``s``. ``joints`` is the
+    ``(m - s mu t) m^T`` for one sliding in direction ``s``. ``geom`` is the
     finger's geometry cache (:func:`_finger_joints`), filled at ``q`` on the way.
     """
     n = q.shape[0]
@@ -228,24 +228,24 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
     # the geometry as _fill_geometry, link by link, each link's direction used
     # again for its contact
     theta = 0.0
-    joints[0, _JX] = joints[0, _JY] = 0.0
+    geom[0, _JX] = geom[0, _JY] = 0.0
     for j in range(n):
         theta += q[j]
         c, s = np.cos(theta), np.sin(theta)
-        joints[j + 1, _JX] = joints[j, _JX] + hand[j, _LEN] * c
-        joints[j + 1, _JY] = joints[j, _JY] + hand[j, _LEN] * s
-        joints[j, _COS], joints[j, _SIN] = c, s
-        joints[j, _KEY] = q[j]
-        joints[j, _GCY] = np.nan
+        geom[j + 1, _JX] = geom[j, _JX] + hand[j, _LEN] * c
+        geom[j + 1, _JY] = geom[j, _JY] + hand[j, _LEN] * s
+        geom[j, _COS], geom[j, _SIN] = c, s
+        geom[j, _KEY] = q[j]
+        geom[j, _GCY] = np.nan
         if cs[j, _ACT] == 0.0:
             forces[j, 0] = forces[j, 1] = forces[j, 2] = forces[j, 3] = 0.0
             continue
         u = cs[j, _U]
-        px = joints[j, _JX] + u * c
-        py = joints[j, _JY] + u * s
+        px = geom[j, _JX] + u * c
+        py = geom[j, _JY] + u * s
         fn, ft, fx, fy, d00, d01, d10, d11 = _skin_force(cs[j], px, py, cfx, cfy, k_s, mu)
         forces[j, 0], forces[j, 1], forces[j, 2], forces[j, 3] = fn, ft, fx, fy
-        point_jacobian_scalar(joints, px, py, j, jac)
+        point_jacobian_scalar(geom, px, py, j, jac)  # its columns 0, 1 (_JX, _JY): the joints
         for i in range(j + 1):
             res[i] -= jac[0, i] * fx + jac[1, i] * fy
             for k in range(j + 1):
@@ -254,7 +254,7 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
                 jm[i, k] -= k_s * (jac[0, i] * dfx + jac[1, i] * dfy)
                 # the Jacobian's own change: d(z x (P - J_i))/dq_k . F = -(P - J_max(i,k)) . F
                 m = max(i, k)
-                jm[i, k] += (px - joints[m, _JX]) * fx + (py - joints[m, _JY]) * fy
+                jm[i, k] += (px - geom[m, _JX]) * fx + (py - geom[m, _JY]) * fy
 
 
 @inline_kernel
