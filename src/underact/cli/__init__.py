@@ -34,7 +34,18 @@ def set_process_defaults() -> None:
 
 def main() -> None:
     """Console-script entry point: :func:`set_process_defaults`, the signal handling, then
-    the command."""
+    the command.
+
+    At the interpreter's exit every object is frozen out of the garbage collector
+    (:func:`gc.freeze`, an :mod:`atexit` hook): the process ends, and Python's last
+    collection would walk all of them only to find what ending the process frees anyway
+    (0.6 s of wall time after ``underact reproduce``, once its work is done).
+    """
+    import atexit
+    import gc
+
+    atexit.unregister(gc.freeze)  # once, however often main() runs in one interpreter
+    atexit.register(gc.freeze)
     set_process_defaults()
     from ._signals import install
 
