@@ -227,3 +227,15 @@ def test_bulk_gc_leaves_the_collector_as_it_was():
         assert gc.get_freeze_count() == count
     finally:
         gc.unfreeze()
+
+
+def test_a_nested_bulk_gc_freezes_what_was_made_since_and_the_outermost_unfreezes_it():
+    frozen = gc.get_freeze_count()
+    with bulk_gc():
+        outer = gc.get_freeze_count()
+        made = [[i] for i in range(1000)]  # containers the collector tracks
+        with bulk_gc():
+            assert gc.get_freeze_count() >= outer + len(made)
+        assert gc.get_freeze_count() >= outer + len(made)  # left to the outermost
+        del made
+    assert gc.get_freeze_count() == frozen

@@ -359,6 +359,10 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
 BULK_GC_THRESHOLD = 10_000
 
 
+#: :func:`bulk_gc` contexts open in this process; a forked worker inherits its parent's.
+_bulk_depth = 0
+
+
 @contextmanager
 def bulk_gc() -> Iterator[None]:
     """Garbage collection while :func:`reproduce` runs, and while a figure or an animation
@@ -370,17 +374,26 @@ def bulk_gc() -> Iterator[None]:
     Datasets and drawings make many short-lived objects; each full collection they
     trigger would otherwise walk every older object again (in the main process of a
     reproduce run that was 0.25 s of CPU in three collections). No result depends on it.
+
+    The outermost context unfreezes what it froze when it ends; a context inside another
+    (a figure drawn in the run's process, or in a worker forked inside the run) freezes
+    the objects made since and leaves them to it. Objects the caller froze before the
+    outermost context stay frozen. Only the outermost context asks
+    :func:`gc.get_freeze_count`, which walks every frozen object.
     """
+    global _bulk_depth
     threshold = gc.get_threshold()
-    freeze = gc.get_freeze_count() == 0  # else the caller's frozen objects stay frozen
-    if freeze:
+    owner = _bulk_depth == 0 and gc.get_freeze_count() == 0
+    if owner or _bulk_depth > 0:
         gc.freeze()
     gc.set_threshold(max(BULK_GC_THRESHOLD, threshold[0]), *threshold[1:])
+    _bulk_depth += 1
     try:
         yield
     finally:
+        _bulk_depth -= 1
         gc.set_threshold(*threshold)
-        if freeze:
+        if owner:
             gc.unfreeze()
 
 
