@@ -114,3 +114,24 @@ def test_the_console_script_sets_one_blas_thread_before_numpy_loads():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
                          timeout=120, check=True).stdout
     assert "blas: 2 Agg" in out
+
+
+@pytest.mark.parametrize("hooked", [False, True])
+def test_the_console_script_leaves_the_last_garbage_collection_out(hooked):
+    """At exit the objects are frozen out of the collector: a garbage cycle left at exit is
+    then not walked (its finaliser does not run); without the hook Python's last collection
+    finds it."""
+    code = (
+        "import underact.cli\n"
+        + ("underact.cli.set_process_defaults()\n" if hooked else "")
+        + "class Cycle:\n"
+        "    def __del__(self):\n"
+        "        print('collected at exit', flush=True)\n"
+        "a, b = Cycle(), Cycle()\n"
+        "a.other, b.other = b, a\n"
+        "del a, b\n"
+        "import gc; gc.disable()\n"  # no collection before the exit's
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV,
+                         timeout=120, check=True).stdout
+    assert ("collected at exit" in out) is not hooked

@@ -23,18 +23,9 @@ PROCESS_DEFAULTS = {"MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_T
 
 
 def set_process_defaults() -> None:
-    """Set :data:`PROCESS_DEFAULTS` in ``os.environ`` where unset. BLAS reads its thread
-    count when NumPy is first imported: call this before (``import underact`` does not
-    import NumPy)."""
-    import os
-
-    for name, value in PROCESS_DEFAULTS.items():
-        os.environ.setdefault(name, value)
-
-
-def main() -> None:
-    """Console-script entry point: :func:`set_process_defaults`, the signal handling, then
-    the command.
+    """Set up a command-line process: :data:`PROCESS_DEFAULTS` in ``os.environ`` where
+    unset, and the exit hook below. BLAS reads its thread count when NumPy is first
+    imported: call this before (``import underact`` does not import NumPy).
 
     At the interpreter's exit every object is frozen out of the garbage collector
     (:func:`gc.freeze`, an :mod:`atexit` hook): the process ends, and Python's last
@@ -43,9 +34,17 @@ def main() -> None:
     """
     import atexit
     import gc
+    import os
 
-    atexit.unregister(gc.freeze)  # once, however often main() runs in one interpreter
+    for name, value in PROCESS_DEFAULTS.items():
+        os.environ.setdefault(name, value)
+    atexit.unregister(gc.freeze)  # once, however often this runs in one interpreter
     atexit.register(gc.freeze)
+
+
+def main() -> None:
+    """Console-script entry point: :func:`set_process_defaults`, the signal handling, then
+    the command."""
     set_process_defaults()
     from ._signals import install
 
