@@ -18,7 +18,10 @@ __all__ = ["PROCESS_DEFAULTS", "app", "main", "set_process_defaults"]
 #: so a notebook keeps its own), and one thread for BLAS. underact runs its parallel
 #: work in processes, one per core; a BLAS thread pool beside them only competes for
 #: the same cores, and OpenBLAS's threads spin for a while after each use and start
-#: again after every fork of a worker (as Dask does for its workers).
+#: again after every fork of a worker (as Dask does for its workers). With one thread
+#: a matrix product rounds the same whatever the machine's core count: the force
+#: quality ``Q_FRu`` (:func:`underact.core.quality.force_quality`) moved by up to 9e-16
+#: (relative) between one BLAS thread and two.
 PROCESS_DEFAULTS = {"MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
