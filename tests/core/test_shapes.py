@@ -608,3 +608,15 @@ def test_mirrored_parameters():
     assert list(shapes.mirrored(E, shapes.ellipse_params(1.0, 0.5, 0.3))) == [1.0, 0.5, -0.3]
     tri = shapes.polygon_params([[0.0, 0.0], [1.0, 0.1], [0.2, 0.8]], 0.05)
     assert list(shapes.mirrored(P, tri)) == [3.0, 0.05, -0.2, 0.8, -1.0, 0.1, -0.0, 0.0]
+
+
+@pytest.mark.parametrize("y0", [0.0, 5.466142292182342e-156])
+def test_a_segment_along_an_ellipse_axis_from_its_centre_is_deepest_there(y0):
+    """A segment from the centre of the ellipse (1, b) along its major axis (or within
+    round-off of it) is deepest at the centre, signed distance -b: by hand, the nearest
+    boundary points of the centre are the ends of the minor axis. The line meets the tangent
+    point's normal within round-off of the ridge; it used to divide by zero there."""
+    for b in (0.74108036, 0.7860590804842602, 0.5):
+        gap, u = shapes.segment_gap(shapes.ELLIPSE, np.array([1.0, b, 0.0]), 0.0, 0.0,
+                                    0.0, y0, 1.0, 0.0)
+        assert u == pytest.approx(0.0, abs=1e-12) and gap == pytest.approx(-b, abs=1e-12)

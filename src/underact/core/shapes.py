@@ -218,7 +218,10 @@ def _ellipse_segment(params: np.ndarray, X0: float, Y0: float, DX: float,
         val = cc - h
     else:
         t = h - cc
-        if t <= b * b / h:  # the tangent point's inward normal reaches the line before the ridge
+        # The tangent point's inward normal reaches the line before the ridge; a line that
+        # meets it within round-off of the ridge counts (a line along the major axis gives
+        # t = b and b * b / h one ulp below b, and the ridge branch would divide by dy = 0).
+        if t <= b * b / h * (1.0 + 4.0 * _EPS):
             ustar = ((qx - x0) * dx + (qy - y0) * dy) / L2
             val = -t
         else:  # the deepest point is where the line crosses the ridge (major axis)
