@@ -225,24 +225,14 @@ def _finger_residual(q: Array, tau: float, hand: Array, cs: Array, cfx: float, c
         for k in range(n):
             jm[i, k] = 0.0
         jm[i, i] = -hand[i, _STIFF]
-    # the geometry as _fill_geometry, link by link, each link's direction used
-    # again for its contact
-    theta = 0.0
-    geom[0, _JX] = geom[0, _JY] = 0.0
+    _fill_geometry(q, hand, geom)  # each link's direction used again for its contact
     for j in range(n):
-        theta += q[j]
-        c, s = np.cos(theta), np.sin(theta)
-        geom[j + 1, _JX] = geom[j, _JX] + hand[j, _LEN] * c
-        geom[j + 1, _JY] = geom[j, _JY] + hand[j, _LEN] * s
-        geom[j, _COS], geom[j, _SIN] = c, s
-        geom[j, _KEY] = q[j]
-        geom[j, _GCY] = np.nan
         if cs[j, _ACT] == 0.0:
             forces[j, 0] = forces[j, 1] = forces[j, 2] = forces[j, 3] = 0.0
             continue
         u = cs[j, _U]
-        px = geom[j, _JX] + u * c
-        py = geom[j, _JY] + u * s
+        px = geom[j, _JX] + u * geom[j, _COS]
+        py = geom[j, _JY] + u * geom[j, _SIN]
         fn, ft, fx, fy, d00, d01, d10, d11 = _skin_force(cs[j], px, py, cfx, cfy, k_s, mu)
         forces[j, 0], forces[j, 1], forces[j, 2], forces[j, 3] = fn, ft, fx, fy
         point_jacobian_scalar(geom, px, py, j, jac)  # its columns 0, 1 (_JX, _JY): the joints
