@@ -173,9 +173,9 @@ def _gif_palette(frames: list[Image.Image]) -> Image.Image:
     (at most :data:`PALETTE_FRAMES` of them) stacked into one image.
 
     One palette for the whole file costs a quarter of a palette per frame (each frame's
-    median cut) and makes the file half as large; a pixel is on average about one level
-    in 255 from its drawn colour, as with a palette per frame the colours of the drawing's
-    anti-aliased edges are merged.
+    median cut) and makes the file half as large. A pixel's channel is then on average
+    about one level in 255 from its drawn colour (0.05 with a palette per frame), and
+    none is more than 32 off.
     """
     sample = frames[::-(-len(frames) // PALETTE_FRAMES)]
     if sample[-1] is not frames[-1]:
