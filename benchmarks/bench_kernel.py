@@ -13,8 +13,8 @@ Columns:
 * ``fused 2t``: the same with ``parallel=True`` on 2 Numba threads.
 * ``cpu numpy/fused``: the one-thread columns per second of this process's
   CPU time, less sensitive than wall time to other load on a shared machine.
-* ``sweep jN numpy/fused``: :func:`underact.sweep.sweep` with ``jobs=N``
-  (process backend for N > 1) in a fresh interpreter, with the kernel
+* ``sweep jN numpy/fused``: :func:`underact.sweep.sweep` of the paper's chain
+  (``mechanics="paper"``) with ``jobs=N`` (process backend for N > 1) in a fresh interpreter, with the kernel
   replaced by the array chain (before) or as it is (after); the time covers
   the process pool, the grid and the Dataset.
 
@@ -32,6 +32,7 @@ import time
 from typing import Any
 
 import numpy as np
+from machine import Speed
 
 #: Scenario 1a is benchmarked with the forward travel of Fig. 13.
 CASES = {"1": 0.0, "1a": 0.09, "2": 0.0, "2b": 0.0}
@@ -92,10 +93,11 @@ def sweep_rate(scenario: str, jobs: int, kernel: str, repeat: int) -> float:
             return chain.evaluate(chain.plan(scenario, r, x_c, torque_ratio, **params))
 
         chain.grasp_batch = array_chain  # type: ignore[assignment]
-    sweep(0.5, [0.0, 0.1], 1.0, scenario=scenario, backend="serial")  # imports, JIT caches
+    # The paper's chain (the sweep's default mechanics is the contact engine)
+    sweep(0.5, [0.0, 0.1], 1.0, scenario=scenario, mechanics="paper", backend="serial")  # JIT caches
     grid = (dh.RADII, dh.offsets(), dh.TORQUE_RATIOS)
-    wall = _best(lambda: sweep(*grid, scenario=scenario, travel=CASES[scenario], jobs=jobs,
-                               progress=False), repeat)
+    wall = _best(lambda: sweep(*grid, scenario=scenario, mechanics="paper", travel=CASES[scenario],
+                               jobs=jobs, progress=False), repeat)
     return float(np.prod([g.size for g in grid])) / wall
 
 
@@ -123,13 +125,15 @@ def main() -> None:
               f" {'cpu numpy':>9} {'cpu fused':>9}"
               + "".join(f" {f'sweep j{j} {k}':>15}" for j, k in sweeps) + f" {'speed-up':>8}")
     print(header)
-    for scenario in args.scenarios.split(","):
-        k = kernel_rates(scenario, args.repeat)
-        row = (f"{scenario:>8} {k['grasps']:>7} {k['numpy']:>9.0f} {k['fused']:>9.0f} "
-               f"{k['fused_threads']:>9.0f} {k['numpy_cpu']:>9.0f} {k['fused_cpu']:>9.0f}")
-        for jobs, kernel in sweeps:
-            row += f" {measure_sweep(scenario, jobs, kernel, args.repeat):>15.0f}"
-        print(row + f" {k['fused'] / k['numpy']:>7.1f}x", flush=True)
+    with Speed() as speed:
+        for scenario in args.scenarios.split(","):
+            k = kernel_rates(scenario, args.repeat)
+            row = (f"{scenario:>8} {k['grasps']:>7} {k['numpy']:>9.0f} {k['fused']:>9.0f} "
+                   f"{k['fused_threads']:>9.0f} {k['numpy_cpu']:>9.0f} {k['fused_cpu']:>9.0f}")
+            for jobs, kernel in sweeps:
+                row += f" {measure_sweep(scenario, jobs, kernel, args.repeat):>15.0f}"
+            print(row + f" {k['fused'] / k['numpy']:>7.1f}x", flush=True)
+    print(speed.line())
 
 
 if __name__ == "__main__":

@@ -30,6 +30,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from machine import Speed
+
 
 def run_case(out: str, quick: bool) -> dict[str, Any]:
     """One timed run into ``out`` (runs in the child process)."""
@@ -79,7 +81,8 @@ def main() -> None:
         print(json.dumps(run_case(args.case, args.quick)))
         return
     measure(quick=True)  # fills the JIT cache: compilation is not the run's time
-    runs = [measure(args.quick) for _ in range(args.repeat)]
+    with Speed() as speed:
+        runs = [measure(args.quick) for _ in range(args.repeat)]
     best = min(runs, key=lambda m: m["run"])
     print(f"{'step':<28} {'at s':>7} {'step s':>7}")
     for name, at, own in best["steps"]:
@@ -91,6 +94,7 @@ def main() -> None:
     print(f"{'cpu s (with workers)':<28} {'':>7} {best['cpu']:>7.2f}")
     print("runs: " + ", ".join(f"{m['run']:.2f}" for m in runs) + " s; whole processes: "
           + ", ".join(f"{m['process']:.2f}" for m in runs) + " s")
+    print(speed.line())
 
 
 if __name__ == "__main__":

@@ -44,6 +44,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import Speed
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -211,10 +213,12 @@ def main() -> None:
     folder = Path(tempfile.mkdtemp(prefix="bench-scale-"))
     try:
         print(f"# {os.cpu_count()} cores; rest {args.rest}x{args.rest}, x_c step {args.xc_step}")
-        if "design" not in args.skip:
-            design_table(args, folder)
-        if "resume" not in args.skip:
-            resume_table(args, folder)
+        with Speed() as speed:
+            if "design" not in args.skip:
+                design_table(args, folder)
+            if "resume" not in args.skip:
+                resume_table(args, folder)
+        print(speed.line())
     finally:
         shutil.rmtree(folder, ignore_errors=True)
 

@@ -27,6 +27,8 @@ import subprocess
 import sys
 import time
 
+from machine import Speed
+
 #: Scenario 1a is benchmarked with the forward travel of Fig. 13.
 CASES = {"1": 0.0, "1a": 0.09, "2": 0.0, "2b": 0.0}
 
@@ -81,14 +83,16 @@ def main() -> None:
     header = (f"{'mechanics':>9} {'scenario':>8} {'jobs':>4} {'grasps':>8} {'wall s':>7} "
               f"{'grasps/s':>9} {'per core':>9} {'cpu s':>6} {'cpu rate':>9} {'peak MiB':>8}")
     print(header)
-    for mechanics in args.mechanics.split(","):
-        for scenario in args.scenarios.split(","):
-            for jobs in (int(j) for j in args.jobs.split(",")):
-                m = measure(mechanics, scenario, jobs, args.repeat)
-                rate = m["grasps"] / m["wall"]
-                print(f"{mechanics:>9} {scenario:>8} {jobs:>4} {m['grasps']:>8} {m['wall']:>7.2f} "
-                      f"{rate:>9.0f} {rate / jobs:>9.0f} {m['cpu']:>6.2f} "
-                      f"{m['grasps'] / m['cpu']:>9.0f} {m['peak']:>8.0f}", flush=True)
+    with Speed() as speed:
+        for mechanics in args.mechanics.split(","):
+            for scenario in args.scenarios.split(","):
+                for jobs in (int(j) for j in args.jobs.split(",")):
+                    m = measure(mechanics, scenario, jobs, args.repeat)
+                    rate = m["grasps"] / m["wall"]
+                    print(f"{mechanics:>9} {scenario:>8} {jobs:>4} {m['grasps']:>8} {m['wall']:>7.2f} "
+                          f"{rate:>9.0f} {rate / jobs:>9.0f} {m['cpu']:>6.2f} "
+                          f"{m['grasps'] / m['cpu']:>9.0f} {m['peak']:>8.0f}", flush=True)
+    print(speed.line())
 
 
 if __name__ == "__main__":
