@@ -2,16 +2,17 @@
 cluster, and the cost of resuming an interrupted sweep. Prints two tables::
 
     python benchmarks/bench_scale.py                  # the full 10^8-grasp design sweep
-    python benchmarks/bench_scale.py --rest 2 --xc-step 0.005   # a small check (~3.6e5 grasps)
+    python benchmarks/bench_scale.py --rest 2 --xc-step 0.005   # a small check (4.3e5 grasps)
 
 The design sweep: ``--rest`` x ``--rest`` rest angles (proximal 10..35 degrees,
-distal 10..50 degrees: every pair keeps the fingertips 0.9 l apart, the largest radius), the paper's 59 torque ratios and 9 sizes, x_c from 0
-to 0.85 in steps of ``--xc-step``: 10 x 10 x 59 x 9 x 1701 = 9.0e7 grasps at
-the default step 0.0005 (the issue's "x_c step 0.005" gives 171 offsets, 9.1e6
-grasps). Each case runs in a fresh interpreter (``--case``), so start-up
-costs count and peak memory is its own. Both tables run the paper's chain
-(``mechanics="paper"``), the issue's million-grasps-a-second model; the contact
-engine is about 200 times slower (``bench_sweep.py``).
+distal 10..50 degrees: every pair keeps the fingertips 0.9 l apart, the largest
+radius), the paper's 59 torque ratios and 9 sizes, x_c from 0 to 1 in steps of
+``--xc-step``: 10 x 10 x 59 x 9 x 2001 = 1.06e8 grasps at the default step
+0.0005 (the issue's "x_c step 0.005" gives 201 offsets, 1.07e7 grasps). Each
+case runs in a fresh interpreter (``--case``), so start-up costs count and peak
+memory is its own. Both tables run the paper's chain (``mechanics="paper"``),
+the issue's million-grasps-a-second model; the contact engine is about 20 times
+slower (``bench_sweep.py``).
 
 - ``wall s``: :func:`underact.sweep.sweep_to_file` with ``reduce="quality"``,
   store creation to the consolidated ``.zarr``.
@@ -135,8 +136,10 @@ def design_table(args: argparse.Namespace, folder: Path) -> None:
                     cluster.close()
             walls[jobs] = m["wall"]
             eff = f"{walls[1] / (2 * walls[2]):.2f}" if jobs == 2 else "-"
+            # one local worker runs in the client: no worker process
+            worker = f"{m['worker']:.0f}" if m["worker"] else "-"
             print(f"{backend:>8} {jobs:>7} {m['grasps']:>11,} {m['chunks']:>6} {m['wall']:>8.1f} "
-                  f"{m['grasps'] / m['wall']:>10.0f} {m['client']:>10.0f} {m['worker']:>10.0f} "
+                  f"{m['grasps'] / m['wall']:>10.0f} {m['client']:>10.0f} {worker:>10} "
                   f"{eff:>10} {m['store']:>9.0f}", flush=True)
 
 
