@@ -73,7 +73,7 @@ REDUCTIONS = ("quality",)
 #: Smallest paper-chain grid [grasps] that :func:`sweep` (automatic chunks) gives to local
 #: worker processes; smaller ones run in the calling process. A forked worker costs ~30 ms
 #: of start-up, the time the compiled chain takes for ~30,000 grasps, so below this size
-#: the pool costs about as much as it saves even on idle cores. The contact engine, ~100
+#: the pool costs about as much as it saves even on idle cores. The contact engine, ~20
 #: times slower a grasp, always pays.
 PROCESS_MIN_PAPER_GRASPS = 2**17
 
