@@ -4,7 +4,7 @@ A shared virtual machine's speed drifts (here by up to 1.5-2x from minute to
 minute): a benchmark's table means little without the machine's speed at the
 moment it ran. Each benchmark script prints, under its table::
 
-    machine: Intel(R) Xeon(R) ..., 2 cores, 24 GiB; probe 61 ms before, 63 ms after; steal 0.4 %
+    machine: Intel(R) Xeon(R) Processor, 2 cores, 24 GiB; probe 45 ms before, 48 ms after; steal 0.0 %
 
 - ``probe``: the fastest of five runs of a fixed pure-Python loop (no NumPy, no
   compiled code, nothing of underact's), timed before and after the benchmark. It
@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 from types import TracebackType
 
-#: Iterations of the probe's loop (about 60 ms on the project's machine in a fast phase).
+#: Iterations of the probe's loop (43-53 ms on the project's machine at its usual speed).
 PROBE_LOOP = 1_000_000
 
 
