@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 from machine import Speed
+from table import Table
 
 #: Scenario 1a is benchmarked with the forward travel of Fig. 13.
 CASES = {"1": 0.0, "1a": 0.09, "2": 0.0, "2b": 0.0}
@@ -113,6 +114,7 @@ def main() -> None:
     parser.add_argument("--scenarios", default=",".join(CASES))
     parser.add_argument("--repeat", type=int, default=3, help="runs per case; the fastest counts")
     parser.add_argument("--no-sweep", action="store_true", help="kernel columns only")
+    parser.add_argument("--markdown", action="store_true", help="print the table as Markdown")
     parser.add_argument("--case", nargs=4, metavar=("SCENARIO", "JOBS", "KERNEL", "REPEAT"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -121,18 +123,18 @@ def main() -> None:
                                     int(args.case[3]))))
         return
     sweeps = [] if args.no_sweep else [(j, k) for j in (1, 2) for k in ("numpy", "fused")]
-    header = (f"{'scenario':>8} {'grasps':>7} {'numpy 1c':>9} {'fused 1c':>9} {'fused 2t':>9}"
-              f" {'cpu numpy':>9} {'cpu fused':>9}"
-              + "".join(f" {f'sweep j{j} {k}':>15}" for j, k in sweeps) + f" {'speed-up':>8}")
-    print(header)
+    table = Table([("scenario", 8, "s"), ("grasps", 8, ",d"), ("numpy 1c", 10, ",.0f"),
+                   ("fused 1c", 10, ",.0f"), ("fused 2t", 10, ",.0f"), ("cpu numpy", 10, ",.0f"),
+                   ("cpu fused", 10, ",.0f")]
+                  + [(f"sweep j{j} {k}", 15, ",.0f") for j, k in sweeps] + [("speed-up", 8, ".1f")],
+                  markdown=args.markdown)
+    table.header()
     with Speed() as speed:
         for scenario in args.scenarios.split(","):
             k = kernel_rates(scenario, args.repeat)
-            row = (f"{scenario:>8} {k['grasps']:>7} {k['numpy']:>9.0f} {k['fused']:>9.0f} "
-                   f"{k['fused_threads']:>9.0f} {k['numpy_cpu']:>9.0f} {k['fused_cpu']:>9.0f}")
-            for jobs, kernel in sweeps:
-                row += f" {measure_sweep(scenario, jobs, kernel, args.repeat):>15.0f}"
-            print(row + f" {k['fused'] / k['numpy']:>7.1f}x", flush=True)
+            rates = [measure_sweep(scenario, jobs, kernel, args.repeat) for jobs, kernel in sweeps]
+            table.row(scenario, k["grasps"], k["numpy"], k["fused"], k["fused_threads"],
+                      k["numpy_cpu"], k["fused_cpu"], *rates, k["fused"] / k["numpy"])
     print(speed.line())
 
 

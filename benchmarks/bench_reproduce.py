@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from machine import Speed
+from table import Table
 
 
 def run_case(out: str, quick: bool) -> dict[str, Any]:
@@ -75,6 +76,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="time the --quick run")
     parser.add_argument("--repeat", type=int, default=2, help="runs; the fastest is shown")
+    parser.add_argument("--markdown", action="store_true", help="print the table as Markdown")
     parser.add_argument("--case", metavar="OUT", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.case:
@@ -84,14 +86,16 @@ def main() -> None:
     with Speed() as speed:
         runs = [measure(args.quick) for _ in range(args.repeat)]
     best = min(runs, key=lambda m: m["run"])
-    print(f"{'step':<28} {'at s':>7} {'step s':>7}")
+    table = Table([("step", 28, "<s"), ("at s", 7, ".2f"), ("step s", 7, ".2f")],
+                  markdown=args.markdown)
+    table.header()
     for name, at, own in best["steps"]:
         if own >= 0.005:
-            print(f"{name:<28} {at:>7.2f} {own:>7.2f}")
-    print(f"{'import underact':<28} {'':>7} {best['import']:>7.2f}")
-    print(f"{'reproduce' + (' --quick' if args.quick else ''):<28} {'':>7} {best['run']:>7.2f}")
-    print(f"{'whole process':<28} {'':>7} {best['process']:>7.2f}")
-    print(f"{'cpu s (with workers)':<28} {'':>7} {best['cpu']:>7.2f}")
+            table.row(name, at, own)
+    table.row("import underact", "", best["import"])
+    table.row("reproduce" + (" --quick" if args.quick else ""), "", best["run"])
+    table.row("whole process", "", best["process"])
+    table.row("cpu s (with workers)", "", best["cpu"])
     print("runs: " + ", ".join(f"{m['run']:.2f}" for m in runs) + " s; whole processes: "
           + ", ".join(f"{m['process']:.2f}" for m in runs) + " s")
     print(speed.line())

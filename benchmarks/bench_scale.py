@@ -46,6 +46,7 @@ import time
 from pathlib import Path
 
 from machine import Speed
+from table import Table
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -122,9 +123,11 @@ class DaskCluster:
 
 
 def design_table(args: argparse.Namespace, folder: Path) -> None:
-    print(f"{'backend':>8} {'workers':>7} {'grasps':>11} {'chunks':>6} {'wall s':>8} "
-          f"{'grasps/s':>10} {'client MiB':>10} {'worker MiB':>10} {'efficiency':>10} "
-          f"{'store KiB':>9}")
+    table = Table([("backend", 8, "s"), ("workers", 7, "d"), ("grasps", 11, ",d"),
+                   ("chunks", 6, "d"), ("wall s", 8, ".1f"), ("grasps/s", 10, ",.0f"),
+                   ("client MiB", 10, ".0f"), ("worker MiB", 10, ".0f"), ("efficiency", 10, ".2f"),
+                   ("store KiB", 9, ",.0f")], markdown=args.markdown)
+    table.header()
     for backend in args.backends.split(","):
         walls: dict[int, float] = {}
         for jobs in (1, 2):
@@ -135,12 +138,10 @@ def design_table(args: argparse.Namespace, folder: Path) -> None:
                 if cluster is not None:
                     cluster.close()
             walls[jobs] = m["wall"]
-            eff = f"{walls[1] / (2 * walls[2]):.2f}" if jobs == 2 else "-"
-            # one local worker runs in the client: no worker process
-            worker = f"{m['worker']:.0f}" if m["worker"] else "-"
-            print(f"{backend:>8} {jobs:>7} {m['grasps']:>11,} {m['chunks']:>6} {m['wall']:>8.1f} "
-                  f"{m['grasps'] / m['wall']:>10.0f} {m['client']:>10.0f} {worker:>10} "
-                  f"{eff:>10} {m['store']:>9.0f}", flush=True)
+            eff = walls[1] / (2 * walls[2]) if jobs == 2 else "-"
+            worker = m["worker"] or "-"  # one local worker runs in the client: no worker process
+            table.row(backend, jobs, m["grasps"], m["chunks"], m["wall"], m["grasps"] / m["wall"],
+                      m["client"], worker, eff, m["store"])
 
 
 def cli(args: list[str]) -> list[str]:
@@ -189,12 +190,13 @@ def resume_table(args: argparse.Namespace, folder: Path) -> None:
     t_resume = time.perf_counter() - start
     a, b = read_dataset(whole), read_dataset(cut)
     same = all(np.array_equal(a[v].values, b[v].values, equal_nan=True) for v in a.data_vars)
-    print(f"{'grasps':>11} {'chunks':>6} {'whole s':>8} {'stopped s':>9} {'kept':>5} "
-          f"{'resume s':>8} {'overhead':>8} {'identical':>9}")
+    table = Table([("grasps", 11, ",d"), ("chunks", 6, "d"), ("whole s", 8, ".1f"),
+                   ("stopped s", 9, ".1f"), ("kept", 5, "d"), ("resume s", 8, ".1f"),
+                   ("overhead", 8, ".0%"), ("identical", 9, "s")], markdown=args.markdown)
+    table.header()
     grasps = int(np.prod([a.sizes[d] for d in a.dims if d not in ("sigma", "x_t")]))
-    n = total or 0
-    print(f"{grasps:>11,} {n:>6} {t_whole:>8.1f} {t_cut:>9.1f} {kept:>5} {t_resume:>8.1f} "
-          f"{(t_cut + t_resume - t_whole) / t_whole:>8.0%} {str(same):>9}")
+    table.row(grasps, total or 0, t_whole, t_cut, kept, t_resume,
+              (t_cut + t_resume - t_whole) / t_whole, str(same))
     print(f"  interrupted run said: {err.strip()!r}")
 
 
@@ -205,6 +207,7 @@ def main() -> None:
     parser.add_argument("--backends", default="process,dask")
     parser.add_argument("--raw", action="store_true", help="resume table without --reduce")
     parser.add_argument("--skip", default="", help="comma list of tables to skip: design,resume")
+    parser.add_argument("--markdown", action="store_true", help="print the tables as Markdown")
     parser.add_argument("--case", nargs=4, metavar=("OUT", "BACKEND", "JOBS", "ADDRESS"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()

@@ -28,6 +28,7 @@ import sys
 import time
 
 from machine import Speed
+from table import Table
 
 #: Scenario 1a is benchmarked with the forward travel of Fig. 13.
 CASES = {"1": 0.0, "1a": 0.09, "2": 0.0, "2b": 0.0}
@@ -74,24 +75,26 @@ def main() -> None:
     parser.add_argument("--scenarios", default=",".join(CASES))
     parser.add_argument("--jobs", default=",".join(dict.fromkeys(["1", str(cores)])))
     parser.add_argument("--repeat", type=int, default=3, help="runs per case; the fastest counts")
+    parser.add_argument("--markdown", action="store_true", help="print the table as Markdown")
     parser.add_argument("--case", nargs=4, metavar=("MECHANICS", "SCENARIO", "JOBS", "REPEAT"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.case:
         print(json.dumps(run_case(args.case[0], args.case[1], int(args.case[2]), int(args.case[3]))))
         return
-    header = (f"{'mechanics':>9} {'scenario':>8} {'jobs':>4} {'grasps':>8} {'wall s':>7} "
-              f"{'grasps/s':>9} {'per core':>9} {'cpu s':>6} {'cpu rate':>9} {'peak MiB':>8}")
-    print(header)
+    table = Table([("mechanics", 9, "s"), ("scenario", 8, "s"), ("jobs", 4, "d"),
+                   ("grasps", 8, ",d"), ("wall s", 7, ".2f"), ("grasps/s", 10, ",.0f"),
+                   ("per core", 10, ",.0f"), ("cpu s", 6, ".2f"), ("cpu rate", 10, ",.0f"),
+                   ("peak MiB", 8, ".0f")], markdown=args.markdown)
+    table.header()
     with Speed() as speed:
         for mechanics in args.mechanics.split(","):
             for scenario in args.scenarios.split(","):
                 for jobs in (int(j) for j in args.jobs.split(",")):
                     m = measure(mechanics, scenario, jobs, args.repeat)
                     rate = m["grasps"] / m["wall"]
-                    print(f"{mechanics:>9} {scenario:>8} {jobs:>4} {m['grasps']:>8} {m['wall']:>7.2f} "
-                          f"{rate:>9.0f} {rate / jobs:>9.0f} {m['cpu']:>6.2f} "
-                          f"{m['grasps'] / m['cpu']:>9.0f} {m['peak']:>8.0f}", flush=True)
+                    table.row(mechanics, scenario, jobs, m["grasps"], m["wall"], rate, rate / jobs,
+                              m["cpu"], m["grasps"] / m["cpu"], m["peak"])
     print(speed.line())
 
 
