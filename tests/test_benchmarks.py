@@ -61,3 +61,25 @@ def test_kernel_benchmark_sweeps_the_paper_chain(bench, monkeypatch):
     bench("bench_kernel").sweep_rate("1", 1, "fused", 2)
     assert len(calls) == 3  # the warm-up and two timed repeats
     assert all(kw.get("mechanics") == "paper" for kw in calls)
+
+
+def test_table_prints_aligned_or_markdown_rows(bench, capsys):
+    """Rows follow each column's spec (thousands separators, decimals, strings as given);
+    Markdown rows are the README's; a row with a value missing is refused."""
+    table = bench("table").Table
+    columns = [("step", 6, "<s"), ("grasps/s", 10, ",.0f"), ("eff", 5, ".2f")]
+    aligned = table(columns)
+    aligned.header()
+    aligned.row("sweep", 975512.4, "-")
+    md = table(columns, markdown=True)
+    md.header()
+    md.row("sweep", 975512.4, 0.786)
+    assert capsys.readouterr().out.splitlines() == [
+        "step     grasps/s   eff",
+        "sweep     975,512     -",
+        "| step | grasps/s | eff |",
+        "|---|---|---|",
+        "| sweep | 975,512 | 0.79 |",
+    ]
+    with pytest.raises(ValueError, match="2 values for 3 columns"):
+        md.row("sweep", 1.0)
