@@ -14,9 +14,9 @@ Columns:
 * ``cpu numpy/fused``: the one-thread columns per second of this process's
   CPU time, less sensitive than wall time to other load on a shared machine.
 * ``sweep jN numpy/fused``: :func:`underact.sweep.sweep` of the paper's chain
-  (``mechanics="paper"``) with ``jobs=N`` (process backend for N > 1) in a fresh interpreter, with the kernel
-  replaced by the array chain (before) or as it is (after); the time covers
-  the process pool, the grid and the Dataset.
+  (``mechanics="paper"``) with ``jobs=N`` (process backend for N > 1) in a
+  fresh interpreter, with the kernel replaced by the array chain (before) or
+  as it is (after); the time covers the process pool, the grid and the Dataset.
 
 Kernel columns are the best of ``--repeat`` calls after a warm-up call (JIT
 caches loaded); every result is checked against the array chain first.
