@@ -615,9 +615,7 @@ def _ranges_pass(path: Path, p: Plan) -> None:
 
 
 def _join_ranges(group: zarr.Group, p: Plan) -> None:
-    import zarr
-
-    outcome = cast(zarr.Array, group["outcome"])
+    outcome = cast("zarr.Array", group["outcome"])
     a = p.dims.index("x_c")
     x_c = p.axes["x_c"]
     column = [c if d != a else 1 for d, c in enumerate(p.counts)]
@@ -633,8 +631,8 @@ def _join_ranges(group: zarr.Group, p: Plan) -> None:
         out = region[:a] + region[a + 1:]
         for name, (total, _) in runs.items():
             # largest_contiguous_range's rule: the last offset of the run, NaN if empty.
-            cast(zarr.Array, group[name])[out] = np.where(total > 0, x_c[np.maximum(total - 1, 0)],
-                                                          np.nan)
+            cast("zarr.Array", group[name])[out] = np.where(total > 0, x_c[np.maximum(total - 1, 0)],
+                                                            np.nan)
 
 
 @dataclass(frozen=True)

@@ -81,13 +81,17 @@ SHAPE_NAMES = ("circle", "ellipse", "polygon")
 
 _EPS = np.finfo(np.float64).eps
 
+#: How every function of this module is compiled: cached, and with NumPy's floating-point
+#: semantics (a division by zero gives inf or NaN instead of raising).
+_kernel = numba.njit(cache=True, error_model="numpy")
+
 
 # ---------------------------------------------------------------------------
 # ellipse helpers
 # ---------------------------------------------------------------------------
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _ellipse_frame(params: np.ndarray) -> tuple[float, float, float, float]:
     """Major and minor semi-axes [l] and the cosine and sine of the major axis's angle."""
     a, b, ang = params[0], params[1], params[2]
@@ -97,7 +101,7 @@ def _ellipse_frame(params: np.ndarray) -> tuple[float, float, float, float]:
     return a, b, c, s
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _ellipse_root(n0: float, z1: float, rho: float, g: float) -> float:
     """Root ``sigma > 0`` of ``F(sigma) = (n0 / (sigma + rho))**2 + (z1 / sigma)**2 - 1``.
 
@@ -148,7 +152,7 @@ def _ellipse_root(n0: float, z1: float, rho: float, g: float) -> float:
     return sig
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _ellipse_nearest(a: float, b: float, x: float, y: float) -> tuple[float, float]:
     """Point of the ellipse ``(X/a)**2 + (Y/b)**2 = 1`` (``a >= b``) nearest to ``(x, y)``."""
     sx = 1.0 if x >= 0.0 else -1.0
@@ -177,7 +181,7 @@ def _ellipse_nearest(a: float, b: float, x: float, y: float) -> tuple[float, flo
     return sx * x0, sy * x1
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _ellipse_closest(params: np.ndarray, vx: float, vy: float) -> tuple[float, float, float, float, float]:
     """Signed distance, nearest boundary point and outward normal for a point relative to the centre."""
     a, b, c, s = _ellipse_frame(params)
@@ -194,7 +198,7 @@ def _ellipse_closest(params: np.ndarray, vx: float, vy: float) -> tuple[float, f
     return d, c * qX - s * qY, s * qX + c * qY, c * mX - s * mY, s * mX + c * mY
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _ellipse_segment(params: np.ndarray, X0: float, Y0: float, DX: float,
                      DY: float) -> tuple[float, float]:
     """Minimum of the ellipse's signed distance along ``p0 + u d`` (relative to the centre), and its ``u``."""
@@ -242,7 +246,7 @@ def _ellipse_segment(params: np.ndarray, X0: float, Y0: float, DX: float,
 # ---------------------------------------------------------------------------
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _edge(params: np.ndarray, m: int, i: int) -> tuple[float, float, float, float, float, float, float]:
     """Start vertex, edge vector, length and outward unit normal of edge ``i``."""
     j = i + 1 if i + 1 < m else 0
@@ -252,7 +256,7 @@ def _edge(params: np.ndarray, m: int, i: int) -> tuple[float, float, float, floa
     return vx, vy, tx, ty, length, ty / length, -tx / length
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _polygon_closest(params: np.ndarray, px: float, py: float) -> tuple[float, float, float]:
     """Signed distance from the (unrounded) polygon and its gradient, for a point relative to the reference."""
     m = int(params[0])
@@ -286,7 +290,7 @@ def _polygon_closest(params: np.ndarray, px: float, py: float) -> tuple[float, f
     return dmin, bnx, bny
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _edge_line(params: np.ndarray, m: int, i: int, X0: float, Y0: float, DX: float,
                DY: float) -> tuple[float, float]:
     """Edge ``i``'s signed distance along ``p0 + u d`` as ``a + s u`` (unrounded polygon)."""
@@ -294,7 +298,7 @@ def _edge_line(params: np.ndarray, m: int, i: int, X0: float, Y0: float, DX: flo
     return nx * (X0 - vx) + ny * (Y0 - vy), nx * DX + ny * DY
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _polygon_segment(params: np.ndarray, X0: float, Y0: float, DX: float,
                      DY: float) -> tuple[float, float]:
     """Minimum of the rounded polygon's signed distance along ``p0 + u d`` (relative), and its ``u``.
@@ -370,7 +374,7 @@ def _polygon_segment(params: np.ndarray, X0: float, Y0: float, DX: float,
     return _polygon_closest(params, X0 + u * DX, Y0 + u * DY)[0] - rc, u
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def _stadium_top(p0x: float, p0y: float, p1x: float, p1y: float, r: float, xc: float) -> float:
     """Top of the line ``x = xc`` in the set within ``r`` of the segment ``p0 -> p1`` (``-inf`` if none).
 
@@ -403,7 +407,7 @@ def _stadium_top(p0x: float, p0y: float, p1x: float, p1y: float, r: float, xc: f
 # ---------------------------------------------------------------------------
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def segment_gap(kind: int, params: np.ndarray, cx: float, cy: float, p0x: float, p0y: float,
                 p1x: float, p1y: float) -> tuple[float, float]:
     """Clearance [l] of the segment ``p0 -> p1`` from the object and the closest point's parameter.
@@ -443,7 +447,7 @@ def segment_gap(kind: int, params: np.ndarray, cx: float, cy: float, p0x: float,
     raise ValueError("unknown shape kind")
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def signed_distance(kind: int, params: np.ndarray, cx: float, cy: float, x: float,
                     y: float) -> float:
     """Signed Euclidean distance [l] of the point ``(x, y)`` from the object's boundary.
@@ -469,7 +473,7 @@ def signed_distance(kind: int, params: np.ndarray, cx: float, cy: float, x: floa
     raise ValueError("unknown shape kind")
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def outward_normal(kind: int, params: np.ndarray, cx: float, cy: float, x: float,
                    y: float) -> tuple[float, float]:
     """Outward unit normal of the object at the boundary point nearest to ``(x, y)``.
@@ -492,7 +496,7 @@ def outward_normal(kind: int, params: np.ndarray, cx: float, cy: float, x: float
     raise ValueError("unknown shape kind")
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def project(kind: int, params: np.ndarray, cx: float, cy: float, x: float,
             y: float) -> tuple[float, float]:
     """Boundary point [l] of the object nearest to ``(x, y)``.
@@ -512,7 +516,7 @@ def project(kind: int, params: np.ndarray, cx: float, cy: float, x: float,
     raise ValueError("unknown shape kind")
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def project_normal(kind: int, params: np.ndarray, cx: float, cy: float, x: float,
                    y: float) -> tuple[float, float, float, float]:
     """:func:`project` and :func:`outward_normal` of one point from one nearest-point search.
@@ -533,7 +537,7 @@ def project_normal(kind: int, params: np.ndarray, cx: float, cy: float, x: float
     raise ValueError("unknown shape kind")
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def support(kind: int, params: np.ndarray, dx: float, dy: float) -> float:
     """Support function [l]: the maximum over the object of ``(p - ref) . (dx, dy)``.
 
@@ -558,7 +562,7 @@ def support(kind: int, params: np.ndarray, dx: float, dy: float) -> float:
     raise ValueError("unknown shape kind")
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def inner_size(kind: int, params: np.ndarray) -> float:
     """Half the object's minimum width [l]: ``min over d of (support(d) + support(-d)) / 2``.
 
@@ -584,7 +588,7 @@ def inner_size(kind: int, params: np.ndarray) -> float:
     raise ValueError("unknown shape kind")
 
 
-@numba.njit(cache=True, error_model="numpy")
+@_kernel
 def first_touch_height(kind: int, params: np.ndarray, xc: float, p0x: float, p0y: float,
                        p1x: float, p1y: float) -> float:
     """Height [l] of the reference point when the object, coming down ``x = xc``, first touches a segment.
