@@ -55,7 +55,7 @@ from . import geometry as geo
 from . import shapes
 from .analytic.chain import REST1, REST2, BatchResult
 from .kinematics import point_jacobian_scalar
-from .options import check_option
+from .options import check_option, law_friction
 from .outcomes import Outcome
 
 #: Compile a per-grasp function without Numba's reference counting: these
@@ -140,6 +140,8 @@ class EngineBatch(BatchResult):
     """
 
     final_contacts: NDArray[np.int8]  #: bit ``2 f + j`` set when link ``j`` of finger ``f`` touches at the end
+    #: largest ``|F_T|/F_N`` of any contact up to the end [-] (``mu`` once one slid; NaN for a miss)
+    friction_demand: NDArray[np.float64]
 
 
 def contact_links(mask: int) -> tuple[int, ...]:
@@ -636,8 +638,13 @@ def _closest_point(kind: int, sp: Array, q: Array, hand: Array, f: int, j: int, 
 
 @kernel
 def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array,
-                  base: Array, xc: float, yc: float, geom: Array) -> None:
-    """Activate a sticking contact on link ``j`` of finger ``f`` at its closest point."""
+                  base: Array, xc: float, yc: float, mu: float, geom: Array) -> None:
+    """Activate a contact on link ``j`` of finger ``f`` at its closest point.
+
+    It sticks, except without friction (``mu = 0``, the ``creep`` law): then
+    nothing holds it tangentially, and it slides from the start (its anchor
+    follows the material point, :func:`_relax_contacts`).
+    """
     cfx = base[f, 1] * (xc - base[f, 0])
     px, py, u = _closest_point(kind, sp, q, hand, f, j, cfx, yc, geom)
     ax, ay, mx, my = shapes.project_normal(kind, sp[f], cfx, yc, px, py)
@@ -645,7 +652,7 @@ def _make_contact(f: int, j: int, kind: int, sp: Array, q: Array, hand: Array, c
     cs[f, j, _U] = u
     cs[f, j, _AX], cs[f, j, _AY] = ax - cfx, ay - yc
     cs[f, j, _MX], cs[f, j, _MY] = mx, my
-    cs[f, j, _SLIP] = 0.0
+    cs[f, j, _SLIP] = 1.0 if mu == 0.0 else 0.0
 
 
 @kernel
@@ -675,7 +682,7 @@ def _relax_contacts(kind: int, sp: Array, q: Array, hand: Array, cs: Array, forc
                 dt = -dx * my + dy * mx
                 target = slip * mu * forces[f, j, 0] / k_s
                 shift = dt - target
-                if shift * slip < -1e-12:  # the slide would reverse: stick again
+                if shift * slip < -1e-12 and mu > 0.0:  # the slide would reverse: stick again
                     cs[f, j, _SLIP] = 0.0
                     changed = EV_STICK
                 else:  # the anchor follows along the surface (return mapping)
@@ -750,6 +757,24 @@ def _tip_loaded(cs: Array, hand: Array) -> bool:
         if cs[f, n - 1, _ACT] != 0.0 and cs[f, n - 1, _U] >= hand[f, n - 1, _LEN] - TIP_TOLERANCE:
             return True
     return False
+
+
+@inline_kernel
+def _friction_demand(cs: Array, forces: Array) -> float:
+    """Largest ``|F_T| / F_N`` of the active contacts pressing on the object [-].
+
+    A sliding contact has ``|F_T| = mu F_N``, so it counts ``mu``: the grasp's
+    path is the same for every friction above the largest value of this along
+    it, and depends on the friction once a contact slides (docs/model.md,
+    "Friction demand").
+    """
+    d = 0.0
+    for f in range(cs.shape[0]):
+        for j in range(cs.shape[1]):
+            fn = forces[f, j, 0]
+            if cs[f, j, _ACT] != 0.0 and fn > FORCE_EPS:
+                d = max(d, abs(forces[f, j, 1]) / fn)
+    return d
 
 
 @inline_kernel
@@ -976,7 +1001,7 @@ def grasp_kernel(scenario: int, kind: int, sp: Array, xc: float, yc0: float, tra
                  hand: Array, base: Array, k_s: float, mu: float, force_limit: float,
                  t_end: float, record: bool, trace: Array, events: Array,
                  max_step: float = MAX_STEP_FRACTION,
-                 ) -> tuple[int, float, float, int, int, int, float, float, float]:
+                 ) -> tuple[int, float, float, int, int, int, float, float, float, float]:
     """:func:`follow_grasp` in arrays of its own (a batch makes one :func:`scratch` for all)."""
     return follow_grasp(scratch(hand.shape[1]), scenario, kind, sp, xc, yc0, travel, hand, base,
                         k_s, mu, force_limit, t_end, record, trace, events, max_step)
@@ -987,7 +1012,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                  travel: float, hand: Array, base: Array, k_s: float, mu: float,
                  force_limit: float, t_end: float, record: bool, trace: Array, events: Array,
                  max_step: float = MAX_STEP_FRACTION,
-                 ) -> tuple[int, float, float, int, int, int, float, float, float]:
+                 ) -> tuple[int, float, float, int, int, int, float, float, float, float]:
     """Follow one grasp from first contact to envelopment or failure, in ``sc``.
 
     Parameters
@@ -1013,7 +1038,9 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
     -------
     (outcome, max_force, end_progress, trace rows, event rows, final contact
     mask (bit ``n f + j``), progress of link 3's first contact, of the first
-    distal contact, and the first contact's distance from its joint).
+    distal contact, the first contact's distance from its joint, and the
+    friction demand: the largest :func:`_friction_demand` of the accepted
+    states up to the end).
     """
     n = hand.shape[1]
     w, q, q_prev, q_try, q_hi = sc.work, sc.q, sc.q_prev, sc.q_try, sc.q_hi
@@ -1036,6 +1063,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
     s_distal = np.nan
     lever = np.nan
     max_force = 0.0
+    demand = 0.0
     outcome = -1
     p_end = 0.0
     # First contact: every link the object touches where the approach stopped
@@ -1045,7 +1073,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
         for j in range(n):
             g, u = _link_gap(kind, sp[f], q[f], hand[f], j, cfx, yc0, w.geom[f])
             if g <= 1e-9 and not (j > 0 and u <= TIP_TOLERANCE and cs[f, j - 1, _ACT] != 0.0):
-                _make_contact(f, j, kind, sp, q, hand, cs, base, xc, yc0, w.geom)
+                _make_contact(f, j, kind, sp, q, hand, cs, base, xc, yc0, mu, w.geom)
                 if record:
                     ne = _log(events, ne, EV_MAKE, f, j, 0, 0.0)
                 if np.isnan(lever):
@@ -1075,6 +1103,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
         ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand, base,
                               cs, q, k_s, mu, tau, forces, w)
         _copy(forces_acc, forces)
+        demand = max(demand, _friction_demand(cs, forces))
         fx, fy = _net_force(forces, base)
         max_force = max(max_force, np.hypot(fx, fy))
         if record:
@@ -1161,7 +1190,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
             if record:
                 nt = _record(trace, nt, phase, p, tau, q, forces, base, fx, fy, yc)
             if event == EV_MAKE:
-                _make_contact(ev_f, ev_j, kind, sp, q, hand, cs, base, xc, yc, w.geom)
+                _make_contact(ev_f, ev_j, kind, sp, q, hand, cs, base, xc, yc, mu, w.geom)
                 if ev_f == 1 and ev_j == 0 and np.isnan(s_link3):
                     s_link3 = p
                 if ev_j > 0 and np.isnan(s_distal):
@@ -1199,6 +1228,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand,
                                       base, cs, q, k_s, mu, tau, forces, w)
             _copy(forces_acc, forces)
+            demand = max(demand, _friction_demand(cs, forces))
             if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.geom, ang):
                 outcome = Outcome.SUCCESS
                 if record:
@@ -1241,7 +1271,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
         for j in range(n):
             if cs[f, j, _ACT] != 0.0:
                 mask |= 1 << (f * n + j)
-    return outcome, max_force, p_end, nt, ne, mask, s_link3, s_distal, lever
+    return outcome, max_force, p_end, nt, ne, mask, s_link3, s_distal, lever, demand
 
 
 # --------------------------------------------------------------------------- batches
@@ -1280,7 +1310,8 @@ def _paper_hand_into(hand: Array, rest1: float, rest2: float, k_r: float, rho: f
 def _batch(scenario: int, r: Array, xc: Array, yc: Array, travel: Array, rho: Array, k_r: Array,
            k_s: Array, mu: Array, phi1: Array, phi2: Array, limit: Array, t_end: Array,
            live: NDArray[np.bool_], out: Array, mask: NDArray[np.int64]) -> None:
-    """Run :func:`grasp_kernel` over flat arrays; ``out`` columns: outcome, force, end, t3, td, a."""
+    """Run :func:`grasp_kernel` over flat arrays; ``out`` columns: outcome, force, end, t3,
+    td, a, friction demand."""
     hand = np.empty((2, LINKS, 4))
     base = PAPER_BASE
     sp = np.empty((2, 1))
@@ -1296,7 +1327,7 @@ def _batch(scenario: int, r: Array, xc: Array, yc: Array, travel: Array, rho: Ar
                            k_s[i], mu[i], limit[i], t_end[i], False, trace, events,
                            MAX_STEP_FRACTION)
         out[i, 0], out[i, 1], out[i, 2] = res[0], res[1], res[2]
-        out[i, 3], out[i, 4], out[i, 5] = res[6], res[7], res[8]
+        out[i, 3], out[i, 4], out[i, 5], out[i, 6] = res[6], res[7], res[8], res[9]
         mask[i] = res[5]
 
 
@@ -1318,12 +1349,13 @@ class EngineTrace:
     rows: Array
     events: Array
     final_contacts: tuple[int, ...]
+    friction_demand: float = float("nan")  #: as :attr:`EngineBatch.friction_demand`
 
 
 def trace_grasp(scenario: str, r: float, x_c: float, torque_ratio: float, *,
                 rest1: float = REST1, rest2: float = REST2, stiffness_ratio: float = 1.0,
                 skin_stiffness: float = 1000.0, friction: float = 2.0, force_limit: float = 1.0,
-                travel: float = 0.0) -> EngineTrace:
+                travel: float = 0.0, contact_law: str = "skin") -> EngineTrace:
     """Follow one grasp and keep its path (parameters as :func:`grasp_batch`).
 
     The steps are those of a batch, so the result is the batch's exactly:
@@ -1342,25 +1374,30 @@ def trace_grasp(scenario: str, r: float, x_c: float, torque_ratio: float, *,
     trace = np.empty((MAX_TRACE, len(TRACE_COLUMNS)))
     events = np.empty((MAX_EVENTS, 5))
     t_end = float(actuation_end(rest2, torque_ratio))
+    mu = law_friction(contact_law, float(friction))
     args = (SCENARIO_CODES[scenario], shapes.CIRCLE, np.full((2, 1), float(r)), xc, float(y0), travel,
-            hand, base, float(skin_stiffness), float(friction), float(force_limit), t_end)
+            hand, base, float(skin_stiffness), mu, float(force_limit), t_end)
     out = grasp_kernel(*args, True, trace, events)
     return EngineTrace(int(out[0]), float(out[1]), int(first), xc, float(y0),
-                       trace[:out[3]].copy(), events[:out[4]].copy(), contact_links(out[5]))
+                       trace[:out[3]].copy(), events[:out[4]].copy(), contact_links(out[5]),
+                       float(out[9]))
 
 
 def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
                 rest1: ArrayLike = REST1, rest2: ArrayLike = REST2, stiffness_ratio: ArrayLike = 1.0,
                 skin_stiffness: ArrayLike = 1000.0, friction: ArrayLike = 2.0,
-                force_limit: ArrayLike = 1.0, travel: ArrayLike = 0.0) -> EngineBatch:
+                force_limit: ArrayLike = 1.0, travel: ArrayLike = 0.0,
+                contact_law: str = "skin") -> EngineBatch:
     """Outcome and maximum unbalanced force of a batch of grasps under the contact engine.
 
     Parameters as :func:`underact.core.analytic.chain.plan` (lengths [l],
-    angles [rad]). The object first touches the hand where the chain's
-    approach puts it (:func:`underact.core.geometry.first_contact`); unlike
+    angles [rad]), plus ``contact_law`` (:data:`~underact.core.options.CONTACT_LAWS`;
+    ``creep`` ignores ``friction``). The object first touches the hand where the
+    chain's approach puts it (:func:`underact.core.geometry.first_contact`); unlike
     the chain, every first contact is followed, not only a proximal one.
     """
     check_option("scenario", scenario)
+    friction = law_friction(contact_law, friction)
     arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (
         r, x_c, torque_ratio, stiffness_ratio, skin_stiffness, friction, rest1, rest2,
         force_limit, travel)))
@@ -1372,7 +1409,7 @@ def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: Array
         trav = np.zeros_like(trav)
     first, y0 = geo.first_contact(xc, r_, phi1, phi2)
     live = first != geo.FIRST_NONE
-    out = np.full((r_.size, 6), np.nan)
+    out = np.full((r_.size, 7), np.nan)
     out[:, 0] = Outcome.MISS
     mask = np.zeros(r_.size, dtype=np.int64)
     t_end = actuation_end(phi2, rho)
@@ -1384,4 +1421,5 @@ def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: Array
         outcome=out[:, 0].astype(np.int8).reshape(shape), max_force=out[:, 1].reshape(shape),
         first_contact=first.reshape(shape), link3_torque=out[:, 3].reshape(shape),
         distal_torque=out[:, 4].reshape(shape), end_progress=out[:, 2].reshape(shape),
-        lever_arm=out[:, 5].reshape(shape), final_contacts=mask.astype(np.int8).reshape(shape))
+        lever_arm=out[:, 5].reshape(shape), final_contacts=mask.astype(np.int8).reshape(shape),
+        friction_demand=out[:, 6].reshape(shape))

@@ -52,7 +52,7 @@ from .engine import (
     trace_columns,
 )
 from .kinematics import joints_scalar
-from .options import check_option
+from .options import check_option, law_friction
 from .outcomes import Outcome
 
 Array = NDArray[np.float64]
@@ -173,8 +173,8 @@ def _batch(scenario: int, kind: int, sp: Array, sp_m: Array, hand: Array, base: 
            limit: float, t_end: float, out: Array, codes: NDArray[np.int64]) -> None:
     """Every grasp of one hand and one shape at the offsets ``xc``.
 
-    ``out`` columns: outcome, maximum force, first-touch height, end progress;
-    ``codes`` columns: first finger, first feature, final contact mask.
+    ``out`` columns: outcome, maximum force, first-touch height, end progress,
+    friction demand; ``codes`` columns: first finger, first feature, final contact mask.
     """
     n = hand.shape[1]
     joints = np.empty((n + 1, 2))
@@ -186,10 +186,10 @@ def _batch(scenario: int, kind: int, sp: Array, sp_m: Array, hand: Array, base: 
         out[i, 2] = y
         codes[i, 0], codes[i, 1], codes[i, 2] = f, feature, 0
         if feature == NO_CONTACT:
-            out[i, 0], out[i, 1], out[i, 3] = _MISS, np.nan, np.nan
+            out[i, 0], out[i, 1], out[i, 3], out[i, 4] = _MISS, np.nan, np.nan, np.nan
             continue
         if feature == PALM:
-            out[i, 0], out[i, 1], out[i, 3] = _BASE, 0.0, 0.0
+            out[i, 0], out[i, 1], out[i, 3], out[i, 4] = _BASE, 0.0, 0.0, 0.0
             continue
         if f == 0:
             res = follow_grasp(sc, scenario, kind, sp, xc[i], y, travel, hand, base, k_s, mu,
@@ -199,7 +199,7 @@ def _batch(scenario: int, kind: int, sp: Array, sp_m: Array, hand: Array, base: 
             res = follow_grasp(sc, scenario, kind, sp_m, -xc[i], y, travel, hand_m, base_m,
                                k_s, mu, limit, t_end, False, trace, events, MAX_STEP_FRACTION)
             mask = _swap_fingers(res[5], n)
-        out[i, 0], out[i, 1], out[i, 3] = res[0], res[1], res[2]
+        out[i, 0], out[i, 1], out[i, 3], out[i, 4] = res[0], res[1], res[2], res[9]
         codes[i, 2] = mask
 
 
@@ -214,6 +214,8 @@ class HandBatch:
     contact_height: Array  #: object height at first touch [l]
     end_progress: Array  #: actuator torque at the end [k1]
     final_contacts: NDArray[np.int16]  #: bit ``n f + j``: link ``j`` of finger ``f`` touches at the end
+    #: largest ``|F_T|/F_N`` up to the end [-] (:attr:`~underact.core.engine.EngineBatch.friction_demand`)
+    friction_demand: Array
 
 
 def _checked(scenario: str, travel: float) -> tuple[int, float]:
@@ -224,7 +226,7 @@ def _checked(scenario: str, travel: float) -> tuple[int, float]:
 def hand_batch(scenario: str, hand: Array, base: Array, rho: ArrayLike, kind: int,
                params: ArrayLike, x_c: ArrayLike, *, skin_stiffness: float = 1000.0,
                friction: float = 2.0, force_limit: float = 1.0,
-               travel: float = 0.0) -> HandBatch:
+               travel: float = 0.0, contact_law: str = "skin") -> HandBatch:
     """Outcome and maximum unbalanced force of one hand grasping one object at offsets ``x_c``.
 
     Parameters
@@ -235,14 +237,16 @@ def hand_batch(scenario: str, hand: Array, base: Array, rho: ArrayLike, kind: in
         hand frame, reference point at ``(x_c, y_c)``.
     x_c : offsets of the object from the hand's centre [l], any shape (signed:
         an asymmetric hand is not mirror-symmetric).
-    skin_stiffness, friction, force_limit, travel : as :func:`underact.core.engine.grasp_batch`.
+    skin_stiffness, friction, force_limit, travel, contact_law : as
+        :func:`underact.core.engine.grasp_batch`.
     """
     code, travel = _checked(scenario, travel)
+    friction = law_friction(contact_law, friction)
     x = np.asarray(x_c, dtype=float)
     flat = np.ascontiguousarray(x).ravel()
     sp, sp_m = shape_rows(kind, params)
     hand_m, base_m = mirrored(hand, base)
-    out = np.empty((flat.size, 4))
+    out = np.empty((flat.size, 5))
     codes = np.empty((flat.size, 3), dtype=np.int64)
     _batch(code, int(kind), sp, sp_m, np.ascontiguousarray(hand), base, hand_m, base_m, flat,
            travel, float(skin_stiffness), float(friction), float(force_limit),
@@ -254,7 +258,8 @@ def hand_batch(scenario: str, hand: Array, base: Array, rho: ArrayLike, kind: in
                      first_feature=codes[:, 1].astype(np.int8).reshape(shape),
                      contact_height=out[:, 2].reshape(shape),
                      end_progress=out[:, 3].reshape(shape),
-                     final_contacts=codes[:, 2].astype(np.int16).reshape(shape))
+                     final_contacts=codes[:, 2].astype(np.int16).reshape(shape),
+                     friction_demand=out[:, 4].reshape(shape))
 
 
 @dataclass(frozen=True)
@@ -278,14 +283,16 @@ class HandTrace:
     rows: Array
     events: Array
     final_contacts: int
+    friction_demand: float = float("nan")  #: as :attr:`HandBatch.friction_demand`
 
 
 def hand_trace(scenario: str, hand: Array, base: Array, rho: ArrayLike, kind: int,
                params: ArrayLike, x_c: float, *, skin_stiffness: float = 1000.0,
                friction: float = 2.0, force_limit: float = 1.0,
-               travel: float = 0.0) -> HandTrace:
+               travel: float = 0.0, contact_law: str = "skin") -> HandTrace:
     """Follow one grasp of :func:`hand_batch` and keep its path (its steps are the batch's)."""
     code, travel = _checked(scenario, travel)
+    friction = law_friction(contact_law, friction)
     n = hand.shape[1]
     sp, sp_m = shape_rows(kind, params)
     joints = np.empty((n + 1, 2))
@@ -293,8 +300,9 @@ def hand_trace(scenario: str, hand: Array, base: Array, rho: ArrayLike, kind: in
     width = len(trace_columns(n))
     if feature in (NO_CONTACT, PALM):
         outcome = Outcome.MISS if feature == NO_CONTACT else Outcome.BASE_CONTACT
-        return HandTrace(int(outcome), float("nan") if feature == NO_CONTACT else 0.0, f,
-                         feature, float(x_c), y, False, np.empty((0, width)), np.empty((0, 5)), 0)
+        none = float("nan") if feature == NO_CONTACT else 0.0
+        return HandTrace(int(outcome), none, f, feature, float(x_c), y, False,
+                         np.empty((0, width)), np.empty((0, 5)), 0, none)
     t_end = end_torque(hand, rho)
     flip = f == 1
     if flip:
@@ -307,4 +315,4 @@ def hand_trace(scenario: str, hand: Array, base: Array, rho: ArrayLike, kind: in
                        t_end, True, trace, events)
     mask = int(_swap_fingers(out[5], n)) if flip else int(out[5])
     return HandTrace(int(out[0]), float(out[1]), f, feature, float(x_c), y, flip,
-                     trace[:out[3]].copy(), events[:out[4]].copy(), mask)
+                     trace[:out[3]].copy(), events[:out[4]].copy(), mask, float(out[9]))

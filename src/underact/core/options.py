@@ -6,6 +6,8 @@ Each option is a tuple of allowed values whose first entry is the default.
 
 from __future__ import annotations
 
+from typing import Any
+
 from ..errors import InvalidParameterError
 
 #: Grasp scenarios (Section 2.2): one actuator, one actuator with forward
@@ -18,6 +20,12 @@ MECHANICS = ("contacts", "paper")
 #: designer should get (docs/model.md, "The default mechanics"); the paper's
 #: figures and claims are computed with "paper" (underact.paper.pipeline).
 DEFAULT_MECHANICS = "contacts"
+#: Contact engine: the tangential law of the fingerpad skin (docs/model.md,
+#: "The contact law"). ``skin``: the paper's elastic skin spring, which sticks
+#: inside its Coulomb cone and slides on it; ``creep``: the quasi-static limit of
+#: regularised friction (MuJoCo's soft contacts), in which a contact's tangential
+#: force relaxes to zero: every contact is frictionless.
+CONTACT_LAWS = ("skin", "creep")
 #: Paper chain: how a side contact of link 4 before link 3 is treated (OPEN-QUESTIONS 4).
 SIDE_CONTACT_RULES = ("fail", "wrap")
 #: Paper chain: the distal normal force with two links in contact (OPEN-QUESTIONS 9).
@@ -27,6 +35,7 @@ DISTAL_FORCE_RULES = ("derived", "paper")
 OPTIONS: dict[str, tuple[str, ...]] = {
     "scenario": SCENARIOS,
     "mechanics": MECHANICS,
+    "contact_law": CONTACT_LAWS,
     "side_contact": SIDE_CONTACT_RULES,
     "distal_force": DISTAL_FORCE_RULES,
 }
@@ -38,3 +47,13 @@ def check_option(name: str, value: object) -> str:
     if value not in allowed:
         raise InvalidParameterError(name, value, f"one of {', '.join(allowed)}")
     return str(value)
+
+
+def law_friction(contact_law: str, friction: Any) -> Any:
+    """The friction coefficient [-] (a number or an array) the engine's skin uses under ``contact_law``.
+
+    ``creep`` is the skin without tangential force, exactly ``friction = 0``:
+    the engine then makes every contact sliding and never sticks it again.
+    """
+    check_option("contact_law", contact_law)
+    return 0.0 if contact_law == "creep" else friction
