@@ -16,7 +16,13 @@ from ..errors import InvalidParameterError
 from . import engine
 from .analytic import chain
 from .analytic.chain import BatchResult
-from .options import DEFAULT_MECHANICS, DISTAL_FORCE_RULES, SIDE_CONTACT_RULES, check_option
+from .options import (
+    CONTACT_LAWS,
+    DEFAULT_MECHANICS,
+    DISTAL_FORCE_RULES,
+    SIDE_CONTACT_RULES,
+    check_option,
+)
 
 #: Options of the paper's chain alone: the engine follows side contacts and
 #: two-link contacts itself, so it takes only their defaults.
@@ -29,10 +35,15 @@ def grasp_batch(scenario: str, r: ArrayLike, x_c: ArrayLike, torque_ratio: Array
 
     Parameters are those of :func:`underact.core.analytic.chain.plan`
     (lengths [l], angles [rad], torques [k1]), plus ``mechanics``, one of
-    :data:`underact.core.options.MECHANICS`.
+    :data:`underact.core.options.MECHANICS`, and the engine's ``contact_law``
+    (:data:`underact.core.options.CONTACT_LAWS`; the chain takes ``skin`` only).
     """
     check_option("mechanics", mechanics)
     if mechanics == "paper":
+        law = check_option("contact_law", params.pop("contact_law", CONTACT_LAWS[0]))
+        if law != CONTACT_LAWS[0]:
+            raise InvalidParameterError("contact_law", law, f"{CONTACT_LAWS[0]} with mechanics=paper "
+                                        "(the paper's chain is built on the elastic skin)")
         return chain.grasp_batch(scenario, r, x_c, torque_ratio, **params)
     for name, default in CHAIN_ONLY.items():
         value = params.pop(name, default)
