@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import __version__
 from .core import hand as core_hand
 from .core.engine import EVENT_NAMES, trace_columns
-from .core.options import check_option
+from .core.options import CONTACT_LAWS, FRICTION_DEMAND_ATTRS, check_option
 from .core.outcomes import Outcome
 from .design import Hand
 from .errors import InvalidParameterError
@@ -45,13 +45,14 @@ def _offsets(x_c: ArrayLike) -> Array:
 
 
 def grasps(hand: Hand, shape: Shape | float, x_c: ArrayLike, scenario: str = "1", *,
-           travel: float = 0.0) -> core_hand.HandBatch:
-    """Grasps of ``hand`` closing on ``shape`` placed at each offset ``x_c`` [l] (1-D)."""
+           travel: float = 0.0, contact_law: str = CONTACT_LAWS[0]) -> core_hand.HandBatch:
+    """Grasps of ``hand`` closing on ``shape`` placed at each offset ``x_c`` [l] (1-D),
+    under the engine's tangential ``contact_law`` ("skin" or "creep")."""
     travel = _scenario(scenario, travel)
     shape = as_shape(shape)
     h, base, rho = hand.core_arrays()
     return core_hand.hand_batch(scenario, h, base, rho, shape.kind, shape.params, _offsets(x_c),
-                                travel=travel, **hand.engine_options())
+                                travel=travel, contact_law=contact_law, **hand.engine_options())
 
 
 def hand_attrs(hand: Hand) -> dict[str, Any]:
@@ -65,29 +66,34 @@ def hand_attrs(hand: Hand) -> dict[str, Any]:
 
 
 def object_sweep(hand: Hand, objects: Sequence[Shape | float], x_c: ArrayLike,
-                 scenario: str = "1", *, travel: float = 0.0) -> xr.Dataset:
+                 scenario: str = "1", *, travel: float = 0.0,
+                 contact_law: str = CONTACT_LAWS[0]) -> xr.Dataset:
     """Every grasp of ``hand`` on each object at each offset.
 
     Returns a Dataset over ``(object, x_c)`` with ``outcome`` (codes of
-    :class:`~underact.core.outcomes.Outcome`), ``success`` and ``max_force``
-    [k1/l]; the objects' labels, kinds and parameters as coordinates, and the
-    hand, scenario, mechanics and package version in the attributes.
+    :class:`~underact.core.outcomes.Outcome`), ``success``, ``max_force``
+    [k1/l] and ``friction_demand`` [-]; the objects' labels, kinds and
+    parameters as coordinates, and the hand, scenario, mechanics, contact law
+    and package version in the attributes.
     """
     shapes = [as_shape(o) for o in objects]
     if not shapes:
         raise InvalidParameterError("objects", objects, "at least one object")
     x = _offsets(x_c)
-    runs = [grasps(hand, s, x, scenario, travel=travel) for s in shapes]
+    runs = [grasps(hand, s, x, scenario, travel=travel, contact_law=contact_law) for s in shapes]
     outcome = np.stack([r.outcome for r in runs])
     ds = xr.Dataset(
         {"outcome": (("object", "x_c"), outcome),
          "success": (("object", "x_c"), outcome == Outcome.SUCCESS),
          "max_force": (("object", "x_c"), np.stack([r.max_force for r in runs]),
-                       {"units": "k1/l", "long_name": "maximum unbalanced force"})},
+                       {"units": "k1/l", "long_name": "maximum unbalanced force"}),
+         "friction_demand": (("object", "x_c"), np.stack([r.friction_demand for r in runs]),
+                             dict(FRICTION_DEMAND_ATTRS))},
         coords={"object": [s.label for s in shapes], "x_c": ("x_c", x, {"units": "l"}),
                 "shape_kind": ("object", [int(s.kind) for s in shapes]),
                 "shape_params": ("object", [json.dumps(s.params.tolist()) for s in shapes])},
         attrs={"scenario": scenario, "travel": travel, "mechanics": "contacts",
+               "contact_law": contact_law,
                "underact_version": __version__, "citation": paper.CITATION,
                "outcome_codes": json.dumps({o.name.lower(): int(o) for o in Outcome}),
                **hand_attrs(hand)})
@@ -116,6 +122,8 @@ class HandGrasp:
     columns: tuple[str, ...]
     rows: Array
     events: tuple[tuple[float, str], ...]
+    contact_law: str = CONTACT_LAWS[0]
+    friction_demand: float = float("nan")  #: largest ``|F_T|/F_N`` up to the end [-]
 
     @property
     def success(self) -> bool:
@@ -128,6 +136,8 @@ class HandGrasp:
                 "shape_params": self.shape.params.tolist(), "offset": self.offset,
                 "hand": hand_attrs(self.hand), "outcome": self.outcome.name.lower(),
                 "max_unbalanced_force": None if np.isnan(self.max_force) else self.max_force,
+                "contact_law": self.contact_law,
+                "friction_demand": None if np.isnan(self.friction_demand) else self.friction_demand,
                 "contact_height": None if not np.isfinite(self.contact_height) else self.contact_height,
                 "first_finger": self.first_finger + 1,
                 "final_contacts": [list(c) for c in self.final_contacts],
@@ -161,7 +171,8 @@ def _unmirror(rows: Array, n: int) -> Array:
 
 
 def grasp(hand: Hand | None = None, shape: Shape | float = 0.5, offset: float = 0.0,
-          scenario: str = "1", *, travel: float = 0.0) -> HandGrasp:
+          scenario: str = "1", *, travel: float = 0.0,
+          contact_law: str = CONTACT_LAWS[0]) -> HandGrasp:
     """Follow one grasp of any hand on any object and keep its path.
 
     ``offset`` is the reference point's ``x_c`` [l]; the result records where
@@ -174,7 +185,7 @@ def grasp(hand: Hand | None = None, shape: Shape | float = 0.5, offset: float = 
     x = float(_offsets(offset)[0])
     h, base, rho = hand.core_arrays()
     t = core_hand.hand_trace(scenario, h, base, rho, shape.kind, shape.params, x,
-                             travel=travel, **hand.engine_options())
+                             travel=travel, contact_law=contact_law, **hand.engine_options())
     n = hand.links
     rows = _unmirror(t.rows, n) if t.mirrored else t.rows
     events = []
@@ -186,7 +197,7 @@ def grasp(hand: Hand | None = None, shape: Shape | float = 0.5, offset: float = 
         events.append((float(p), name))
     return HandGrasp(hand, shape, x, scenario, Outcome(t.outcome), t.max_force, t.y_c,
                      t.first_finger, _mask_links(t.final_contacts, n), trace_columns(n), rows,
-                     tuple(events))
+                     tuple(events), contact_law, t.friction_demand)
 
 
 __all__ = ["HandGrasp", "grasp", "grasps", "hand_attrs", "object_sweep"]

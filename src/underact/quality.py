@@ -17,7 +17,7 @@ import xarray as xr
 from numpy.typing import ArrayLike
 
 from .core import quality as cq
-from .core.outcomes import is_enveloped
+from .core.outcomes import FORCE_DEFINED, Outcome, is_enveloped, robust_outcome
 from .errors import InvalidParameterError
 from .parameters import dollar_howe_2011 as dh
 from .validation import check_sigma, check_targets, hand_reach
@@ -81,6 +81,56 @@ def no_range(x_cmax: xr.DataArray, rule: str) -> xr.DataArray:
     return flag.rename("no_range").assign_attrs(
         long_name=f"no grasp range from the centre at any torque ratio ({rule} rule)", units="1",
         description="True where Q = 0 for every torque ratio and target: no recommendation")
+
+
+def robust(ds: xr.Dataset) -> xr.Dataset:
+    """The sweep ``ds`` judged for friction-robust success: under both contact laws at once.
+
+    A grasp succeeds robustly when it succeeds under the elastic sticking
+    skin and under ``creep`` (no tangential force), so that it does not rest
+    on friction holding (:func:`underact.core.outcomes.robust_outcome`; docs/model.md,
+    "Friction-robust success"). Its force is the larger of the two.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A contact-engine sweep with a ``contact_law`` dimension holding
+        ``skin`` and ``creep``.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``ds`` without the ``contact_law`` dimension: ``outcome``, ``success``,
+        ``max_force`` [k1/l] robust, ``friction_demand`` the skin's, the ranges
+        ``x_cmax``/``x_cmax_strict`` [l] of the robust outcomes when ``x_c`` is
+        a dimension; attribute ``contact_law = "robust"``.
+
+    Raises
+    ------
+    InvalidParameterError
+        Without a ``contact_law`` dimension holding both laws.
+    """
+    laws = [str(v) for v in ds["contact_law"].values] if "contact_law" in ds.dims else []
+    if not {"skin", "creep"} <= set(laws):
+        raise InvalidParameterError("contact_law", laws or "not swept",
+                                    "a sweep over both laws, skin and creep (--contact-law skin,creep)")
+    skin, creep = ds.sel(contact_law="skin", drop=True), ds.sel(contact_law="creep", drop=True)
+    outcome = xr.apply_ufunc(robust_outcome, skin["outcome"], creep["outcome"]).assign_attrs(
+        skin["outcome"].attrs)
+    out = skin.assign(outcome=outcome, success=(outcome == Outcome.SUCCESS).assign_attrs(
+        long_name="grasp succeeded under both contact laws (friction-robust)", units="1"),
+        max_force=np.fmax(skin["max_force"], creep["max_force"]).where(
+            xr.apply_ufunc(lambda c: np.isin(c, FORCE_DEFINED), outcome)).assign_attrs(
+            skin["max_force"].attrs))
+    if "x_c" in out.dims:
+        x_c = out["x_c"].values
+        for name, accept in (("x_cmax", is_enveloped), ("x_cmax_strict", lambda c: c == Outcome.SUCCESS)):
+            if name in out:
+                out[name] = xr.apply_ufunc(cq.largest_contiguous_range, xr.apply_ufunc(accept, outcome),
+                                           input_core_dims=[["x_c"]], kwargs={"x_c": x_c}
+                                           ).assign_attrs(skin[name].attrs)
+    out.attrs.update(contact_law="robust")
+    return out
 
 
 def _accepted(ds: xr.Dataset, range_rule: str) -> xr.DataArray:

@@ -17,7 +17,7 @@ from . import __version__
 from .core import engine, geometry
 from .core.analytic import chain as sc
 from .core.batch import CHAIN_ONLY
-from .core.options import DEFAULT_MECHANICS, check_option
+from .core.options import CONTACT_LAWS, DEFAULT_MECHANICS, check_option
 from .core.outcomes import Outcome
 from .design import GraspObject, HandDesign
 from .errors import InvalidParameterError
@@ -87,6 +87,11 @@ class GraspResult:
     mechanics: str = DEFAULT_MECHANICS
     #: Links (1-4) in contact at the end: the enveloping contacts, or those at the failure.
     final_contacts: tuple[int, ...] = ()
+    #: The engine's tangential contact law (:data:`~underact.core.options.CONTACT_LAWS`).
+    contact_law: str = CONTACT_LAWS[0]
+    #: Largest ``|F_T|/F_N`` of any contact up to the end [-] (the friction the
+    #: path needs; ``mu`` once a contact slid); None under the paper's chain.
+    friction_demand: float | None = None
     version: str = field(default=__version__)
 
     @property
@@ -109,6 +114,7 @@ class GraspResult:
             "first_contact": self.first_contact,
             "scenario": self.scenario,
             "final_contacts": list(self.final_contacts),
+            "friction_demand": self.friction_demand,
             "parameters": {
                 "object_radius": self.obj.radius,
                 "object_offset": self.obj.offset,
@@ -121,6 +127,7 @@ class GraspResult:
                 "side_contact": self.side_contact,
                 "distal_force": self.distal_force,
                 "mechanics": self.mechanics,
+                "contact_law": self.contact_law,
             },
             "units": "lengths in l, torques in k1, forces in k1/l, angles in rad",
             "object_center": list(self.object_center),
@@ -186,6 +193,7 @@ def simulate(
     side_contact: str = "fail",
     distal_force: str = "derived",
     mechanics: str = DEFAULT_MECHANICS,
+    contact_law: str = CONTACT_LAWS[0],
 ) -> GraspResult:
     """Simulate one quasi-static grasp (Section 2.2).
 
@@ -201,6 +209,10 @@ def simulate(
         :func:`underact.core.analytic.chain.plan` and ``docs/model.md``.
     mechanics : "paper" (the closed-form event chain of Section 2.2) or
         "contacts" (the contact engine, :mod:`underact.core.engine`).
+    contact_law : the engine's tangential contact law, "skin" (the paper's
+        elastic skin, sticking inside its friction cone) or "creep" (no
+        tangential force: the quasi-static limit of regularised friction);
+        the paper's chain takes "skin" only (docs/model.md, "The contact law").
 
     Raises
     ------
@@ -216,12 +228,15 @@ def simulate(
         raise InvalidParameterError("samples", samples, "an integer >= 2")
     obj.check_fits(hand)
     check_option("mechanics", mechanics)
+    check_option("contact_law", contact_law)
     params = hand.core_parameters()
     if mechanics == "contacts":
         for name, value in (("side_contact", side_contact), ("distal_force", distal_force)):
             if value != CHAIN_ONLY[name]:
                 raise InvalidParameterError(name, value, f"{CHAIN_ONLY[name]} with mechanics=contacts")
-        return _simulate_contacts(hand, obj, scenario, travel, params)
+        return _simulate_contacts(hand, obj, scenario, travel, params, contact_law)
+    if contact_law != CONTACT_LAWS[0]:
+        raise InvalidParameterError("contact_law", contact_law, f"{CONTACT_LAWS[0]} with mechanics=paper")
     p = sc.plan(scenario, obj.radius, obj.offset, hand.torque_ratio, travel=travel,
                 side_contact=side_contact, distal_force=distal_force, **params)
     batch = sc.evaluate(p)
@@ -271,12 +286,13 @@ def _event_name(code: int, finger: int, link: int, links: tuple[int, ...]) -> st
 
 
 def _simulate_contacts(hand: HandDesign, obj: GraspObject, scenario: str, travel: float,
-                       params: dict[str, Any]) -> GraspResult:
+                       params: dict[str, Any], contact_law: str) -> GraspResult:
     """:func:`simulate` under the contact engine: its accepted states are the trace
     (``samples`` does not apply: see :func:`underact.core.engine.trace_grasp`)."""
     kw = {k: params[k] for k in ("stiffness_ratio", "skin_stiffness", "friction", "force_limit")}
     run = engine.trace_grasp(scenario, obj.radius, obj.offset, hand.torque_ratio,
-                             rest1=params["rest1"], rest2=params["rest2"], travel=travel, **kw)
+                             rest1=params["rest1"], rest2=params["rest2"], travel=travel,
+                             contact_law=contact_law, **kw)
     side = 1.0 if obj.offset >= 0 else -1.0
     outcome = Outcome(run.outcome)
     first = geometry.FIRST_CONTACT_NAMES[run.first_contact]
@@ -286,7 +302,7 @@ def _simulate_contacts(hand: HandDesign, obj: GraspObject, scenario: str, travel
                            max_force=None, first_contact=first, object_center=(side * run.x_c, math.nan),
                            events=(), trace=Trace(empty, np.empty((0, 2)), np.empty((0, 4)),
                                                   np.empty((0, 4)), np.empty((0, 4)), np.empty((0, 2))),
-                           mechanics="contacts")
+                           mechanics="contacts", contact_law=contact_law)
     rows = run.rows[run.rows[:, 0] == 1] if np.any(run.rows[:, 0] == 1) else run.rows[-1:]
     col = {name: k for k, name in enumerate(engine.TRACE_COLUMNS)}
     mirror = np.array([side, 1.0])
@@ -320,4 +336,5 @@ def _simulate_contacts(hand: HandDesign, obj: GraspObject, scenario: str, travel
         max_force=run.max_force, first_contact=first,
         object_center=(side * run.x_c, float(rows[-1, col["yc"]])), events=tuple(events),
         trace=trace, mechanics="contacts", final_contacts=run.final_contacts,
+        contact_law=contact_law, friction_demand=run.friction_demand,
     )

@@ -23,7 +23,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, NamedTuple, cast
 
 import numpy as np
 import xarray as xr
@@ -41,8 +41,10 @@ from .backends import (
 )
 from .core.batch import grasp_batch
 from .core.options import (
+    CONTACT_LAWS,
     DEFAULT_MECHANICS,
     DISTAL_FORCE_RULES,
+    FRICTION_DEMAND_ATTRS,
     MECHANICS,
     SCENARIOS,
     SIDE_CONTACT_RULES,
@@ -89,6 +91,8 @@ UNITS_NOTE = (
 CHOICES: dict[str, tuple[tuple[str, ...], str]] = {
     "scenario": (SCENARIOS, "grasp scenario (Section 2.2)"),
     "mechanics": (MECHANICS, "mechanics: the paper's event chain or the contact engine"),
+    "contact_law": (CONTACT_LAWS, "the contact engine's tangential contact law: elastic sticking "
+                                  "skin or creep (no tangential force)"),
     "side_contact": (SIDE_CONTACT_RULES,
                      "rule for link 4 touching along its length before link 3 (OPEN-QUESTIONS 4)"),
     "distal_force": (DISTAL_FORCE_RULES,
@@ -113,9 +117,17 @@ def _kernel_parameters(values: Mapping[str, ArrayLike]) -> dict[str, ArrayLike]:
     return kw
 
 
-def grasps(choices: Mapping[str, str], values: Mapping[str, ArrayLike]
-           ) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
-    """Outcome and force of a batch of grasps: the one call of the model kernel.
+class Grasps(NamedTuple):
+    """Per-grasp results of a sweep (arrays of one shape)."""
+
+    outcome: NDArray[np.int8]  #: :class:`~underact.core.outcomes.Outcome` codes
+    max_force: NDArray[np.float64]  #: ``F_Ru l/k1`` [k1/l], NaN where no force was simulated
+    #: largest ``|F_T|/F_N`` up to the end [-], the engine's; NaN under the chain or without force
+    friction_demand: NDArray[np.float32]
+
+
+def grasps(choices: Mapping[str, str], values: Mapping[str, ArrayLike]) -> Grasps:
+    """Outcome, force and friction demand of a batch of grasps: the one call of the model kernel.
 
     Parameters
     ----------
@@ -125,20 +137,17 @@ def grasps(choices: Mapping[str, str], values: Mapping[str, ArrayLike]
     values : mapping of str to array_like
         Every numeric parameter of :data:`PARAMETERS` in :func:`sweep` units,
         broadcast together.
-
-    Returns
-    -------
-    outcome : ndarray of int8
-        :class:`~underact.core.outcomes.Outcome` codes.
-    max_force : ndarray of float
-        ``F_Ru l/k1`` [k1/l], NaN where no force was simulated.
     """
     kw: dict[str, Any] = _kernel_parameters(values)
     options = {k: v for k, v in choices.items() if k != "scenario"}
     res = grasp_batch(choices["scenario"], kw.pop("r"), kw.pop("x_c"), kw.pop("torque_ratio"),
                       **options, **kw)
     outcome = res.outcome.astype(np.int8, copy=False)
-    return outcome, np.where(_FORCE_DEFINED[outcome.view(np.uint8)], res.max_force, np.nan)
+    forced = _FORCE_DEFINED[outcome.view(np.uint8)]
+    demand = getattr(res, "friction_demand", None)
+    return Grasps(outcome, np.where(forced, res.max_force, np.nan),
+                  np.full(outcome.shape, np.nan, dtype=np.float32) if demand is None
+                  else np.where(forced, demand, np.nan).astype(np.float32))
 
 
 #: Whether an outcome code (as an unsigned byte) has a force: a lookup table for :func:`grasps`.
@@ -165,11 +174,11 @@ class Chunk:
         return tuple(s.stop - s.start for s in self.region)
 
 
-def compute_chunk(chunk: Chunk) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
-    """Outcome codes and forces of every grasp of a chunk, arrays of :attr:`Chunk.shape`.
+def compute_chunk(chunk: Chunk) -> Grasps:
+    """:class:`Grasps` of every grasp of a chunk, arrays of :attr:`Chunk.shape`.
 
     The kernel is called on :data:`KERNEL_BATCH` grasps at a time, so memory
-    does not depend on the chunk size beyond its 9 bytes of results a grasp.
+    does not depend on the chunk size beyond its 13 bytes of results a grasp.
     A chunk of at most that many grasps is one call on its axes broadcast
     together (the same grasps in the same order).
     """
@@ -181,17 +190,18 @@ def compute_chunk(chunk: Chunk) -> tuple[NDArray[np.int8], NDArray[np.float64]]:
         values = {name: v.reshape((1,) * i + (-1,) + (1,) * (k - 1 - i))
                   for i, (name, v) in enumerate(chunk.values.items())}
         with deferring_signals():
-            code, force = grasps(chunk.choices, {**chunk.fixed, **values})
-        return code.reshape(shape), force.reshape(shape)
-    outcome, max_force = np.empty(n, dtype=np.int8), np.empty(n)
+            res = grasps(chunk.choices, {**chunk.fixed, **values})
+        return Grasps(*(a.reshape(shape) for a in res))
+    out = Grasps(np.empty(n, dtype=np.int8), np.empty(n), np.empty(n, dtype=np.float32))
     for start in range(0, n, KERNEL_BATCH):
         stop = min(n, start + KERNEL_BATCH)
         index = np.unravel_index(np.arange(start, stop), axis_shape) if axis_shape else ()
         values = {name: v[i] for (name, v), i in zip(chunk.values.items(), index, strict=True)}
         with deferring_signals():
-            code, force = grasps(chunk.choices, {**chunk.fixed, **values})
-        outcome[start:stop], max_force[start:stop] = code, force
-    return outcome.reshape(shape), max_force.reshape(shape)
+            res = grasps(chunk.choices, {**chunk.fixed, **values})
+        for whole, part in zip(out, res, strict=True):
+            whole[start:stop] = part
+    return Grasps(*(a.reshape(shape) for a in out))
 
 
 def _block(sizes: Mapping[str, int], n_labels: int, target: int,
@@ -297,6 +307,7 @@ def _auto_chunk(n: int) -> int:
 def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
          scenario: str | Sequence[str] = "1",
          mechanics: str | Sequence[str] = DEFAULT_MECHANICS,
+         contact_law: str | Sequence[str] = CONTACT_LAWS[0],
          travel: ArrayLike = 0.0,
          rest_proximal: ArrayLike = dh.REST_ANGLES_DEG[0],
          rest_distal: ArrayLike = dh.REST_ANGLES_DEG[1],
@@ -317,8 +328,8 @@ def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
     grid accepted (default :data:`underact.validation.MAX_GRASPS`).
     """
     choices = {name: _choice(name, v) for name, v in
-               dict(scenario=scenario, mechanics=mechanics, side_contact=side_contact,
-                    distal_force=distal_force).items()}
+               dict(scenario=scenario, mechanics=mechanics, contact_law=contact_law,
+                    side_contact=side_contact, distal_force=distal_force).items()}
     values = dict(r=r, x_c=x_c, torque_ratio=torque_ratio, travel=travel,
                   rest_proximal=rest_proximal, rest_distal=rest_distal,
                   stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness,
@@ -371,8 +382,8 @@ def _load_kernel(p: Plan) -> None:
     compute_chunk(first)
 
 
-def _memory_task(chunk: Chunk) -> tuple[int, NDArray[np.int8], NDArray[np.float64]]:
-    return (chunk.index, *compute_chunk(chunk))
+def _memory_task(chunk: Chunk) -> tuple[int, Grasps]:
+    return chunk.index, compute_chunk(chunk)
 
 
 def sweep(
@@ -382,6 +393,7 @@ def sweep(
     *,
     scenario: str | Sequence[str] = "1",
     mechanics: str | Sequence[str] = DEFAULT_MECHANICS,
+    contact_law: str | Sequence[str] = CONTACT_LAWS[0],
     travel: ArrayLike = 0.0,
     rest_proximal: ArrayLike = dh.REST_ANGLES_DEG[0],
     rest_distal: ArrayLike = dh.REST_ANGLES_DEG[1],
@@ -418,6 +430,12 @@ def sweep(
         ``"paper"`` (the closed-form chain of Section 2.2) or ``"contacts"``
         (the contact engine, :mod:`underact.core.engine`), which takes the
         default side-contact and distal-force options only.
+    contact_law : str or sequence of str
+        The engine's tangential contact law, ``"skin"`` (the paper's elastic
+        skin: sticks inside its friction cone) or ``"creep"`` (no tangential
+        force, the quasi-static limit of regularised friction); the paper's
+        chain takes ``"skin"`` only. Sweep both for friction-robust success
+        (:func:`underact.quality.robust_success`).
     travel : float or sequence
         Forward travel ``y/l`` after first contact [l], scenario 1a only
         (every scenario must be 1a when it is > 0).
@@ -472,7 +490,8 @@ def sweep(
         an empty grid or one of more than
         :data:`underact.validation.MAX_GRASPS` grasps.
     """
-    p = plan(r, x_c, torque_ratio, scenario=scenario, mechanics=mechanics, travel=travel,
+    p = plan(r, x_c, torque_ratio, scenario=scenario, mechanics=mechanics,
+             contact_law=contact_law, travel=travel,
              rest_proximal=rest_proximal, rest_distal=rest_distal,
              stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness, friction=friction,
              force_limit=force_limit, side_contact=side_contact, distal_force=distal_force,
@@ -482,15 +501,17 @@ def sweep(
         engine, workers = "serial", 1
     if engine == "process":
         _load_kernel(p)
-    outcome, max_force = np.empty(p.sizes, dtype=np.int8), np.empty(p.sizes)
+    out = Grasps(np.empty(p.sizes, dtype=np.int8), np.empty(p.sizes),
+                 np.empty(p.sizes, dtype=np.float32))
     with _bar(p.n_grasps, progress) as bar, \
             closing(run_tasks(_memory_task, p.chunks(), backend=engine, jobs=workers,
                               address=dask_address)) as results:
-        for index, code, force in results:
+        for index, res in results:
             region = p.region(index)
-            outcome[region], max_force[region] = code, force
-            bar.update(code.size)
-    return _dataset(p.labels, p.axes, outcome, max_force, "x_c" in p.axes, p.attributes())
+            for whole, part in zip(out, res, strict=True):
+                whole[region] = part
+            bar.update(res.outcome.size)
+    return _dataset(p.labels, p.axes, out, "x_c" in p.axes, p.attributes())
 
 
 def _bar(total: int, progress: bool | None) -> tqdm:
@@ -499,8 +520,7 @@ def _bar(total: int, progress: bool | None) -> tqdm:
 
 
 def _dataset(labels: Mapping[str, Sequence[str]], axes: Mapping[str, NDArray[np.float64]],
-             outcome: NDArray[np.int8], max_force: NDArray[np.float64], ranges: bool,
-             attrs: Mapping[str, Any]) -> xr.Dataset:
+             res: Grasps, ranges: bool, attrs: Mapping[str, Any]) -> xr.Dataset:
     """Assemble a sweep Dataset (the whole grid or one chunk) with units and provenance.
 
     Built in one step from the arrays given (not copied); with ``ranges`` the
@@ -511,16 +531,17 @@ def _dataset(labels: Mapping[str, Sequence[str]], axes: Mapping[str, NDArray[np.
     coords.update({k: (k, v, {"long_name": PARAMETERS[k].long_name, "units": PARAMETERS[k].units})
                    for k, v in axes.items()})
     variables: dict[str, Any] = {
-        "success": (dims, outcome == Outcome.SUCCESS, {
+        "success": (dims, res.outcome == Outcome.SUCCESS, {
             "long_name": "grasp succeeded: enveloped within the force limit",
             "units": "1"}),
-        "max_force": (dims, max_force, {
+        "max_force": (dims, res.max_force, {
             "long_name": "maximum unbalanced object force F_Ru l/k1", "units": "k1/l"}),
-        "outcome": (dims, outcome, {
+        "friction_demand": (dims, res.friction_demand, dict(FRICTION_DEMAND_ATTRS)),
+        "outcome": (dims, res.outcome, {
             "long_name": "grasp outcome code", "units": "1", **flag_attributes()}),
     }
     if ranges:
-        variables.update(_ranges(dims, np.asarray(axes["x_c"], dtype=float), outcome))
+        variables.update(_ranges(dims, np.asarray(axes["x_c"], dtype=float), res.outcome))
     return xr.Dataset(variables, coords=coords, attrs=dict(attrs))
 
 
@@ -582,9 +603,9 @@ def write_chunk(task: StoreTask) -> int:
     """Compute one chunk, write its region of the store and mark it done; its index."""
     chunk = task.chunk
     labels = {k: [chunk.choices[k]] for k in task.labels}
-    outcome, max_force = compute_chunk(chunk)
+    res = compute_chunk(chunk)
     with deferring_signals():  # compiled range and quality kernels; a short, bounded step
-        ds = _dataset(labels, chunk.values, outcome, max_force, task.ranges, {})
+        ds = _dataset(labels, chunk.values, res, task.ranges, {})
         if task.reduction is not None:
             ds = task.reduction.apply(ds)
         dims = [*task.labels, *chunk.values]
@@ -598,8 +619,9 @@ def _schema(p: Plan, reduction: Reduction | None) -> xr.Dataset:
     small = Plan({k: v[:1] for k, v in p.labels.items()}, p.fixed_choices,
                  {k: a[:2] for k, a in p.axes.items()}, p.fixed, (1,) * len(p.dims))
     shape = small.sizes
-    ds = _dataset(small.labels, small.axes, np.full(shape, Outcome.SUCCESS, dtype=np.int8),
-                  np.zeros(shape), "x_c" in p.axes, p.attributes())
+    ds = _dataset(small.labels, small.axes,
+                  Grasps(np.full(shape, Outcome.SUCCESS, dtype=np.int8), np.zeros(shape),
+                         np.zeros(shape, dtype=np.float32)), "x_c" in p.axes, p.attributes())
     return ds if reduction is None else reduction.apply(ds)
 
 

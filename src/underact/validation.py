@@ -463,6 +463,11 @@ def check_sweep(choices: Mapping[str, str | Sequence[str]],
     n = math.prod(np.size(v) for v in grids.values())
     n *= math.prod(1 if isinstance(v, str) else len(v) for v in choices.values())
     mechanics = choices.get("mechanics", "paper")
+    laws = choices.get("contact_law", "skin")
+    if "paper" in ([mechanics] if isinstance(mechanics, str) else mechanics) and \
+            any(law != "skin" for law in ([laws] if isinstance(laws, str) else laws)):
+        raise InvalidParameterError("contact_law", laws, "skin when mechanics includes paper "
+                                    "(the paper's chain is built on the elastic skin)")
     slowest = "contacts" if "contacts" in ([mechanics] if isinstance(mechanics, str) else mechanics) \
         else "paper"
     check_grid_size(n, limit=max_grasps, mechanics=slowest)

@@ -25,7 +25,7 @@ except ImportError:  # pragma: no cover - older typer on click
 
 from .. import __version__
 from ..backends import STOP
-from ..core.options import DEFAULT_MECHANICS, MECHANICS, SCENARIOS
+from ..core.options import CONTACT_LAWS, DEFAULT_MECHANICS, MECHANICS, SCENARIOS
 from ..errors import Interrupted, InvalidParameterError, UnderactError
 from ..validation import LIMITS, check_jobs, flag_for
 from ._signals import EXIT_INTERRUPTED, interruptible, report
@@ -218,6 +218,15 @@ def check_mechanics(value: str) -> str:
     return value
 
 
+def check_contact_law(value: str, robust: bool = False) -> str:
+    """``--contact-law``: one of :data:`underact.core.options.CONTACT_LAWS` (or ``robust``
+    where a sweep over both laws is read)."""
+    allowed = CONTACT_LAWS + (("robust",) if robust else ())
+    if value not in allowed:
+        raise InvalidParameterError("--contact-law", value, f"one of {', '.join(allowed)}")
+    return value
+
+
 #: Help of every numeric model option, by key of :data:`underact.validation.LIMITS`:
 #: one text whatever the command.
 HELP = {
@@ -250,6 +259,11 @@ Jobs = Annotated[int | None, typer.Option(
 Mechanics = Annotated[str, typer.Option(
     "--mechanics", metavar="NAME",
     help=f"Grasp mechanics: {', '.join(MECHANICS)}.")]
+ContactLaw = Annotated[str, typer.Option(
+    "--contact-law", metavar="NAME",
+    help="Tangential contact law of the contact engine: skin (the paper's elastic skin, sticking "
+         "inside its friction cone) or creep (no tangential force: the quasi-static limit of "
+         "regularised friction, as MuJoCo's soft contacts).")]
 Scenario = Annotated[str, typer.Option(
     "--scenario", metavar="NAME", help=f"Grasp scenario (Section 2.2): {', '.join(SCENARIOS)}.")]
 RestAngles = Annotated[str, typer.Option(

@@ -26,11 +26,13 @@ from ..units import HandHardware
 from ..validation import check, parse_rest_angles
 from . import _hand
 from ._app import (
+    ContactLaw,
     DistalForce,
     Mechanics,
     Scenario,
     SideContact,
     app,
+    check_contact_law,
     check_mechanics,
     cli_errors,
     number,
@@ -54,6 +56,7 @@ def summary(result: GraspResult, hardware: HandHardware | None = None) -> str:
         f"  first contact {result.first_contact}",
         f"  outcome      {result.outcome.name.lower()} ({'success' if result.success else 'failure'})",
         f"  max F_Ru l/k1 {force} (limit {h.force_limit:g})",
+        contact_line(result.mechanics, result.contact_law, result.friction_demand, h.friction),
     ]
     if hardware is not None and result.max_force is not None:
         lines.append(
@@ -65,6 +68,20 @@ def summary(result: GraspResult, hardware: HandHardware | None = None) -> str:
         lines.append("  events (tau1/k1, tau3/k1):")
         lines += [f"    {e.torques[0]:8.4f} {e.torques[1]:8.4f}  {e.name}" for e in result.events]
     return "\n".join(lines)
+
+
+def contact_line(mechanics: str, contact_law: str, demand: float | None, friction: float) -> str:
+    """The summary line of what a grasp's forces rest on: contact law and friction demand."""
+    if mechanics == "paper":
+        return "  contact law  skin (the paper's chain; friction demand not computed)"
+    if contact_law == "creep":
+        return "  contact law  creep (no tangential force: the grasp needs no friction)"
+    if demand is None or not math.isfinite(demand):
+        return "  contact law  skin (no contact force simulated)"
+    slid = demand >= friction * (1 - 1e-12)
+    what = (f"a contact slid at mu = {friction:g}: the path depends on the friction" if slid else
+            f"the same grasp for any mu >= {demand:.3g}")
+    return f"  contact law  skin; friction demand |F_T|/F_N = {demand:.3g} ({what})"
 
 
 def check_outputs(out: Path | None, plot: Path | None, animate: Path | None, frames: int) -> None:
@@ -183,9 +200,11 @@ def hand_summary(result: HandGrasp, hardware: HandHardware | None = None, travel
         lines.append(f"  first contact {touched}, object at height y_c/l = {result.contact_height:.4g}")
     else:
         lines.append("  first contact none (the object misses the hand)")
+    demand = result.friction_demand if math.isfinite(result.friction_demand) else None
     lines += [
         f"  outcome      {result.outcome.name.lower()} ({'success' if result.success else 'failure'})",
         f"  max F_Ru l/k1 {force} (limit {h.force_limit:g})",
+        contact_line("contacts", result.contact_law, demand, h.friction),
     ]
     if hardware is not None and simulated:
         lines.append(
@@ -205,6 +224,15 @@ def _version() -> str:
     from .. import __version__
 
     return __version__
+
+
+def _law(ctx: typer.Context, mechanics: str, contact_law: str) -> str:
+    """``--contact-law``, which the paper's chain takes at its default only."""
+    check_contact_law(contact_law)
+    if mechanics == "paper" and contact_law != "skin":
+        raise InvalidParameterError("--contact-law", contact_law,
+                                    "skin with --mechanics paper (the chain is built on the elastic skin)")
+    return contact_law
 
 
 def _given(ctx: typer.Context, name: str) -> bool:
@@ -233,6 +261,7 @@ def grasp(
     torque_ratio: Annotated[str, number("torque_ratio")] = "1",
     scenario: Scenario = "1",
     mechanics: Mechanics = DEFAULT_MECHANICS,
+    contact_law: ContactLaw = "skin",
     travel: Annotated[str, number("travel")] = "0",
     rest_angles: _hand.RestAngles = "25,45",
     stiffness_ratio: Annotated[str, number("stiffness_ratio")] = f"{paper.STIFFNESS_RATIO:g}",
@@ -288,7 +317,8 @@ def grasp(
         check_outputs(out, plot, animate, frames)
         result = simulate(hand, obj, scenario=scenario, travel=check("travel", travel),
                           side_contact=side_contact, distal_force=distal_force,
-                          mechanics=check_mechanics(mechanics))
+                          mechanics=check_mechanics(mechanics),
+                          contact_law=_law(ctx, mechanics, contact_law))
     if as_json:
         data = result.to_dict(trace=False)
         if hardware is not None and result.max_force is not None:
@@ -362,7 +392,8 @@ def _grasp_any_hand(ctx: typer.Context, o: dict[str, Any]) -> None:
                                           skin_stiffness=hand.skin_stiffness),
                                o["link_length"], o["proximal_stiffness"])
         check_outputs(out, plot, animate, o["frames"])
-        result = hand_grasp(hand, shape, offset, scenario, travel=travel)
+        result = hand_grasp(hand, shape, offset, scenario, travel=travel,
+                            contact_law=_law(ctx, "contacts", o["contact_law"]))
     record = {**result.to_dict(), "travel": travel, "mechanics": "contacts", "success": result.success}
     if hardware is not None and record["max_unbalanced_force"] is not None:
         record["hardware"] = {"link_length_m": hardware.link_length,

@@ -18,7 +18,7 @@ from ..core.options import DEFAULT_MECHANICS, SCENARIOS
 from ..errors import InvalidParameterError
 from ..io import check_output, read_result, write_dataset
 from ..parameters import dollar_howe_2011 as dh
-from ..quality import RANGE_RULES, RangeRule, best, quality
+from ..quality import RANGE_RULES, RangeRule, best, quality, robust
 from ..sweep import BACKENDS, REDUCTIONS, Backend, Reduction, sweep_to_file
 from ..validation import (
     LIMITS,
@@ -37,6 +37,7 @@ from ._app import (
     RestAngles,
     SideContact,
     app,
+    check_contact_law,
     check_mechanics,
     cli_errors,
     jobs_option,
@@ -99,6 +100,10 @@ def sweep_command(
     out: Out,
     scenario: Annotated[str, typer.Option(metavar="NAMES", help=f"Scenario(s) (Section 2.2): {', '.join(SCENARIOS)}, or a comma list.")] = "1",
     mechanics: Mechanics = DEFAULT_MECHANICS,
+    contact_law: Annotated[str, typer.Option(
+        "--contact-law", metavar="NAMES",
+        help="Contact law(s) of the contact engine: skin, creep, or skin,creep for both (what "
+             "--contact-law robust of quality and best reads).")] = "skin",
     radius: Annotated[str, number("object_radius", "GRID")] = DEFAULT_RADII,
     xc_step: Annotated[str, typer.Option(metavar="NUMBER", help="Step of the offsets x_c/l from 0 [l].")] = f"{dh.XC_STEP:g}",
     xc_stop: Annotated[str, typer.Option(metavar="NUMBER", help="Largest offset x_c/l [l].")] = f"{dh.XC_STOP:g}",
@@ -147,6 +152,7 @@ def sweep_command(
                 out, _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
                 _grid_or_scalar(torque_ratio, "--torque-ratio"),
                 scenario=_choices(scenario), mechanics=_choices(check_mechanics(mechanics)),
+                contact_law=_choices(contact_law),
                 side_contact=_choices(side_contact), distal_force=_choices(distal_force),
                 travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal,
                 rest_distal=distal,
@@ -186,6 +192,30 @@ def _mechanics(ds: xr.Dataset, mechanics: str | None, path: Path) -> xr.Dataset:
     return ds
 
 
+def _contact_law(ds: xr.Dataset, law: str | None, path: Path) -> xr.Dataset:
+    """Select the contact law of a sweep file: ``robust`` judges a sweep over both
+    (:func:`underact.quality.robust`); a swept law is selected, a fixed one must match
+    (files without the attribute were computed with the skin)."""
+    if law is None:
+        if "contact_law" in ds.dims:
+            raise InvalidParameterError("--contact-law", "omitted", f"one of skin, creep, robust "
+                                        f"({path.name} sweeps the contact law)")
+        return ds
+    check_contact_law(law, robust=True)
+    if law == "robust":
+        return robust(ds)
+    if "contact_law" in ds.dims:
+        present = [str(v) for v in ds["contact_law"].values]
+        if law not in present:
+            raise InvalidParameterError("--contact-law", law, f"one of {', '.join(present)} (in {path.name})")
+        return ds.sel(contact_law=law, drop=True).assign_attrs(contact_law=law)
+    recorded = str(ds.attrs.get("contact_law", "skin"))
+    if law != recorded:
+        raise InvalidParameterError("--contact-law", law,
+                                    f"{recorded}, the contact law {path.name} was computed with")
+    return ds
+
+
 def _from_quality_file(qds: xr.Dataset, path: Path, targets: str | None,
                        range_rule: str | None) -> xr.Dataset:
     """A quality file cannot be recomputed: --targets and --range-rule must match it or be omitted."""
@@ -216,13 +246,19 @@ Rule = Annotated[str | None, typer.Option(metavar="RULE", help=f"Grasps inside t
 ReadMechanics = Annotated[str | None, typer.Option(
     "--mechanics", metavar="NAME", help="Mechanics to read: selects it in a file that sweeps it, else must be the "
                         "file's [default: the file's].")]
+ReadContactLaw = Annotated[str | None, typer.Option(
+    "--contact-law", metavar="NAME",
+    help="Contact law to read: skin or creep (selected in a file that sweeps it), or robust: "
+         "success under both, of a file swept with --contact-law skin,creep [default: the file's].")]
 SweepFile = Annotated[Path, typer.Argument(metavar="SWEEP_FILE", help="A sweep file (.nc or .zarr).")]
 
 
 def _quality(path: Path, sigma: str, targets: str | None, range_rule: str | None,
-             mechanics: str | None) -> tuple[xr.Dataset, bool]:
+             mechanics: str | None, contact_law: str | None = None) -> tuple[xr.Dataset, bool]:
     """The quality of a sweep file, or the content of a quality file; and which it was."""
     ds = _mechanics(read_result(path), mechanics, path)
+    if contact_law is not None or "contact_law" in ds.dims:
+        ds = _contact_law(ds, contact_law, path)
     if "Q" in ds:
         return _from_quality_file(ds, path, targets, range_rule), True
     rule = range_rule or "envelope"
@@ -243,6 +279,7 @@ def quality_command(
     targets: Targets = None,
     range_rule: Rule = None,
     mechanics: ReadMechanics = None,
+    contact_law: ReadContactLaw = None,
 ) -> None:
     """Compute the quality measures Q_FRu, Q_xcmax and Q of a sweep (Section 3.1.1).
 
@@ -251,7 +288,7 @@ def quality_command(
     """
     with cli_errors({"x_t": "--targets", "sigma": "--sigma"}):
         check_output(out, "--out")
-        qds, was_quality = _quality(sweep_file, sigma, targets, range_rule, mechanics)
+        qds, was_quality = _quality(sweep_file, sigma, targets, range_rule, mechanics, contact_law)
         if was_quality:
             raise InvalidParameterError("path", str(sweep_file),
                                         "a sweep file (this one already holds quality measures)")
@@ -272,6 +309,7 @@ def best_command(
     targets: Targets = None,
     range_rule: Rule = None,
     mechanics: ReadMechanics = None,
+    contact_law: ReadContactLaw = None,
 ) -> None:
     """Print the recommended torque ratio and target per object size.
 
@@ -279,5 +317,9 @@ def best_command(
     """
     with cli_errors({"x_t": "--targets", "sigma": "--sigma"}):
         value = LIMITS["sigma"].check(sigma, "--sigma")
-        recommendation = best(_quality(sweep_file, sigma, targets, range_rule, mechanics)[0], value)
+        qds = _quality(sweep_file, sigma, targets, range_rule, mechanics, contact_law)[0]
+        recommendation = best(qds, value)
+    mech = str(qds.attrs.get("mechanics", "paper"))
+    law = "" if mech == "paper" else f", contact law {qds.attrs.get('contact_law', 'skin')}"
+    typer.echo(f"mechanics {mech}{law}")
     typer.echo(str(recommendation))

@@ -26,6 +26,13 @@ DEFAULT_MECHANICS = "contacts"
 #: regularised friction (MuJoCo's soft contacts), in which a contact's tangential
 #: force relaxes to zero: every contact is frictionless.
 CONTACT_LAWS = ("skin", "creep")
+#: CF attributes of the per-grasp friction demand variable of result files.
+FRICTION_DEMAND_ATTRS = {
+    "long_name": "friction demand: largest |F_T|/F_N of any contact up to the end of the grasp",
+    "units": "1",
+    "description": "the path is the same for every friction above it; equal to the friction "
+                   "once a contact slid; NaN under the paper's chain and where no force was simulated",
+}
 #: Paper chain: how a side contact of link 4 before link 3 is treated (OPEN-QUESTIONS 4).
 SIDE_CONTACT_RULES = ("fail", "wrap")
 #: Paper chain: the distal normal force with two links in contact (OPEN-QUESTIONS 9).

@@ -67,3 +67,27 @@ def is_enveloped(code: np.ndarray) -> np.ndarray:
     """Boolean mask of grasps whose contacts enveloped the object."""
     code = np.asarray(code)
     return (code == Outcome.SUCCESS) | (code == Outcome.FORCE_LIMIT)
+
+
+def robust_outcome(skin: np.ndarray, creep: np.ndarray) -> np.ndarray:
+    """Outcome of a grasp judged under both contact laws: friction-robust success.
+
+    A grasp succeeds robustly when it succeeds under the elastic sticking skin
+    *and* without tangential force (``creep``): it does not rest on friction
+    holding (docs/model.md, "Friction-robust success"). The code is the skin's
+    where the skin does not envelop, else the creep law's where that does not,
+    else ``success`` if both succeed and ``force_limit`` otherwise.
+
+    Parameters
+    ----------
+    skin, creep : array_like of int
+        :class:`Outcome` codes of the same grasps under each law (broadcast).
+
+    Returns
+    -------
+    ndarray of int8
+    """
+    skin, creep = np.broadcast_arrays(np.asarray(skin, dtype=np.int8), np.asarray(creep, dtype=np.int8))
+    both = np.where((skin == Outcome.SUCCESS) & (creep == Outcome.SUCCESS), np.int8(Outcome.SUCCESS),
+                    np.int8(Outcome.FORCE_LIMIT))
+    return np.where(~is_enveloped(skin), skin, np.where(~is_enveloped(creep), creep, both)).astype(np.int8)
