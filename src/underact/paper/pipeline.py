@@ -33,7 +33,7 @@ from ..design import GraspObject, HandDesign
 from ..errors import UnderactError
 from ..io import SWEEP_VARIABLES, read_dataset, write_dataset
 from ..parameters import dollar_howe_2011 as dh
-from ..quality import RANGE_RULES, RangeRule, quality
+from ..quality import RANGE_RULES, RangeRule, quality, robust
 from ..simulate import GraspResult, simulate
 from ..store import model_fingerprint
 from ..sweep import sweep
@@ -61,11 +61,18 @@ GALLERY_OUTCOMES = (Outcome.SUCCESS, Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, 
 VARIANTS: dict[str, dict[str, str]] = {
     "wrap": {"side_contact": "wrap"},  # OPEN-QUESTIONS 4
     "paper-two-link": {"distal_force": "paper"},  # OPEN-QUESTIONS 9
-    "contacts": {"mechanics": "contacts"},  # the contact engine (docs/model.md)
+    # the contact engine (docs/model.md) under each tangential contact law
+    "contacts": {"mechanics": "contacts", "contact_law": "skin"},
+    "contacts-creep": {"mechanics": "contacts", "contact_law": "creep"},
 }
 #: The paper's figures are drawn with the paper's mechanics; these figures are
 #: drawn again from a variant's sweeps, beside them.
-VARIANT_FIGURES: dict[str, tuple[str, ...]] = {"contacts": ("fig09", "fig14")}
+VARIANT_FIGURES: dict[str, tuple[str, ...]] = {"contacts": ("fig09", "fig14"),
+                                               "contacts-creep": ("fig09", "fig14")}
+#: A variant judged from two others' sweeps: friction-robust success, a grasp that
+#: succeeds under both contact laws (:func:`underact.quality.robust`).
+ROBUST_VARIANT = "contacts-robust"
+ROBUST_OF = {"skin": "contacts", "creep": "contacts-creep"}
 #: What the paper's figures and claims are computed with.
 PAPER_OPTIONS: dict[str, str] = {"mechanics": "paper"}
 #: Gallery animations (one GIF per gallery grasp): few frames at a low resolution,
@@ -296,6 +303,15 @@ def analyse(sweeps: Mapping[str, xr.Dataset], rules: Sequence[str] = RANGE_RULES
     return qualities, verdicts
 
 
+def robust_sweeps(by_law: Mapping[str, Mapping[str, xr.Dataset]]) -> dict[str, xr.Dataset]:
+    """Per scenario, the friction-robust judgement (:func:`underact.quality.robust`) of the
+    contact engine's sweeps under each law (``by_law``: law -> scenario -> sweep)."""
+    laws = list(by_law)
+    return {s: robust(xr.concat([by_law[law][s] for law in laws], dim="contact_law",
+                                combine_attrs="drop_conflicts").assign_coords(contact_law=laws))
+            for s in by_law[laws[0]]}
+
+
 def show_progress(quiet: bool) -> bool:
     """Progress bars on unless ``quiet`` or stderr is not a terminal."""
     return not quiet and sys.stderr.isatty()
@@ -329,7 +345,8 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
 
     s1, s2 = inputs.sweeps["1"], inputs.sweeps["2"]
     stem, _, variant = stem.partition("-")
-    engine = " - contact engine" if inputs.options.get("mechanics") == "contacts" else ""
+    engine = (f" - contact engine, {inputs.options.get('contact_law', 'skin')} law"
+              if inputs.options.get("mechanics") == "contacts" else "")
     if stem == "fig09":
         return force_map(s1, title=f"Fig. 9 - max unbalanced force, one actuator (scenario 1){engine}")
     if stem == "fig14":
@@ -549,7 +566,7 @@ def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool,
     reqs = requests(quick, options)
     # Quick grids take less time than starting sweep worker processes.
     sweep_jobs = 1 if quick and jobs is None else jobs
-    total = (len(reqs) * (1 + len(VARIANTS)) + 1 + len(VARIANTS) + len(FIGURES)
+    total = (len(reqs) * (1 + len(VARIANTS)) + 2 + len(VARIANTS) + len(FIGURES)
              + len(GALLERY_OUTCOMES) + 1 + sum(len(v) for v in VARIANT_FIGURES.values()))
     with tqdm(total=total, desc="reproduce", unit="step", file=sys.stderr,
               disable=not progress) as bar:
@@ -589,11 +606,18 @@ def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool,
                 with _step(bar, f"claims, {name}"):
                     varied_quality, varied_claims = analyse(varied, rules=("envelope",))
                     variants[name] = varied_claims["envelope"]
-                if name in VARIANT_FIGURES:
+                if name in VARIANT_FIGURES or name in ROBUST_OF.values():
                     variant_sweeps[name] = varied
                     variant_quality[name] = varied_quality["envelope"]
                 queue.submit([f"{stem}-{name}" for stem in VARIANT_FIGURES.get(name, ())],
                              FigureInputs(varied, None, varied_options))
+            if all(name in variant_sweeps for name in ROBUST_OF.values()):
+                with _step(bar, f"claims, {ROBUST_VARIANT}"):
+                    both = robust_sweeps({law: variant_sweeps[name] for law, name in ROBUST_OF.items()})
+                    robust_quality, robust_claims = analyse(both, rules=("envelope",))
+                    variants[ROBUST_VARIANT] = robust_claims["envelope"]
+                    variant_sweeps[ROBUST_VARIANT] = both
+                    variant_quality[ROBUST_VARIANT] = robust_quality["envelope"]
             drawn = queue.collect()
         figures = {name: files for name, files in drawn.items() if name not in queue.animations}
         animations = [f for name, files in drawn.items() if name in queue.animations for f in files]

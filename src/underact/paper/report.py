@@ -214,9 +214,17 @@ VARIANT_NOTES = {
             "roll into contact without loading the object (OPEN-QUESTIONS 4)",
     "paper-two-link": "distal_force = paper: the two-link balance as printed, F_N2 = tau2/a2 and "
                       "no a2 F_N2 moment about joint 1 (OPEN-QUESTIONS 9)",
-    "contacts": "mechanics = contacts: the contact engine follows every grasp through whatever "
-                "contacts happen, to the first envelopment (docs/model.md)",
+    "contacts": "mechanics = contacts, contact_law = skin: the contact engine follows every grasp "
+                "through whatever contacts happen, to the first envelopment, with the paper's elastic "
+                "skin, which sticks inside its friction cone (docs/model.md)",
+    "contacts-creep": "mechanics = contacts, contact_law = creep: the same engine with no tangential "
+                      "contact force, the quasi-static limit of regularised (creeping) friction, as "
+                      "MuJoCo's soft contacts (docs/model.md, The contact law)",
+    "contacts-robust": "friction-robust success: a grasp counts as a success only if it succeeds "
+                       "under both contact laws, so it does not rest on friction holding",
 }
+#: The contact engine's variants, by contact law, in the order the report compares them.
+LAW_VARIANTS = {"skin": "contacts", "creep": "contacts-creep", "robust": "contacts-robust"}
 
 
 def outcome_transitions(paper: xr.Dataset, engine: xr.Dataset) -> Table:
@@ -235,9 +243,8 @@ def outcome_transitions(paper: xr.Dataset, engine: xr.Dataset) -> Table:
 
 
 def engine_blocks(results: Results) -> list[Block]:
-    """The contact engine's Figs. 9 and 14 and how it ends the chain's grasps."""
-    sweeps = results.variant_sweeps.get("contacts")
-    if not sweeps:
+    """The contact engine's Figs. 9 and 14 under each contact law and how it ends the chain's grasps."""
+    if "contacts" not in results.variant_sweeps:
         return []
     out: list[Block] = [
         Heading("The contact engine"),
@@ -245,16 +252,75 @@ def engine_blocks(results: Results) -> list[Block]:
                   "through whatever contacts happen (side contacts of link 4, lift-off of link 3, "
                   "first contacts on a distal link) to the first moment its contacts envelop the "
                   "object, where the paper's chain stops at the first contact outside its "
-                  "sequence. The figures above and the claims are the paper's chain; the claims "
-                  "under the engine are in the model-options table below."),
+                  "sequence. It does so under each tangential contact law: skin (the paper's "
+                  "elastic skin, sticking inside its friction cone) and creep (no tangential "
+                  "force). The figures above are the paper's chain; the claims under each law "
+                  "are in the table of the claims section."),
     ]
-    for scenario, stem, fig in (("1", "fig09-contacts", "Fig. 9"), ("2", "fig14-contacts", "Fig. 14")):
-        out += [Image(stem, f"{fig} under the contact engine (scenario {scenario})"),
-                Paragraph(describe_force_map(sweeps[scenario], f"{fig} (contact engine)")),
-                Paragraph(f"Scenario {scenario}: how the engine ends the grasps, by the paper "
-                          "chain's outcome (grid points of the sweep)."),
-                outcome_transitions(results.sweeps[scenario], sweeps[scenario])]
+    for law in ("skin", "creep"):
+        name = LAW_VARIANTS[law]
+        sweeps = results.variant_sweeps.get(name)
+        if not sweeps:
+            continue
+        for scenario, fig, stem in (("1", "Fig. 9", "fig09"), ("2", "Fig. 14", "fig14")):
+            what = f"{fig} under the contact engine, {law} law (scenario {scenario})"
+            out += [Image(f"{stem}-{name}", what),
+                    Paragraph(describe_force_map(sweeps[scenario], f"{fig} (contact engine, {law} law)")
+                              + " " + describe_friction(sweeps[scenario], law)),
+                    Paragraph(f"Scenario {scenario}, {law} law: how the engine ends the grasps, by "
+                              "the paper chain's outcome (grid points of the sweep)."),
+                    outcome_transitions(results.sweeps[scenario], sweeps[scenario])]
     return out
+
+
+def describe_friction(ds: xr.Dataset, law: str) -> str:
+    """What the successes of an engine sweep rest on: their friction demand."""
+    ok = ds["success"].values
+    if law == "creep":
+        return f"Under the creep law no grasp needs friction; {int(ok.sum())} grasps succeed."
+    if "friction_demand" not in ds or not ok.any():
+        return ""
+    demand = ds["friction_demand"].values[ok]
+    mu = float(ds.attrs.get("friction", dh.FRICTION))
+    slid = int(np.sum(demand >= mu * (1 - 1e-9)))
+    return (f"Friction demand of the {int(ok.sum())} successes (largest |F_T|/F_N along the "
+            f"path): median {float(np.median(demand)):.2g}, 90th percentile "
+            f"{float(np.quantile(demand, 0.9)):.2g}; {int(np.sum(demand > 0.5))} need more than 0.5 "
+            f"and {slid} slid at mu = {mu:g} (their path depends on the friction).")
+
+
+def law_table(results: Results) -> Table | None:
+    """Each claim under the paper's chain and under the contact engine with each contact law."""
+    if not all(name in results.variants for name in LAW_VARIANTS.values()):
+        return None
+    rows = []
+    for k, c in enumerate(results.claims["envelope"]):
+        skin, creep, both = (results.variants[LAW_VARIANTS[law]][k] for law in ("skin", "creep", "robust"))
+        agree = "yes" if skin.verdict == creep.verdict else "no: rests on the contact law"
+        rows.append((c.id, f"{verdict(c)}: {c.measured}", f"{verdict(skin)}: {skin.measured}",
+                     f"{verdict(creep)}: {creep.measured}", agree, f"{verdict(both)}: {both.measured}"))
+    return Table(("claim", "paper's chain", "engine, skin law", "engine, creep law",
+                  "same verdict under both laws", "engine, friction-robust success"), tuple(rows))
+
+
+def law_blocks(results: Results) -> list[Block]:
+    """The claims under each contact law of the engine, and which of them rest on it."""
+    table = law_table(results)
+    if table is None:
+        return []
+    same = sum(row[4] == "yes" for row in table.rows)
+    tallies = "; ".join(f"{law} law: {tally(results.variants[name])}" for law, name in LAW_VARIANTS.items())
+    return [Heading("What the claims rest on: the contact law", 3),
+            Paragraph("The contact engine under each tangential contact law (docs/model.md, The "
+                      "contact law): skin, the paper's elastic skin that sticks inside its friction "
+                      "cone, and creep, no tangential force, the quasi-static limit of the "
+                      "regularised friction of physics engines such as MuJoCo. Neither is the "
+                      "truth: a rubber pad has tangential stiffness, and an engine's creep is a "
+                      "regularisation. A verdict that differs between the two rests on friction "
+                      "holding at a finger's second contact; friction-robust success counts only "
+                      f"grasps that succeed under both. Under the engine: {tallies}; {same} of "
+                      f"{len(table.rows)} claims have the same verdict under both laws."),
+            table]
 
 
 def variant_table(results: Results) -> Table:
@@ -312,6 +378,7 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]],
                   "cannot test it: a ratio 0/0, no grasp to compare, or no size with a "
                   "successful grasp to recommend from."),
         claims_table(claims),
+        *law_blocks(results),
         Heading("Tolerances", 3),
         Table(("claim", "what the verdict requires"),
               tuple((c.id, str(c.details["tolerance"])) for c in claims)),
@@ -425,6 +492,9 @@ def write_report(results: Results, figures: Mapping[str, Sequence[Path]],
 
 #: The headline results of a run, pinned by the golden tests (docs/results/).
 HEADLINE_FILE = "headline.json"
+#: Claims whose numbers the headline keeps: tau_r/k_r ~ 1 for poor sensing, the best
+#: worst case, and one actuator against two.
+HEADLINE_CLAIMS = ("4a", "6d", "10")
 
 
 def _mechanics_headline(claims: Sequence[ClaimResult], sweeps: Mapping[str, xr.Dataset],
@@ -438,6 +508,9 @@ def _mechanics_headline(claims: Sequence[ClaimResult], sweeps: Mapping[str, xr.D
         "claims_hold": sum(c.verdict == "holds" for c in claims),
         f"x_cmax_r{largest:g}": [None if not np.isfinite(v) else round(float(v), 4) for v in x_cmax],
         "best_torque_ratio": {s: r.fixed_target_torque_ratio for s, r in recs.items()},
+        # the headline claims' numbers: the optimum for poor sensing, the best worst case,
+        # one actuator against two
+        "measured": {c.id: c.measured for c in claims if c.id in HEADLINE_CLAIMS},
     }
 
 
@@ -448,8 +521,8 @@ def headline(results: Results) -> dict[str, object]:
         "paper": _mechanics_headline(results.claims["envelope"], results.sweeps,
                                      results.quality["envelope"]),
     }
-    if "contacts" in results.variant_sweeps:
-        out["contacts"] = _mechanics_headline(results.variants["contacts"],
-                                              results.variant_sweeps["contacts"],
-                                              results.variant_quality["contacts"])
+    for name in LAW_VARIANTS.values():
+        if name in results.variant_sweeps:
+            out[name] = _mechanics_headline(results.variants[name], results.variant_sweeps[name],
+                                            results.variant_quality[name])
     return out
