@@ -313,3 +313,69 @@ def test_a_contact_slips_before_it_releases(scenario):
                     assert slips.size, (r, x_c, rho, p)
                     assert np.all((slips[:, 3] < phase) | (slips[:, 4] <= p))
     assert releases >= 5
+
+
+# --------------------------------------------------------------------------- the contact law
+
+
+@pytest.mark.parametrize("scenario", ["1", "2"])
+def test_creep_is_the_skin_without_friction(scenario):
+    """``contact_law="creep"`` is the skin with ``mu = 0``, whatever friction is given:
+    the same outcomes and forces, and no grasp needs any friction (demand 0)."""
+    r, x_c, rho = np.meshgrid([0.3, 0.5, 0.8], [0.0, 0.1, 0.1725, 0.3], [0.5, 1.3, 2.1], indexing="ij")
+    creep = en.grasp_batch(scenario, r, x_c, rho, friction=2.0, contact_law="creep")
+    bare = en.grasp_batch(scenario, r, x_c, rho, friction=0.0)
+    np.testing.assert_array_equal(creep.outcome, bare.outcome)
+    np.testing.assert_array_equal(creep.max_force, bare.max_force)
+    simulated = np.isfinite(creep.friction_demand)
+    assert simulated.sum() > 20
+    assert np.all(creep.friction_demand[simulated] == 0.0)
+
+
+def test_creep_contacts_never_stick():
+    """Without friction a contact slides from the moment it is made and never sticks again:
+    no slip or stick event is logged, only makes, releases and rolls."""
+    _, _, events = run_kernel("1", 0.8, 0.1725, 1.3, mu=0.0)
+    codes = {int(e[0]) for e in events}
+    assert en.EV_SLIP not in codes and en.EV_STICK not in codes
+    assert en.EV_RELEASE in codes
+
+
+def test_the_issue_cell_rests_on_sticking_friction():
+    """(r/l, x_c/l, tau_r/k_r) = (0.8, 0.1725, 1.3), scenario 1: with the sticking skin finger
+    1 wraps (links 1 and 2) and links 1, 2, 4 envelop the object; about half the normal force
+    of the link-2 contact acts tangentially (demand 0.178/0.340 = 0.52), which holds link 1
+    on the object. Without tangential force the two-link finger ejects its proximal link
+    (Birglen and Gosselin 2004): link 1 lifts off at tau1 = 0.251 k1 (MuJoCo without its
+    no-slip pass: 0.251) and the grasp ends on links 2 and 4, not enveloped."""
+    skin = en.trace_grasp("1", 0.8, 0.1725, 1.3)
+    creep = en.trace_grasp("1", 0.8, 0.1725, 1.3, contact_law="creep")
+    assert skin.outcome == Outcome.SUCCESS and skin.final_contacts == (1, 2, 4)
+    assert skin.friction_demand == pytest.approx(0.52, abs=0.01)
+    assert creep.outcome == Outcome.NO_ENVELOPE and creep.final_contacts == (2, 4)
+    release = first_event(creep.events, en.EV_RELEASE, 0, 0)
+    assert release is not None and release[4] == pytest.approx(0.251, abs=0.002)
+
+
+@pytest.mark.parametrize("cell", [(0.8, 0.1725, 1.3), (0.5, 0.3, 1.6), (0.5, 0.1, 1.0)])
+def test_the_path_is_the_same_for_any_friction_above_its_demand(cell):
+    """A grasp whose contacts all stick (demand d below mu) takes the same path for every
+    friction above d: at mu = 1.05 d the outcome, force and contacts are those at mu = 2.
+    Below d a contact must slide, and then the demand is the friction itself."""
+    out, _, events = run_kernel("1", *cell)
+    d = out[9]
+    assert 0.0 < d < 2.0 and first_event(events, en.EV_SLIP) is None
+    above, _, _ = run_kernel("1", *cell, mu=1.05 * d)
+    assert above[0] == out[0] and above[5] == out[5]
+    assert above[1] == pytest.approx(out[1], rel=1e-9) and above[9] == pytest.approx(d, rel=1e-9)
+    below, _, events_below = run_kernel("1", *cell, mu=0.9 * d)
+    assert first_event(events_below, en.EV_SLIP) is not None
+    assert below[9] == pytest.approx(0.9 * d, rel=1e-9)
+
+
+def test_friction_demand_is_mirror_symmetric():
+    """The object at -x_c is the mirror image: the same friction demand."""
+    for cell in ((0.5, 0.1, 1.0), (0.8, 0.1725, 1.3)):
+        out, _, _ = run_kernel("1", *cell)
+        mirrored, _, _ = run_kernel("1", *cell, mirror=True)
+        assert mirrored[9] == pytest.approx(out[9], rel=1e-6)

@@ -760,12 +760,14 @@ def _tip_loaded(cs: Array, hand: Array) -> bool:
 
 
 @inline_kernel
-def _friction_demand(cs: Array, forces: Array) -> float:
-    """Largest ``|F_T| / F_N`` of the active contacts pressing on the object [-].
+def _friction_demand(cs: Array, forces: Array, mu: float) -> float:
+    """Largest ``|F_T| / F_N`` of the active contacts pressing on the object, at most ``mu`` [-].
 
-    A sliding contact has ``|F_T| = mu F_N``, so it counts ``mu``: the grasp's
+    A sliding contact has ``|F_T| = mu F_N``, so it counts ``mu``; so does a
+    sticking one found outside its cone (a contact just made can push another
+    past it; it slips at the next step, at the same progress). The grasp's
     path is the same for every friction above the largest value of this along
-    it, and depends on the friction once a contact slides (docs/model.md,
+    it, and depends on the friction once it reaches ``mu`` (docs/model.md,
     "Friction demand").
     """
     d = 0.0
@@ -773,7 +775,7 @@ def _friction_demand(cs: Array, forces: Array) -> float:
         for j in range(cs.shape[1]):
             fn = forces[f, j, 0]
             if cs[f, j, _ACT] != 0.0 and fn > FORCE_EPS:
-                d = max(d, abs(forces[f, j, 1]) / fn)
+                d = max(d, min(abs(forces[f, j, 1]) / fn, mu))
     return d
 
 
@@ -1103,7 +1105,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
         ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand, base,
                               cs, q, k_s, mu, tau, forces, w)
         _copy(forces_acc, forces)
-        demand = max(demand, _friction_demand(cs, forces))
+        demand = max(demand, _friction_demand(cs, forces, mu))
         fx, fy = _net_force(forces, base)
         max_force = max(max_force, np.hypot(fx, fy))
         if record:
@@ -1228,7 +1230,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand,
                                       base, cs, q, k_s, mu, tau, forces, w)
             _copy(forces_acc, forces)
-            demand = max(demand, _friction_demand(cs, forces))
+            demand = max(demand, _friction_demand(cs, forces, mu))
             if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.geom, ang):
                 outcome = Outcome.SUCCESS
                 if record:
