@@ -35,20 +35,29 @@ def test_quick_run_gives_the_pinned_headline(quick_run):
     assert _drop_version(fresh) == _drop_version(pinned("headline-quick.json"))
 
 
+def _says(text: str, words: str, n: int, total: int) -> bool:
+    """Whether one sentence of ``text`` names ``words`` and ``n of the total`` (either order)."""
+    count = rf"\b{n} of the {total}\b"
+    return bool(re.search(rf"{words}[^.]*{count}|{count}[^.]*{words}", text))
+
+
 def test_documents_state_the_pinned_numbers():
-    """README, docs/results/report.md and docs/model.md say the full run's claim counts."""
+    """README, docs/results/report.md and docs/model.md say the full run's claim counts, under
+    the paper's chain and under the contact engine with each contact law."""
     head = pinned(HEADLINE_FILE)
-    readme = (ROOT / "README.md").read_text()
-    report = (RESULTS / "report.md").read_text()
-    model = (ROOT / "docs" / "model.md").read_text()
+    readme, report, model = (" ".join(p.read_text().split()) for p in (
+        ROOT / "README.md", RESULTS / "report.md", ROOT / "docs" / "model.md"))
     total = len(head["paper"]["claims"])
-    for mechanics, words in (("paper", "paper's chain"), ("contacts", "contact engine")):
+    for mechanics, words in (("paper", "paper's chain"), ("contacts", "contact engine"),
+                             ("contacts-creep", "creep"), ("contacts-robust", "friction-robust")):
         n = head[mechanics]["claims_hold"]
-        assert re.search(rf"{words}[^.]*\b{n} of the {total}\b", readme), (mechanics, n)
-        assert re.search(rf"{words}[^.]*\b{n} of the {total}\b", model), (mechanics, n)
+        assert _says(readme, words, n, total), (mechanics, n)
+        assert _says(model, words, n, total), (mechanics, n)
     assert f"{head['paper']['claims_hold']} of {total} claims hold" in report
     best = head["paper"]["best_torque_ratio"]
     assert f"({best['1.5']:g}, {best['0.5']:g}, {best['0.1']:g} for" in readme
+    creep = head["contacts-creep"]["best_torque_ratio"]
+    assert f"({creep['1.5']:g}, {creep['0.5']:g}, {creep['0.1']:g})" in readme
 
 
 @pytest.mark.slow
