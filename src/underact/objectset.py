@@ -58,8 +58,8 @@ from . import __version__
 from .backends import deferring_signals
 from .core import quality as cq
 from .core import shapes
-from .core.options import check_option
-from .core.outcomes import Outcome, is_enveloped
+from .core.options import CONTACT_LAWS, check_option
+from .core.outcomes import Outcome, is_enveloped, robust_outcome
 from .design import Hand
 from .errors import InvalidParameterError
 from .hands import grasps, hand_attrs
@@ -279,6 +279,7 @@ class SetQuality:
     per_object: tuple[ObjectQuality, ...]
     value: float  #: weighted mean of Q (or of the blend) over the objects
     q_range: float  #: weighted mean of Q_xcmax [-]
+    contact_law: str = "skin"  #: the engine's contact law, or "robust" (success under both)
 
     @property
     def grasps(self) -> int:
@@ -304,6 +305,7 @@ class SetQuality:
                 "object_set": self.object_set.to_dict(), "sigma": self.sigma, "x_t": self.x_t,
                 "scenario": self.scenario, "x_c_step": self.x_c_step,
                 "range_weight": self.range_weight, "range_rule": self.range_rule,
+                "contact_law": self.contact_law,
                 "symmetric": self.symmetric, "value": _json(self.value),
                 "q_range": _json(self.q_range), "grasps": self.grasps,
                 "per_object": [o.to_dict() for o in self.per_object]}
@@ -347,8 +349,23 @@ def _accept(outcome: NDArray[np.int8], rule: str) -> NDArray[np.bool_]:
     return outcome == Outcome.SUCCESS if rule == "strict" else is_enveloped(outcome)
 
 
+#: Contact laws of :func:`set_quality`: each of the engine's, or ``robust`` (both at once).
+SET_LAWS = (*CONTACT_LAWS, "robust")
+
+
+def _law_grasps(hand: Hand, shape: Shape, x: Array, scenario: str,
+                law: str) -> tuple[NDArray[np.int8], Array]:
+    """Outcomes and forces of grasps at ``x`` under one contact law, or judged under both
+    (``robust``: :func:`underact.core.outcomes.robust_outcome`, the larger force)."""
+    if law != "robust":
+        batch = grasps(hand, shape, x, scenario, contact_law=law)
+        return batch.outcome, batch.max_force
+    skin, creep = (grasps(hand, shape, x, scenario, contact_law=k) for k in CONTACT_LAWS)
+    return robust_outcome(skin.outcome, creep.outcome), np.fmax(skin.max_force, creep.max_force)
+
+
 def _side(hand: Hand, shape: Shape, scenario: str, step: float, sign: float, first: int,
-          rule: str) -> tuple[Array, Array, NDArray[np.bool_]]:
+          rule: str, law: str) -> tuple[Array, Array, NDArray[np.bool_]]:
     """Grasps at ``sign * k step`` for ``k = first, first + 1, ...`` up to the first rejected one.
 
     Returns the offsets, forces and acceptance of every grasp simulated (the
@@ -363,10 +380,10 @@ def _side(hand: Hand, shape: Shape, scenario: str, step: float, sign: float, fir
         stop = min(k + BLOCK, last + 1)
         x = sign * offsets(step, stop)[k:]
         with deferring_signals():  # a signal stops the search after this kernel call
-            batch = grasps(hand, shape, x, scenario)
-        accepted = _accept(batch.outcome, rule)
+            outcome, force = _law_grasps(hand, shape, x, scenario, law)
+        accepted = _accept(outcome, rule)
         xs.append(x)
-        fs.append(batch.max_force)
+        fs.append(force)
         ok.append(accepted)
         if not accepted.all():
             break
@@ -384,9 +401,9 @@ def _blend(q_range: Array, q_force: Array, range_weight: float | None) -> float:
 
 def _symmetric_object(hand: Hand, shape: Shape, weight: float, sigma: float, x_t: float,
                       scenario: str, step: float, range_weight: float | None,
-                      rule: str) -> ObjectQuality:
+                      rule: str, law: str) -> ObjectQuality:
     """The paper's measures from the run from the centre (``x_c >= 0``)."""
-    x, force, ok = _side(hand, shape, scenario, step, 1.0, 0, rule)
+    x, force, ok = _side(hand, shape, scenario, step, 1.0, 0, rule, law)
     n_run = cq.run_length(ok)
     x_cmax = float(cq.largest_contiguous_range(ok, x))
     q_force = cq.force_quality(force, n_run, x, x_t, sigma)
@@ -398,11 +415,11 @@ def _symmetric_object(hand: Hand, shape: Shape, weight: float, sigma: float, x_t
 
 def _general_object(hand: Hand, shape: Shape, weight: float, sigma: float, x_t: float,
                     scenario: str, step: float, range_weight: float | None,
-                    rule: str) -> ObjectQuality:
+                    rule: str, law: str) -> ObjectQuality:
     """The run containing the centre, each end found on its own side."""
-    xp, fp, okp = _side(hand, shape, scenario, step, 1.0, 0, rule)
+    xp, fp, okp = _side(hand, shape, scenario, step, 1.0, 0, rule, law)
     if okp.size and okp[0]:
-        xn, fn, okn = _side(hand, shape, scenario, step, -1.0, 1, rule)
+        xn, fn, okn = _side(hand, shape, scenario, step, -1.0, 1, rule, law)
     else:
         xn, fn, okn = np.empty(0), np.empty(0), np.empty(0, dtype=bool)
     x = np.concatenate([xn[::-1], xp])
@@ -420,7 +437,7 @@ def _general_object(hand: Hand, shape: Shape, weight: float, sigma: float, x_t: 
 def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Shape | float,
                 sigma: float, *, x_t: float = 0.0, scenario: str = "1", x_c_step: float = 0.02,
                 range_weight: float | None = None, range_rule: str = "envelope",
-                symmetric: bool | None = None) -> SetQuality:
+                symmetric: bool | None = None, contact_law: str = "skin") -> SetQuality:
     """Quality of ``hand`` on a set of objects under a Gaussian position error (Section 3.1.1).
 
     Parameters
@@ -450,6 +467,9 @@ def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Sh
         (:func:`mirror_symmetric`) are mirror symmetric. ``False`` evaluates
         both sides for every object (for symmetric ones the same values to
         rounding, twice the grasps); ``True`` requires both symmetric.
+    contact_law : {"skin", "creep", "robust"}
+        The engine's tangential contact law, or ``robust``: a grasp counts only
+        if it succeeds under both (friction-robust success, twice the grasps).
 
     Returns
     -------
@@ -474,6 +494,8 @@ def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Sh
     weight = None if range_weight is None else check("range_weight", range_weight)
     if range_rule not in RANGE_RULES:
         raise InvalidParameterError("range_rule", range_rule, f"one of {', '.join(RANGE_RULES)}")
+    if contact_law not in SET_LAWS:
+        raise InvalidParameterError("contact_law", contact_law, f"one of {', '.join(SET_LAWS)}")
     sides = [hand.symmetric_hand and mirror_symmetric(o) for o in object_set.objects]
     if symmetric is not None:
         if symmetric and not all(sides):
@@ -481,13 +503,13 @@ def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Sh
                                         "fingers differ or an object that is not its mirror image")
         sides = [bool(symmetric)] * len(sides)
     per_object = tuple((_symmetric_object if one else _general_object)(
-        hand, shape, w, sigma, x_t, scenario, step, weight, range_rule)
+        hand, shape, w, sigma, x_t, scenario, step, weight, range_rule, contact_law)
         for shape, w, one in zip(object_set.objects, object_set.weights, sides, strict=True))
     w = np.array(object_set.weights)
     value = float(w @ np.array([o.q for o in per_object]))
     q_range = float(w @ np.array([o.q_range for o in per_object]))
     return SetQuality(hand, object_set, sigma, x_t, scenario, step, weight, range_rule, all(sides),
-                      per_object, value, q_range)
+                      per_object, value, q_range, contact_law)
 
 
 __all__ = ["BLOCK", "ObjectQuality", "ObjectSet", "SetQuality", "mirror_symmetric", "parse_objects",

@@ -61,7 +61,7 @@ from .backends import check_stop, run_tasks
 from .core.options import check_option
 from .design import Finger, Hand
 from .errors import InvalidParameterError
-from .objectset import ObjectSet, SetQuality, set_quality
+from .objectset import SET_LAWS, ObjectSet, SetQuality, set_quality
 from .parameters import dollar_howe_2011 as paper
 from .quality import RANGE_RULES
 from .validation import LIMITS, check, check_jobs
@@ -303,11 +303,12 @@ class Problem:
     x_c_step: float = 0.02
     range_weight: float | None = None
     range_rule: str = "envelope"
+    contact_law: str = "skin"  #: the engine's contact law, or "robust" (success under both)
 
     def quality(self, hand: Hand, x_t: float) -> SetQuality:
         return set_quality(hand, self.object_set, self.sigma, x_t=x_t, scenario=self.scenario,
                            x_c_step=self.x_c_step, range_weight=self.range_weight,
-                           range_rule=self.range_rule)
+                           range_rule=self.range_rule, contact_law=self.contact_law)
 
 
 @dataclass(frozen=True)
@@ -367,6 +368,17 @@ class DesignResult:
     evaluations: tuple[Evaluation, ...]
     seconds: float
     notes: tuple[str, ...] = field(default=())
+    #: with ``contact_law="robust"``: the same search under the skin law alone, to say
+    #: what robustness costs
+    skin_search: DesignResult | None = None
+
+    @property
+    def robustness_cost(self) -> float | None:
+        """Share of set quality given up for friction-robust success [-]: ``1 - Q_robust / Q_skin``
+        of the two searches' optima (None without :attr:`skin_search`)."""
+        if self.skin_search is None or not self.skin_search.quality.value > 0:
+            return None
+        return 1.0 - self.quality.value / self.skin_search.quality.value
 
     @property
     def design(self) -> dict[str, float]:
@@ -406,10 +418,23 @@ class DesignResult:
         weight = "Q (the paper's)" if p.range_weight is None else f"range weight {p.range_weight:g}"
         if p.range_rule != "envelope":
             weight += f", {p.range_rule} range rule"
+        weight += f", contact law {p.contact_law}"
         head = (f"design search: {len(p.object_set)} objects, sigma/l = {p.sigma:g}, scenario "
                 f"{p.scenario}, {weight}; {len(self.evaluations)} designs, "
                 f"{self.grasps:,} grasps in {self.seconds:.1f} s (seed {self.seed})")
-        return "\n".join([head, *lines, *self.notes])
+        return "\n".join([head, *lines, *self.notes, *self._robustness_lines()])
+
+    def _robustness_lines(self) -> list[str]:
+        """What friction-robust success costs, against the same search under the skin law."""
+        skin = self.skin_search
+        if skin is None:
+            return []
+        cost = self.robustness_cost
+        design = ", ".join(f"{_ALL[k].symbol} {v:.4g}" for k, v in skin.design.items() if k in skin.space.free)
+        return ["friction-robust success costs "
+                + ("nothing measurable" if cost is None else f"{cost:.1%} of the set quality")
+                + f": the skin law's optimum has Q = {skin.quality.value:.4g} ({design or 'fixed design'}), "
+                  f"which rests on friction holding; this design's robust Q = {self.quality.value:.4g}"]
 
     def to_dict(self) -> dict[str, Any]:
         """Parameters, best and paper designs, every evaluation, the version (JSON-ready)."""
@@ -418,12 +443,17 @@ class DesignResult:
                 "parameters": {"space": self.space.to_dict(), "object_set": p.object_set.to_dict(),
                                "sigma": p.sigma, "scenario": p.scenario, "x_c_step": p.x_c_step,
                                "range_weight": p.range_weight, "range_rule": p.range_rule,
+                               "contact_law": p.contact_law,
                                "seed": self.seed, "method": self.method},
                 "best": {"design": self.design, "quality": self.quality.to_dict()},
                 "paper": {"design": dict(PAPER_DESIGN), "quality": self.paper.to_dict()},
                 "improvement": self.improvement if math.isfinite(self.improvement) else None,
                 "evaluations": [e.to_dict() for e in self.evaluations],
-                "grasps": self.grasps, "seconds": self.seconds, "notes": list(self.notes)}
+                "grasps": self.grasps, "seconds": self.seconds, "notes": list(self.notes),
+                **({} if self.skin_search is None else {
+                    "skin_search": {"design": self.skin_search.design,
+                                    "quality": self.skin_search.quality.to_dict()},
+                    "robustness_cost": self.robustness_cost})}
 
 
 def _count(name: str, value: Any, low: int) -> int:
@@ -540,7 +570,7 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
              starts: int = 2, x_c_step: float = 0.02, range_weight: float | None = None,
              range_rule: str = "envelope", method: str = "Nelder-Mead", jobs: int = 1,
              backend: str = "serial", progress: bool | None = None,
-             initial: Sequence[Mapping[str, float]] = ()) -> DesignResult:
+             initial: Sequence[Mapping[str, float]] = (), contact_law: str = "skin") -> DesignResult:
     """The design of ``space`` with the best set quality on ``object_set`` (Section 3.1.1).
 
     Parameters
@@ -584,6 +614,12 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
         compete with the coarse points for the refinement's starts (ties:
         the initial design first), so the result is at least as good as
         each of them.
+    contact_law : {"skin", "creep", "robust"}
+        The engine's contact law of every grasp, or ``robust``: a grasp counts
+        only if it succeeds under both laws (friction-robust success). A
+        robust search also runs the same search under ``skin`` alone
+        (:attr:`DesignResult.skin_search`) to say what robustness costs: about
+        three times the grasps of one search.
 
     Returns
     -------
@@ -600,9 +636,11 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
         raise InvalidParameterError("space", space, "a DesignSpace")
     if not isinstance(object_set, ObjectSet):
         object_set = ObjectSet(tuple(object_set))
+    if contact_law not in SET_LAWS:
+        raise InvalidParameterError("contact_law", contact_law, f"one of {', '.join(SET_LAWS)}")
     problem = Problem(object_set, check("sigma", sigma), scenario, check("x_c_step", x_c_step),
                       None if range_weight is None else check("range_weight", range_weight),
-                      range_rule)
+                      range_rule, contact_law)
     check_option("scenario", scenario)
     if range_rule not in RANGE_RULES:
         raise InvalidParameterError("range_rule", range_rule, f"one of {', '.join(RANGE_RULES)}")
@@ -666,8 +704,14 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
         quality = paper_quality
     if best.stage == "paper":
         notes.append("the paper's design is the best evaluated")
+    skin = None
+    if contact_law == "robust":
+        skin = optimise(space, object_set, sigma, scenario=scenario, seed=seed, coarse=coarse,
+                        refine=refine, starts=starts, x_c_step=x_c_step, range_weight=range_weight,
+                        range_rule=range_rule, method=method, jobs=jobs, backend=backend,
+                        progress=progress, initial=initial, contact_law="skin")
     return DesignResult(space, problem, seed, method, best, quality, paper_quality, evaluations,
-                        time.perf_counter() - start, tuple(notes))
+                        time.perf_counter() - start, tuple(notes), skin)
 
 
 def landscape_slice(result: DesignResult, x: str, y: str, n: int = 9, *,

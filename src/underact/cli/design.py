@@ -21,7 +21,7 @@ from ..objectset import ObjectSet, parse_objects
 from ..optimize import METHODS, VARIABLES, DesignResult, DesignSpace
 from ..quality import RANGE_RULES
 from ..validation import LIMITS, check, parse_grid, to_float
-from ._app import Quiet, Scenario, app, cli_errors, jobs_option, stoppable
+from ._app import Quiet, Scenario, app, check_contact_law, cli_errors, jobs_option, stoppable
 
 #: Flags of the API names (the design variables and the search's arguments).
 FLAGS = {"torque_ratio": "--torque-ratio", "rest_proximal": "--rest-proximal",
@@ -30,7 +30,7 @@ FLAGS = {"torque_ratio": "--torque-ratio", "rest_proximal": "--rest-proximal",
          "x_t": "--target", "sigma": "--sigma", "x_c_step": "--xc-step", "coarse": "--coarse",
          "refine": "--budget", "seed": "--seed", "weights": "--weights", "objects": "--objects",
          "range_weight": "--range-weight", "range_rule": "--range-rule", "method": "--method",
-         "jobs": "--jobs",
+         "jobs": "--jobs", "contact_law": "--contact-law",
          "link_length": "--link-length", "force_budget": "--force-budget", "n": "--slices",
          "a": "--objects", "b": "--objects", "angle": "--objects", "vertices": "--objects",
          "radius": "--objects", "sides": "--objects", "corner_radius": "--objects",
@@ -171,6 +171,11 @@ def design_command(
     range_rule: Annotated[str, typer.Option(
         "--range-rule", metavar="RULE", help=f"Grasps inside the range: {' or '.join(RANGE_RULES)} "
                                              "(success or force limit, or success only).")] = "envelope",
+    contact_law: Annotated[str, typer.Option(
+        "--contact-law", metavar="NAME",
+        help="Contact law of the grasps: skin (the paper's sticking skin), creep (no tangential "
+             "force) or robust (a grasp counts only if it succeeds under both; the search is "
+             "also run under skin to say what robustness costs).")] = "skin",
     jobs: Annotated[str, typer.Option("--jobs", "-j", metavar="N",
                                       help="Worker processes for the coarse sample.")] = "1",
     slices: Annotated[str, typer.Option("--slices", metavar="N",
@@ -227,7 +232,8 @@ def design_command(
             raise InvalidParameterError("--out", str(out), "a folder (new or existing) in an existing folder")
         with stoppable():
             result = optimise_command(space, objs, sigma, scenario, seed, n_coarse, total - n_coarse,
-                                      method, xc_step, weight, range_rule, n_jobs, quiet)
+                                      method, xc_step, weight, range_rule, n_jobs, quiet,
+                                      check_contact_law(contact_law, robust=True))
         sheet = None if sheet_args is None else spec_sheet(result.hand, list(objs.objects), **sheet_args)
         written = [] if out is None else write_outputs(result, out, n_slices, n_jobs)
         if sheet is not None and out is not None:
@@ -245,7 +251,8 @@ def design_command(
 
 def optimise_command(space: DesignSpace, objs: ObjectSet, sigma: str, scenario: str, seed: str,
                      coarse: int, refine: int, method: str, xc_step: str, weight: float | None,
-                     range_rule: str, jobs: int, quiet: bool) -> DesignResult:
+                     range_rule: str, jobs: int, quiet: bool,
+                     contact_law: str = "skin") -> DesignResult:
     """:func:`underact.optimize.optimise` with the command's texts checked."""
     from ..optimize import optimise
 
@@ -254,4 +261,4 @@ def optimise_command(space: DesignSpace, objs: ObjectSet, sigma: str, scenario: 
                     x_c_step=check("x_c_step", xc_step), range_weight=weight,
                     range_rule=range_rule, jobs=jobs,
                     backend="process" if jobs > 1 else "serial",
-                    progress=False if quiet else None)
+                    progress=False if quiet else None, contact_law=contact_law)
