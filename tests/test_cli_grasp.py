@@ -187,3 +187,21 @@ def test_any_hand_bad_input_is_one_line(args, name):
     assert "Traceback" not in out.output and "╭" not in out.output
     lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("underact: error: ") and name in lines[0], lines
+
+
+def test_grasp_says_what_it_rests_on():
+    """The summary names the contact law and the friction the grasp needs; under creep the
+    issue's cell loses link 1 (0.8, 0.1725, 1.3: success with the sticking skin)."""
+    cell = ("--radius", "0.8", "--xc", "0.1725", "--torque-ratio", "1.3")
+    skin = invoke("grasp", *cell)
+    assert skin.exit_code == 0, skin.output
+    assert "success" in skin.stdout and "friction demand |F_T|/F_N = 0.52" in skin.stdout
+    creep = invoke("grasp", *cell, "--contact-law", "creep", "--json")
+    assert creep.exit_code == 0, creep.output
+    d = json.loads(creep.stdout)
+    assert d["outcome"] == "no_envelope" and d["parameters"]["contact_law"] == "creep"
+    assert d["friction_demand"] == 0.0
+    bad = invoke("grasp", *cell, "--contact-law", "glue")
+    assert bad.exit_code == 2 and "--contact-law" in bad.output
+    chain = invoke("grasp", *cell, "--mechanics", "paper", "--contact-law", "creep")
+    assert chain.exit_code == 2 and "--contact-law" in chain.output

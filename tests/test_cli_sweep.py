@@ -96,3 +96,25 @@ def test_bad_quality_options(sweep_file, tmp_path):
     for sigma in ("-1", "wide"):
         result = runner.invoke(app, ["best", str(sweep_file), "--sigma", sigma])
         assert result.exit_code == 2 and "--sigma" in result.stderr
+
+
+def test_sweep_over_both_contact_laws_and_robust_best(tmp_path):
+    """``--contact-law skin,creep`` sweeps the law; quality and best read one law or
+    ``robust``, and refuse a file over both laws without being told which."""
+    path = tmp_path / "laws.nc"
+    result = runner.invoke(app, ["sweep", "--out", str(path), "--radius", "0.5,0.8", "--xc-step", "0.05",
+                                 "--xc-stop", "0.4", "--torque-ratio", "1.3,2.1", "--contact-law",
+                                 "skin,creep", "--quiet"])
+    assert result.exit_code == 0, result.output
+    ds = read_dataset(path)
+    assert list(ds["contact_law"].values) == ["skin", "creep"] and "friction_demand" in ds
+    assert float(ds["friction_demand"].sel(contact_law="creep").max()) == 0.0
+    for law in ("skin", "creep", "robust"):
+        out = runner.invoke(app, ["best", str(path), "--sigma", "0.5", "--contact-law", law])
+        assert out.exit_code == 0, out.output
+        assert f"contact law {law}" in out.stdout
+    refused = runner.invoke(app, ["best", str(path), "--sigma", "0.5"])
+    assert refused.exit_code == 2 and "--contact-law" in refused.output
+    q = runner.invoke(app, ["quality", str(path), "-o", str(tmp_path / "q.nc"), "--contact-law", "robust"])
+    assert q.exit_code == 0, q.output
+    assert read_dataset(tmp_path / "q.nc").attrs["contact_law"] == "robust"

@@ -244,3 +244,25 @@ def test_quality_on_model_sweep():
     no_range = qds["x_cmax"].isnull() | (qds["x_cmax"] == 0)
     assert (qds["Q"].where(no_range, 0.0) == 0).all()
     assert (qds["Q_xcmax"] <= 1).all()
+
+
+def test_robust_judges_a_sweep_over_both_contact_laws():
+    """quality.robust: success under both laws, its range within both laws' ranges, the
+    larger force; a sweep without both laws is refused by name."""
+    from underact.quality import robust
+
+    ds = sweep([0.5, 0.8], np.round(np.arange(0, 0.41, 0.05), 10), [1.3, 2.1], mechanics="contacts",
+               contact_law=["skin", "creep"], progress=False, jobs=1)
+    r = robust(ds)
+    skin, creep = ds.sel(contact_law="skin"), ds.sel(contact_law="creep")
+    np.testing.assert_array_equal(r["success"], skin["success"] & creep["success"])
+    assert r.attrs["contact_law"] == "robust" and "contact_law" not in r.dims
+    ranges = np.nan_to_num(r["x_cmax"].values, nan=-1)
+    assert np.all(ranges <= np.nan_to_num(skin["x_cmax"].values, nan=-1))
+    assert np.all(ranges <= np.nan_to_num(creep["x_cmax"].values, nan=-1))
+    both = r["success"].values
+    np.testing.assert_array_equal(r["max_force"].values[both],
+                                  np.fmax(skin["max_force"], creep["max_force"]).values[both])
+    assert (skin["success"] & ~creep["success"]).any(), "the grid has a grasp that rests on friction"
+    with pytest.raises(InvalidParameterError, match="contact_law"):
+        robust(skin)
