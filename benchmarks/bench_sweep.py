@@ -6,6 +6,10 @@ prints a table::
 
     python benchmarks/bench_sweep.py                 # both mechanics, scenarios 1, 1a, 2, 2b; 1 and all cores
     python benchmarks/bench_sweep.py --mechanics contacts --scenarios 1 --jobs 1,2
+    python benchmarks/bench_sweep.py --mechanics contacts,contacts:creep --jobs 1   # each contact law
+
+A mechanics ``contacts:LAW`` is the contact engine under that contact law
+(``skin``, the default, or ``creep``).
 
 ``wall s`` is the time of the fastest of ``--repeat`` ``sweep()`` calls
 (process pool start, grid evaluation and Dataset assembly), after an untimed
@@ -45,13 +49,15 @@ def run_case(mechanics: str, scenario: str, jobs: int, repeat: int) -> dict[str,
     from underact.parameters import dollar_howe_2011 as dh
     from underact.sweep import sweep
 
+    mechanics, _, law = mechanics.partition(":")
+    options = {"contact_law": law} if law else {}
     sweep(0.5, [0.0, 0.1], 1.0, scenario=scenario, mechanics=mechanics,
-          backend="serial")  # lazy imports, JIT caches
+          backend="serial", **options)  # lazy imports, JIT caches
     walls, cpus = [], []
     for _ in range(repeat):
         start, cpu = time.perf_counter(), _cpu()
         ds = sweep(dh.RADII, dh.offsets(), dh.TORQUE_RATIOS, scenario=scenario,
-                   mechanics=mechanics, travel=CASES[scenario], jobs=jobs, progress=False)
+                   mechanics=mechanics, travel=CASES[scenario], jobs=jobs, progress=False, **options)
         walls.append(time.perf_counter() - start)
         cpus.append(_cpu() - cpu)
     main = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -82,7 +88,7 @@ def main() -> None:
     if args.case:
         print(json.dumps(run_case(args.case[0], args.case[1], int(args.case[2]), int(args.case[3]))))
         return
-    table = Table([("mechanics", 9, "s"), ("scenario", 8, "s"), ("jobs", 4, "d"),
+    table = Table([("mechanics", 14, "s"), ("scenario", 8, "s"), ("jobs", 4, "d"),
                    ("grasps", 8, ",d"), ("wall s", 7, ".2f"), ("grasps/s", 10, ",.0f"),
                    ("per core", 10, ",.0f"), ("cpu s", 6, ".2f"), ("cpu rate", 10, ",.0f"),
                    ("peak MiB", 8, ".0f")], markdown=args.markdown)

@@ -94,9 +94,9 @@ CHOICES: dict[str, tuple[tuple[str, ...], str]] = {
     "contact_law": (CONTACT_LAWS, "the contact engine's tangential contact law: elastic sticking "
                                   "skin or creep (no tangential force)"),
     "side_contact": (SIDE_CONTACT_RULES,
-                     "rule for link 4 touching along its length before link 3 (OPEN-QUESTIONS 4)"),
+                     "rule for link 4 touching along its length before link 3 (docs/model.md, OQ 4)"),
     "distal_force": (DISTAL_FORCE_RULES,
-                     "distal normal force with two links in contact (OPEN-QUESTIONS 9)"),
+                     "distal normal force with two links in contact (docs/model.md, OQ 9)"),
 }
 
 

@@ -132,12 +132,29 @@ def test_quality_figures_need_the_quality(quick_run):
 
 
 def test_report_compares_the_model_options(quick_run):
-    """Every claim appears once more in the model-options table, one column per variant."""
+    """Every claim appears once more in the model-options table, one column per variant
+    (and one for friction-robust success, judged from the engine's two contact laws)."""
     text = quick_run.report_md.read_text()
     section = text.split("## Model options")[1]
     rows = [ln for ln in section.splitlines() if ln.startswith("| ") and not ln.startswith("| claim")]
     assert len(rows) == len(quick_run.claims)
-    assert all(ln.count("|") == 2 + len(VARIANTS) + 1 for ln in rows)
+    assert all(ln.count("|") == 2 + len(VARIANTS) + 2 for ln in rows)
+    assert "| contacts-robust |" in section
+
+
+def test_report_gives_every_claim_under_each_contact_law(quick_run):
+    """The claims section leads the report and has a table of each claim under the chain and
+    the engine's two contact laws; "same verdict" is yes exactly where the laws agree, and
+    friction-robust success is its own column."""
+    text = quick_run.report_md.read_text()
+    assert text.index("## Claims of Section 3") < text.index("## Figures")
+    section = text.split("### What the claims rest on: the contact law")[1].split("###")[0]
+    rows = [ln.split(" | ") for ln in section.splitlines() if ln.startswith("| ") and not ln.startswith("| claim")]
+    assert len(rows) == len(quick_run.claims)
+    for row in rows:
+        skin, creep, same = (row[k].split(":")[0] for k in (2, 3, 4))
+        assert (same == "yes") == (skin == creep), row
+    assert "nan" not in text and "{'" not in text
 
 
 def test_gallery_animations_are_written_and_linked(quick_run):

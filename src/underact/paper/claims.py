@@ -116,6 +116,11 @@ def _num(value: float | None, spec: str = "g") -> str:
     return "undefined" if value is None or not np.isfinite(value) else format(value, spec)
 
 
+def _range(value: float) -> str:
+    """A range x_cmax [l] of a claim's text; "none" where the centre fails (NaN)."""
+    return format(value, ".3f") if np.isfinite(value) else "none"
+
+
 def _all_defined(*values: float | None) -> bool:
     return all(v is not None and bool(np.isfinite(v)) for v in values)
 
@@ -183,7 +188,7 @@ def range_falls_with_torque_ratio(ds: xr.Dataset, range_rule: RangeRule = "envel
                                                                   strict=True)}
     shrinks = {r: bool(hi < lo) for r, (lo, hi) in ends.items()}
     lo_tr, hi_tr = (float(ds["torque_ratio"].values[i]) for i in (0, -1))
-    ends_text = ", ".join(f"r/l={r:g}: {lo:.3f}->{hi:.3f}" for r, (lo, hi) in ends.items())
+    ends_text = ", ".join(f"r/l={r:g}: {_range(lo)}->{_range(hi)}" for r, (lo, hi) in ends.items())
     return ClaimResult(
         id="2",
         paper_wording="as torque ratios increase, the position range in which an object can be "

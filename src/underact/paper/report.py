@@ -94,6 +94,12 @@ def _argmax(q: xr.DataArray) -> dict[str, float]:
             "value": float(q.values[index])}
 
 
+def _length(value: object) -> str:
+    """A range x_cmax [l] in the report's words: "none" where the centre fails (NaN)."""
+    v = float(value)  # type: ignore[arg-type]
+    return f"{v:.3g}" if np.isfinite(v) else "none"
+
+
 def describe_force_map(ds: xr.Dataset, figure: str) -> str:
     """Paragraph for Fig. 9 or 14: ranges, force-limited share and in-limit forces."""
     code = ds["outcome"]
@@ -102,7 +108,7 @@ def describe_force_map(ds: xr.Dataset, figure: str) -> str:
     ok = ds["max_force"].where(code == Outcome.SUCCESS)
     tr = ds["torque_ratio"].values
     ranges = "; ".join(
-        f"r/l = {float(r):g}: {float(ds['x_cmax'].sel(r=r)[0]):.3g} to {float(ds['x_cmax'].sel(r=r)[-1]):.3g}"
+        f"r/l = {float(r):g}: {_length(ds['x_cmax'].sel(r=r)[0])} to {_length(ds['x_cmax'].sel(r=r)[-1])}"
         for r in ds["r"].values)
     forces = (f"in-limit forces span {float(ok.min()):.3g} to {float(ok.max()):.3g}"
               if int(ok.count()) else "no grasp stays within the force limit")
@@ -187,7 +193,7 @@ def claims_table(claims: Sequence[ClaimResult]) -> Table:
 
 
 def range_rule_tables(results: Results) -> tuple[Table, Table]:
-    """Headline results and claim verdicts under each range rule (OPEN-QUESTIONS 7)."""
+    """Headline results and claim verdicts under each range rule (docs/model.md, OQ 7)."""
     rules = tuple(results.quality)
     rows = []
     for s in dh.SIGMAS:
@@ -211,9 +217,9 @@ def range_rule_tables(results: Results) -> tuple[Table, Table]:
 #: What each model-option variant of :data:`underact.paper.pipeline.VARIANTS` changes.
 VARIANT_NOTES = {
     "wrap": "side_contact = wrap: link 4 touching along its side before link 3 is assumed to "
-            "roll into contact without loading the object (OPEN-QUESTIONS 4)",
+            "roll into contact without loading the object (docs/model.md, OQ 4)",
     "paper-two-link": "distal_force = paper: the two-link balance as printed, F_N2 = tau2/a2 and "
-                      "no a2 F_N2 moment about joint 1 (OPEN-QUESTIONS 9)",
+                      "no a2 F_N2 moment about joint 1 (docs/model.md, OQ 9)",
     "contacts": "mechanics = contacts, contact_law = skin: the contact engine follows every grasp "
                 "through whatever contacts happen, to the first envelopment, with the paper's elastic "
                 "skin, which sticks inside its friction cone (docs/model.md)",
@@ -336,6 +342,15 @@ def variant_table(results: Results) -> Table:
     return Table(("claim", "default") + names, tuple(rows))
 
 
+def _options_text(options: Mapping[str, object]) -> str:
+    """The model options of the paper's figures and claims, in words."""
+    if not options:
+        return ""
+    words = {"mechanics": {"paper": "the paper's chain", "contacts": "the contact engine"}}
+    parts = [words.get(k, {}).get(str(v), f"{k} = {v}") for k, v in options.items()]
+    return " The figures and claims above the contact engine's section use " + ", ".join(parts) + "."
+
+
 def blocks(results: Results, figures: Mapping[str, Sequence[Path]],
            animations: Sequence[Path] = ()) -> list[Block]:
     """The whole report, in order (``animations``: the gallery's GIFs, linked after it)."""
@@ -352,8 +367,17 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]],
                   f"{g[0].size} steps; tau_r/k_r = {g[1][0]:g}..{g[1][-1]:g} in {g[1].size} steps; "
                   f"sigma/l = {_fmt(dh.SIGMAS)}; x_t/l = {dh.TARGETS[0]:g}..{dh.TARGETS[-1]:g}. "
                   "Unless stated otherwise the successful range uses the envelope rule: "
-                  "force-limited grasps count inside x_cmax (OPEN-QUESTIONS 7)."
-                  + (f" Model options: {results.options}." if results.options else "")),
+                  "force-limited grasps count inside x_cmax (docs/model.md, OQ 7)."
+                  + _options_text(results.options)),
+        Heading("Claims of Section 3"),
+        Paragraph(f"{tally(claims)} (envelope rule). A claim is undefined when the model's data "
+                  "cannot test it: a ratio 0/0, no grasp to compare, or no size with a "
+                  "successful grasp to recommend from."),
+        claims_table(claims),
+        *law_blocks(results),
+        Heading("Tolerances", 3),
+        Table(("claim", "what the verdict requires"),
+              tuple((c.id, str(c.details["tolerance"])) for c in claims)),
         Heading("Figures"),
         Image("fig09", "Fig. 9: maximum unbalanced force, scenario 1"),
         Paragraph(describe_force_map(s1, "Fig. 9")),
@@ -373,16 +397,7 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]],
         Paragraph(describe_gallery(s1)),
         Links("Animations of these grasps closing (forces growing, events labelled)",
               tuple((p.stem.removeprefix("grasp-").replace("-", " "), p.name) for p in animations)),
-        Heading("Claims of Section 3"),
-        Paragraph(f"{tally(claims)} (envelope rule). A claim is undefined when the model's data "
-                  "cannot test it: a ratio 0/0, no grasp to compare, or no size with a "
-                  "successful grasp to recommend from."),
-        claims_table(claims),
-        *law_blocks(results),
-        Heading("Tolerances", 3),
-        Table(("claim", "what the verdict requires"),
-              tuple((c.id, str(c.details["tolerance"])) for c in claims)),
-        Heading("Range rule: how much OPEN-QUESTIONS 7 moves the results"),
+        Heading("Range rule: how much the reading of OQ 7 moves the results"),
         Paragraph("Envelope rule: a grasp that envelops the object but exceeds the force limit "
                   "(black in Figs. 9, 14) counts inside the successful range. Strict rule: only "
                   "grasps within the force limit count."),
