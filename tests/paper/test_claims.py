@@ -242,3 +242,15 @@ def test_report_says_undefined():
            claims.one_actuator_enough(quality_ds(lambda r, s: 1.0), quality_ds(lambda r, s: 1.0))]
     assert [row[-1] for row in claims_table(res).rows] == ["undefined", "holds"]
     assert tally(res).startswith("1 of 2 claims hold, 1 undefined")
+
+
+def test_an_optimum_on_the_grid_bound_says_so():
+    """An optimum torque ratio at the grid's largest or smallest value is a bound, not a
+    value: the claim's text says so; one inside the grid does not."""
+    import xarray as xr
+
+    from underact.paper.claims import _edge
+
+    q = xr.Dataset(coords={"torque_ratio": [0.1, 0.5, 1.0, 3.0]})
+    assert _edge(3.0, q) == ", on the grid's bound" and _edge(0.1, q) == ", on the grid's bound"
+    assert _edge(1.0, q) == "" and _edge(None, q) == ""

@@ -121,6 +121,15 @@ def _range(value: float) -> str:
     return format(value, ".3f") if np.isfinite(value) else "none"
 
 
+def _edge(value: float | None, q: xr.Dataset) -> str:
+    """", on the grid's bound" when an optimum torque ratio is the largest (or smallest) of
+    the grid: the true optimum may lie beyond it, so the number is a bound, not a value."""
+    ratios = q["torque_ratio"].values
+    if value is None or not np.isfinite(value) or ratios.size < 2:
+        return ""
+    return ", on the grid's bound" if np.isclose(value, ratios.max()) or np.isclose(value, ratios.min()) else ""
+
+
 def _all_defined(*values: float | None) -> bool:
     return all(v is not None and bool(np.isfinite(v)) for v in values)
 
@@ -286,7 +295,7 @@ def poor_sensing_optimum(q: xr.Dataset) -> ClaimResult:
         id="4a",
         paper_wording="for poor sensing (sigma/l = 1.5) a hand should be designed with a "
                       "torque ratio of approximately tau_r/k_r = 1",
-        measured=f"normalised-average optimum at tau_r/k_r = {_num(tr)} "
+        measured=f"normalised-average optimum at tau_r/k_r = {_num(tr)}{_edge(tr, q)} "
                  f"(x_t/l = {_num(rec.fixed_target)}, value {_num(rec.fixed_target_quality, '.3f')})",
         holds=tr is not None and near(tr, POOR_SENSING_OPTIMUM), defined=_all_defined(tr),
         details={"torque_ratio": tr, "target": rec.fixed_target,
@@ -351,7 +360,7 @@ def good_sensing_shift(q: xr.Dataset) -> ClaimResult:
     values = [v for v in optimum.values() if v is not None]
     defined = len(values) == len(optimum)
     rising = defined and all(b >= a for a, b in zip(values, values[1:], strict=False)) and values[-1] > values[0]
-    text = ", ".join(f"sigma/l={s:g}: {_num(v)}" for s, v in optimum.items())
+    text = ", ".join(f"sigma/l={s:g}: {_num(v)}{_edge(v, q)}" for s, v in optimum.items())
     return ClaimResult(
         id="5",
         paper_wording="as the standard deviation decreases (better sensing), the optimum torque "
@@ -385,7 +394,7 @@ def small_object_optimum(q: xr.Dataset) -> ClaimResult:
     return ClaimResult(
         id="6a",
         paper_wording="a lower torque ratio should be used with small objects (tau_r/k_r ~ 0.4)",
-        measured=f"r/l = {SMALL_OBJECT:g} optimum at tau_r/k_r = {_num(tr)}",
+        measured=f"r/l = {SMALL_OBJECT:g} optimum at tau_r/k_r = {_num(tr)}{_edge(tr, q)}",
         holds=tr is not None and near(tr, SMALL_OBJECT_OPTIMUM), defined=_all_defined(tr),
         details={"torque_ratio": tr, "tolerance": _near_text(SMALL_OBJECT_OPTIMUM)},
     )
@@ -409,7 +418,7 @@ def large_object_optimum(q: xr.Dataset) -> ClaimResult:
     return ClaimResult(
         id="6b",
         paper_wording="a large torque ratio for large objects (tau_r/k_r > 2.0)",
-        measured=f"r/l = {LARGE_OBJECT:g} optimum at tau_r/k_r = {_num(tr)}",
+        measured=f"r/l = {LARGE_OBJECT:g} optimum at tau_r/k_r = {_num(tr)}{_edge(tr, q)}",
         holds=tr is not None and bool(tr > LARGE_OBJECT_OPTIMUM_ABOVE), defined=_all_defined(tr),
         details={"torque_ratio": tr, "tolerance": f"> {LARGE_OBJECT_OPTIMUM_ABOVE:g}"},
     )
@@ -471,8 +480,8 @@ def best_worst_case(q: xr.Dataset) -> ClaimResult:
         id="6d",
         paper_wording="a torque ratio of around tau_r/k_r = 1.0 ensures that overall quality for "
                       "all object sizes is above 50% of the maximum for that object",
-        measured=f"best worst case at tau_r/k_r = {_num(tr)}, every size at >= {_num(value, '.0%')} "
-                 "of its maximum",
+        measured=f"best worst case at tau_r/k_r = {_num(tr)}{_edge(tr, q)}, every size at "
+                 f">= {_num(value, '.0%')} of its maximum",
         holds=bool(_all_defined(tr, value) and near(tr, WORST_CASE_OPTIMUM)  # type: ignore[arg-type]
                    and value >= WORST_CASE_FLOOR),  # type: ignore[operator]
         defined=_all_defined(tr, value),
