@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from underact.design import GraspObject, HandDesign
+from underact.design import Finger, GraspObject, Hand, HandDesign
 from underact.errors import InvalidParameterError
 
 
@@ -47,3 +47,30 @@ def test_object_must_fit_the_hand():
     with pytest.raises(InvalidParameterError, match="object_offset"):
         GraspObject(0.5, -1.8).check_fits(hand)
     GraspObject(0.5, 1.7).check_fits(hand)
+
+
+@pytest.mark.parametrize(("make", "name"), [
+    (lambda: HandDesign(torque_ratio=True), "torque_ratio"),
+    (lambda: HandDesign(torque_ratio="1.0"), "torque_ratio"),
+    (lambda: HandDesign(friction=b"1"), "friction"),
+    (lambda: HandDesign(rest_angles=("25", 45)), "rest_angles"),
+    (lambda: HandDesign(rest_angles=(25, False)), "rest_angles"),
+    (lambda: GraspObject(0.5, "0.1"), "object_offset"),
+    (lambda: GraspObject(True), "object_radius"),
+    (lambda: Finger(torque_ratios=(True,)), "torque_ratios"),
+    (lambda: Finger(rest_angles="25,45"), "rest_angles"),
+    (lambda: Finger(link_lengths=("1", "1")), "link_lengths"),
+    (lambda: Hand(palm_width=True), "palm_width"),
+])
+def test_bools_and_text_are_not_numbers(make, name):
+    """The API refuses True and '1.0' (which float() reads as 1.0), naming the parameter."""
+    with pytest.raises(InvalidParameterError) as info:
+        make()
+    assert info.value.name == name
+
+
+def test_numbers_of_any_numeric_type_are_accepted():
+    import numpy as np
+
+    assert HandDesign(torque_ratio=np.float64(2), friction=1).torque_ratio == 2.0
+    assert GraspObject(np.float32(0.5), 0).offset == 0.0

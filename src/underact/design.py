@@ -15,7 +15,7 @@ from typing import Any
 from .core import geometry
 from .errors import InvalidParameterError
 from .parameters import dollar_howe_2011 as paper
-from .validation import Limit, check, check_fits, check_rest_angles
+from .validation import Limit, check_arg, check_fits, check_rest_angles, refuse_non_number
 
 
 def check_number(name: str, value: float, *, low: float | None = None, high: float | None = None,
@@ -65,9 +65,11 @@ class HandDesign:
         except (TypeError, ValueError):
             raise InvalidParameterError("rest_angles", self.rest_angles,
                                         "two angles (phi1, phi2) in degrees") from None
+        for angle in (phi1, phi2):
+            refuse_non_number("rest_angles", angle, "two angles (phi1, phi2) in degrees")
         object.__setattr__(self, "rest_angles", check_rest_angles(phi1, phi2))
         for name in ("torque_ratio", "stiffness_ratio", "skin_stiffness", "friction", "force_limit"):
-            object.__setattr__(self, name, check(name, getattr(self, name)))
+            object.__setattr__(self, name, check_arg(name, getattr(self, name)))
 
     @property
     def rest_radians(self) -> tuple[float, float]:
@@ -110,8 +112,8 @@ class GraspObject:
     offset: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "radius", check("object_radius", self.radius))
-        object.__setattr__(self, "offset", check("object_offset", self.offset))
+        object.__setattr__(self, "radius", check_arg("object_radius", self.radius))
+        object.__setattr__(self, "offset", check_arg("object_offset", self.offset))
 
     def check_fits(self, hand: HandDesign) -> None:
         """Raise :class:`InvalidParameterError` if this object cannot be grasped by ``hand`` at all.
@@ -124,20 +126,28 @@ class GraspObject:
         if abs(self.offset) >= limit:
             raise InvalidParameterError(
                 "object_offset", self.offset,
-                f"within (-{limit:.4g}, {limit:.4g}) l for radius {self.radius:g} (otherwise the object misses the hand)",
+                f"within (-{limit:.4g}, {limit:.4g}) l for the circle r={self.radius:g} "
+                "(otherwise the object misses the hand)",
             )
 
 
 
 def _angles_deg(value: Any, name: str) -> tuple[float, ...]:
+    allowed = "a sequence of angles in degrees"
+    if isinstance(value, str | bytes):
+        raise InvalidParameterError(name, value, allowed)
     try:
+        for v in value:
+            refuse_non_number(name, v, allowed)
         values = tuple(float(v) for v in value)
     except (TypeError, ValueError):
-        raise InvalidParameterError(name, value, "a sequence of angles in degrees") from None
+        raise InvalidParameterError(name, value, allowed) from None
     return values
 
 
 def _per_link(name: str, value: Any, count: int) -> tuple[float, ...]:
+    if isinstance(value, str | bytes):
+        raise InvalidParameterError(name, value, f"{count} numbers")
     try:
         values = tuple(value) if not isinstance(value, (int, float)) else (value,) * count
     except TypeError:
@@ -145,7 +155,7 @@ def _per_link(name: str, value: Any, count: int) -> tuple[float, ...]:
     if len(values) != count:
         raise InvalidParameterError(name, value, f"{count} numbers, one per "
                                     f"{'link' if name != 'torque_ratios' else 'distal joint'}")
-    return tuple(check(name, v) for v in values)
+    return tuple(check_arg(name, v) for v in values)
 
 
 @dataclass(frozen=True)
@@ -178,8 +188,8 @@ class Finger:
         if n not in (2, 3):
             raise InvalidParameterError("rest_angles", self.rest_angles,
                                         "two or three angles (one per link) in degrees")
-        checked = [check("phi1", angles[0], as_name="rest_angles")]
-        checked += [check("rest_distal", a, as_name="rest_angles") for a in angles[1:]]
+        checked = [check_arg("phi1", angles[0], as_name="rest_angles")]
+        checked += [check_arg("rest_distal", a, as_name="rest_angles") for a in angles[1:]]
         object.__setattr__(self, "rest_angles", tuple(checked))
         object.__setattr__(self, "link_lengths", _per_link("link_lengths", self.link_lengths, n))
         object.__setattr__(self, "stiffnesses", _per_link("stiffnesses", self.stiffnesses, n))
@@ -231,7 +241,7 @@ class Hand:
                                         "fingers of the same number of links")
         object.__setattr__(self, "fingers", fingers)
         for name in ("palm_width", "skin_stiffness", "friction", "force_limit"):
-            object.__setattr__(self, name, check(name, getattr(self, name)))
+            object.__setattr__(self, name, check_arg(name, getattr(self, name)))
         if self.fingertip_gap <= 0:
             raise InvalidParameterError(
                 "fingers", self.fingers, "fingers whose tips stay apart at rest "

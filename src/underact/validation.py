@@ -210,8 +210,26 @@ LIMITS: dict[str, Limit] = {lim.name: lim for lim in (
 
 
 def check(name: str, value: object, *, as_name: str | None = None) -> float:
-    """Check one scalar against ``LIMITS[name]``; errors name ``as_name`` (default ``name``)."""
+    """Check one scalar against ``LIMITS[name]``; errors name ``as_name`` (default ``name``).
+
+    Text is converted (the command line's values are text); the design
+    objects check their arguments with :func:`check_arg`, which refuses it.
+    """
     return LIMITS[name].check(value, as_name)
+
+
+def refuse_non_number(name: str, value: object, allowed: str) -> None:
+    """Refuse a bool or text as a numeric argument of the API: ``True`` and ``'1.0'`` are
+    not numbers (``float()`` would silently read them as 1.0)."""
+    if isinstance(value, bool | np.bool_ | str | bytes):
+        raise InvalidParameterError(name, value, f"{allowed}, given as a number "
+                                    f"(not a {type(value).__name__})")
+
+
+def check_arg(name: str, value: object, *, as_name: str | None = None) -> float:
+    """:func:`check` for an argument of the Python API: a bool or text is refused, not converted."""
+    refuse_non_number(as_name or name, value, LIMITS[name].allowed)
+    return check(name, value, as_name=as_name)
 
 
 @dataclass(frozen=True)
@@ -431,7 +449,8 @@ def check_engine(jobs: object, backend: object, dask_address: object = None) -> 
         raise InvalidParameterError("backend", backend, f"one of {', '.join(BACKENDS)}")
     if dask_address is not None and backend != "dask":
         raise InvalidParameterError("dask_address", dask_address,
-                                    "None unless backend is dask (the address is a Dask scheduler)")
+                                    "left out (None) unless backend='dask' (the address of a Dask "
+                                    "scheduler, whose workers run the sweep)")
     if dask_address is not None and jobs is not None:
         raise InvalidParameterError("jobs", jobs, "None with a dask_address "
                                     "(the scheduler's workers run the tasks)")

@@ -81,6 +81,14 @@ SHAPE_NAMES = ("circle", "ellipse", "polygon")
 
 _EPS = np.finfo(np.float64).eps
 
+#: Most vertices of a ``POLYGON``. A regular polygon of 1000 corners on a circle of 2 l
+#: (the largest object) lies within ``2 (1 - cos(pi/1000))`` = 1e-5 l of that circle, 1 %
+#: of the skin's deflection under the unit force (``1/k_s`` = 1e-3 l): more corners change
+#: nothing the model resolves. The contact engine's cost grows with about the square of the
+#: count (one grasp of the paper's hand on a regular polygon: 0.1 s at 300 corners, 1.1 s at
+#: 1000, 14 s at 3000, minutes at 10,000).
+MAX_POLYGON_VERTICES = 1000
+
 #: How every function of this module is compiled: cached, and with NumPy's floating-point
 #: semantics (a division by zero gives inf or NaN instead of raising).
 _kernel = numba.njit(cache=True, error_model="numpy")
@@ -715,7 +723,8 @@ def polygon_params(vertices, corner_radius: float) -> np.ndarray:
     Raises
     ------
     ValueError
-        If there are fewer than 3 vertices, a value is not finite, two
+        If there are fewer than 3 or more than :data:`MAX_POLYGON_VERTICES`
+        vertices, a value is not finite, two
         consecutive vertices coincide, the polygon is not convex (or has no
         area), or ``corner_radius`` is not positive.
     """
@@ -725,6 +734,8 @@ def polygon_params(vertices, corner_radius: float) -> np.ndarray:
     m = v.shape[0]
     if m < 3:
         raise ValueError(f"vertices: a polygon needs at least 3 vertices, got {m}")
+    if m > MAX_POLYGON_VERTICES:
+        raise ValueError(f"vertices: a polygon has at most {MAX_POLYGON_VERTICES} vertices, got {m}")
     if not np.all(np.isfinite(v)):
         raise ValueError("vertices must be finite")
     if not np.isfinite(corner_radius) or corner_radius <= 0.0:
