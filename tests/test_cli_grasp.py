@@ -187,3 +187,23 @@ def test_any_hand_bad_input_is_one_line(args, name):
     assert "Traceback" not in out.output and "╭" not in out.output
     lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("underact: error: ") and name in lines[0], lines
+
+
+@pytest.mark.parametrize("xc", ["1.9", "-1.75", "3"])
+def test_a_circle_that_misses_is_refused_by_either_path(xc):
+    """``--object 0.5`` and ``-r 0.5`` are the same circle: an offset at which it misses the
+    hand is refused by both with the same line (the any-hand path printed "miss", exit 0)."""
+    paper = invoke("grasp", "-r", "0.5", "--xc", xc)
+    any_hand = invoke("grasp", "--object", "0.5", "--xc", xc)
+    assert paper.exit_code == any_hand.exit_code == 2, any_hand.output
+    assert paper.stderr == any_hand.stderr
+    assert any_hand.stderr.startswith("underact: error: --xc = ") and "misses the hand" in any_hand.stderr
+
+
+@pytest.mark.parametrize("text", ["polygon:3.99,0.5", "polygon:100000,0.5", "polygon:1e400,0.5"])
+def test_polygon_side_counts_are_refused(text):
+    """Exit 2 and one line naming --object and the range, before any work."""
+    out = invoke("grasp", "--object", text)
+    assert out.exit_code == 2
+    assert out.stderr.startswith(f"underact: error: --object = '{text}' is invalid")
+    assert "an integer in [3, 1000]" in out.stderr and len(out.stderr.strip().splitlines()) == 1

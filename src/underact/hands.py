@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import __version__
 from .core import hand as core_hand
+from .core import shapes
 from .core.engine import EVENT_NAMES, trace_columns
 from .core.options import check_option
 from .core.outcomes import Outcome
@@ -160,6 +161,33 @@ def _unmirror(rows: Array, n: int) -> Array:
     return out
 
 
+def offset_range(hand: Hand, shape: Shape) -> tuple[float, float]:
+    """Offsets ``x_c`` [l] (open interval) at which ``shape`` touches ``hand`` on its approach.
+
+    The object comes down onto the hand at rest, so it touches the hand when
+    their extents in ``x`` overlap: the hand spans from finger 2's outermost
+    point to finger 1's (the palm between), the object its support in ``-x``
+    and ``+x`` about its reference point. For the paper's hand and a circle
+    this is :meth:`underact.design.GraspObject.check_fits`' ``|x_c| < reach + r``.
+    """
+    half = 0.5 * hand.palm_width
+    right = half + float(hand.fingers[0].joints_at_rest()[:, 0].max())
+    left = -(half + float(hand.fingers[1].joints_at_rest()[:, 0].max()))
+    params = shape.params
+    return (left - float(shapes.support(shape.kind, params, 1.0, 0.0)),
+            right + float(shapes.support(shape.kind, params, -1.0, 0.0)))
+
+
+def check_touches(hand: Hand, shape: Shape, offset: float, name: str = "offset") -> None:
+    """Refuse an offset at which ``shape`` misses ``hand`` (:func:`offset_range`), as
+    :func:`underact.simulate.simulate` refuses it for the paper's hand."""
+    lo, hi = offset_range(hand, shape)
+    if not lo < offset < hi:
+        raise InvalidParameterError(
+            name, offset, f"within ({lo:.4g}, {hi:.4g}) l for the {shape.label} "
+            "(otherwise the object misses the hand)")
+
+
 def grasp(hand: Hand | None = None, shape: Shape | float = 0.5, offset: float = 0.0,
           scenario: str = "1", *, travel: float = 0.0) -> HandGrasp:
     """Follow one grasp of any hand on any object and keep its path.
@@ -167,11 +195,19 @@ def grasp(hand: Hand | None = None, shape: Shape | float = 0.5, offset: float = 
     ``offset`` is the reference point's ``x_c`` [l]; the result records where
     the object first touched (``contact_height``), which finger, every event
     and the contacts at the end.
+
+    A single grasp must touch the hand: an offset at which the object misses
+    it (:func:`offset_range`) raises :class:`InvalidParameterError`, as in
+    :func:`underact.simulate.simulate`; neither returns a ``miss``. The
+    batches (:func:`grasps`, :func:`object_sweep`) take any offset and give
+    such grasps the outcome ``miss`` (with ``max_force`` NaN), which is how a
+    range of offsets ends.
     """
     hand = Hand() if hand is None else hand
     travel = _scenario(scenario, travel)
     shape = as_shape(shape)
     x = float(_offsets(offset)[0])
+    check_touches(hand, shape, x)
     h, base, rho = hand.core_arrays()
     t = core_hand.hand_trace(scenario, h, base, rho, shape.kind, shape.params, x,
                              travel=travel, **hand.engine_options())
@@ -189,4 +225,5 @@ def grasp(hand: Hand | None = None, shape: Shape | float = 0.5, offset: float = 
                      tuple(events))
 
 
-__all__ = ["HandGrasp", "grasp", "grasps", "hand_attrs", "object_sweep"]
+__all__ = ["HandGrasp", "check_touches", "grasp", "grasps", "hand_attrs", "object_sweep",
+           "offset_range"]

@@ -322,7 +322,7 @@ def _grasp_any_hand(ctx: typer.Context, o: dict[str, Any]) -> None:
     from ..hands import grasp as hand_grasp
     from ..objects import Circle
 
-    flags = {**_hand.FLAGS, "x_c": "--xc", "object_offset": "--xc"}
+    flags = {**_hand.FLAGS, "x_c": "--xc", "object_offset": "--xc", "offset": "--xc"}
     if o["object_"] is None:
         flags.update(object_radius="--radius", radius="--radius")
     out, plot, animate = o["out"], o["plot"], o["animate"]
