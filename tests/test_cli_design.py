@@ -92,3 +92,27 @@ def test_spec_sheet_options():
         assert result.stdout == ""
     else:
         assert result.exit_code == 0, result.stdout + result.stderr
+
+
+def test_a_space_without_a_feasible_design_exits_2():
+    """80/100 deg: the fingers cross in every design. Exit 2, one line naming the bounds' flags,
+    and no "best" design printed with the paper design's numbers (it exited 0 with them)."""
+    result = runner.invoke(app, ["design", "--radius", "0.5", "--rest-proximal", "80", "--rest-distal",
+                                 "100", "--coarse", "4", "--budget", "6", "-q"])
+    assert result.exit_code == 2, result.stdout
+    assert result.stdout == ""
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("underact: error: ") and "--rest-proximal" in lines[0]
+    assert "phi1 80, phi2 100" in lines[0] and "infeasible" in lines[0]
+
+
+def test_weights_of_huge_numbers_are_frequencies():
+    """--weights 1e308,1e308: finite positive frequencies whose sum overflows a float are
+    normalised (0.5 each), not an OverflowError traceback."""
+    args = ["design", "--radius", "0.4,0.6", "--weights", "1e308,1e308", "--sigma", "0.3",
+            "--torque-ratio", "1", "--rest-proximal", "25", "--rest-distal", "45", "--link-ratio", "1",
+            "--coarse", "1", "--budget", "1", "-q"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.stderr
+    same = runner.invoke(app, [*args[:4], "1,1", *args[5:]])
+    assert result.stdout.split("\n")[1:] == same.stdout.split("\n")[1:]

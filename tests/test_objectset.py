@@ -241,3 +241,10 @@ def test_upright_ellipse_one_side_is_both_sides():
     assert one.one_sided and not both.one_sided
     assert (both.x_lo, both.x_hi) == (one.x_lo, one.x_hi) and one.x_hi > 0
     assert both.q == pytest.approx(one.q, rel=1e-12)
+
+
+def test_weights_whose_sum_overflows_are_normalised():
+    """Positive finite weights are frequencies however large: 1e308 twice is 1/2 each (fsum
+    raised OverflowError)."""
+    assert ObjectSet([0.4, 0.6], [1e308, 1e308]).weights == (0.5, 0.5)
+    assert ObjectSet([0.4, 0.6], [1e308, 3e307]).weights == pytest.approx((1 / 1.3, 0.3 / 1.3))

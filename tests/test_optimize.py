@@ -123,12 +123,24 @@ def test_no_free_variable_evaluates_the_one_design():
 
 
 def test_infeasible_designs_score_zero():
-    """Rest angles 80-89/80-89 deg: cos(phi1) + cos(phi1 + phi2) < 0, the fingers cross."""
+    """Rest angles 55-89/40-89 deg: where cos(phi1) + cos(phi1 + phi2) < 0 the fingers cross;
+    those designs are infeasible with value 0, and the best is a feasible one."""
+    space = DesignSpace(torque_ratio=1.0, rest_proximal=(55, 89), rest_distal=(40, 89), link_ratio=1.0)
+    res = optimise(space, [0.5], 0.3, coarse=8, refine=0)
+    infeasible = [e for e in res.evaluations if not e.feasible]
+    assert infeasible and all(e.value == 0 and "cross" in e.note for e in infeasible)
+    assert res.best.feasible and res.best.stage == "coarse"
+    assert not any("no feasible" in n for n in res.notes)
+
+
+def test_a_space_without_a_feasible_design_is_refused():
+    """Rest angles 80-89/80-89 deg: every hand's fingers cross. There is no best design, so the
+    search raises naming the space (it listed 80/100 deg as "best" with the paper's Q)."""
     space = DesignSpace(torque_ratio=1.0, rest_proximal=(80, 89), rest_distal=(80, 89), link_ratio=1.0)
-    res = optimise(space, [0.5], 0.3, coarse=4, refine=4)
-    assert all(not e.feasible and e.value == 0 for e in res.evaluations[1:])
-    assert "cross" in res.evaluations[1].note
-    assert any("no coarse design" in n for n in res.notes)
+    with pytest.raises(InvalidParameterError) as info:
+        optimise(space, [0.5], 0.3, coarse=4, refine=4)
+    assert info.value.name == "space" and "phi1 80:89, phi2 80:89" in info.value.value
+    assert "all 4 designs evaluated are infeasible" in info.value.allowed and "cross" in info.value.allowed
 
 
 @pytest.mark.parametrize(("kwargs", "name"), [

@@ -114,9 +114,12 @@ class ObjectSet:
         if len(weights) != len(objects):
             raise InvalidParameterError("weights", self.weights,
                                         f"{len(objects)} numbers, one per object")
-        total = math.fsum(weights)
-        if not math.isfinite(total):
-            raise InvalidParameterError("weights", self.weights, "numbers with a finite sum")
+        try:
+            total = math.fsum(weights)
+        except OverflowError:  # finite weights whose sum exceeds the largest float: scale them first
+            top = max(weights)
+            weights = [w / top for w in weights]
+            total = math.fsum(weights)
         object.__setattr__(self, "objects", objects)
         object.__setattr__(self, "weights", tuple(w / total for w in weights))
 

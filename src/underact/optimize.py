@@ -531,8 +531,8 @@ def _refine(search: _Search, u0: Array, budget: int, delta: float, method: str) 
 
 
 def _best(evaluations: Sequence[Evaluation]) -> Evaluation:
-    """The highest value; ties go to the earliest."""
-    return max(evaluations, key=lambda e: (e.value, -e.index))
+    """The highest value; ties go to a feasible design, then to the earliest."""
+    return max(evaluations, key=lambda e: (e.value, e.feasible, -e.index))
 
 
 def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: float, *,
@@ -594,7 +594,10 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
     Raises
     ------
     InvalidParameterError
-        For a bad argument, naming it.
+        For a bad argument, naming it; named ``space`` when no design of the
+        space evaluated is feasible (every hand's fingers cross, or no target
+        lies on the hand): there is no best design to report, and the
+        paper's is not one of the space's.
     """
     if not isinstance(space, DesignSpace):
         raise InvalidParameterError("space", space, "a DesignSpace")
@@ -661,13 +664,25 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
     best = _best(candidates)
     paper_quality = search.qualities[0]
     quality = search.qualities.get(best.index)
-    if quality is None:  # every design infeasible: report the first, with no range
-        notes.append("no feasible design in the space")
-        quality = paper_quality
+    if quality is None:
+        raise InvalidParameterError("space", _bounds_text(space), _infeasible(candidates))
     if best.stage == "paper":
         notes.append("the paper's design is the best evaluated")
     return DesignResult(space, problem, seed, method, best, quality, paper_quality, evaluations,
                         time.perf_counter() - start, tuple(notes))
+
+
+def _bounds_text(space: DesignSpace) -> str:
+    """The space's bounds in a few words, e.g. ``phi1 80, phi2 100, tau_r/k_r 0.2:3``."""
+    return ", ".join(f"{_ALL[n].symbol} {lo:g}" if lo == hi else f"{_ALL[n].symbol} {lo:g}:{hi:g}"
+                     for n, (lo, hi) in space.bounds.items())
+
+
+def _infeasible(evaluations: Sequence[Evaluation]) -> str:
+    """Why a space without a feasible design is refused, with the first design's reason."""
+    why = next((e.note.partition("must be ")[2] or e.note for e in evaluations if e.note), "")
+    return (f"bounds that hold a feasible design: all {len(evaluations)} designs evaluated "
+            "are infeasible" + (f" (the first must be {why})" if why else ""))
 
 
 def landscape_slice(result: DesignResult, x: str, y: str, n: int = 9, *,

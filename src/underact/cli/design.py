@@ -34,7 +34,9 @@ FLAGS = {"torque_ratio": "--torque-ratio", "rest_proximal": "--rest-proximal",
          "link_length": "--link-length", "force_budget": "--force-budget", "n": "--slices",
          "a": "--objects", "b": "--objects", "angle": "--objects", "vertices": "--objects",
          "radius": "--objects", "sides": "--objects", "corner_radius": "--objects",
-         "object": "--objects"}
+         "object": "--objects",
+         "space": "--torque-ratio/--rest-proximal/--rest-distal/--stiffness-ratio/--link-ratio/"
+                  "--palm-width/--target (the design bounds)"}
 
 #: Help of each design variable's bounds.
 BOUNDS_HELP = {
