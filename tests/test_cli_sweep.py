@@ -96,3 +96,31 @@ def test_bad_quality_options(sweep_file, tmp_path):
     for sigma in ("-1", "wide"):
         result = runner.invoke(app, ["best", str(sweep_file), "--sigma", sigma])
         assert result.exit_code == 2 and "--sigma" in result.stderr
+
+
+def test_dask_address_without_the_dask_backend_names_the_flags(tmp_path):
+    """--dask-address without --backend dask: one line naming both flags (it said "must be
+    None unless backend is dask"), nothing written."""
+    out = tmp_path / "d.nc"
+    result = runner.invoke(app, ["sweep", "-o", str(out), "-r", "0.5", "--dask-address", "tcp://127.0.0.1:1"])
+    assert result.exit_code == 2
+    assert "--dask-address" in result.stderr and "--backend dask" in result.stderr
+    assert "None" not in result.stderr and not out.exists()
+
+
+@pytest.mark.parametrize("command", ["best", "quality"])
+@pytest.mark.parametrize("bad", ["one", "all"])
+def test_a_file_whose_offsets_are_nan_is_refused_by_name(sweep_file, tmp_path, command, bad):
+    """A sweep file whose x_c coordinate holds NaN: one line naming the file (it named
+    --xc-step/--xc-stop, flags best does not have, and dumped the array; one NaN was accepted)."""
+    ds = read_dataset(sweep_file).load()
+    x = ds["x_c"].values.copy()
+    x[3 if bad == "one" else slice(None)] = np.nan
+    path = tmp_path / "nan.nc"
+    ds.assign_coords(x_c=("x_c", x, ds["x_c"].attrs)).to_netcdf(path)
+    args = [command, str(path)] + (["-o", str(tmp_path / "q.nc")] if command == "quality" else [])
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.stdout
+    line = result.stderr.strip()
+    assert line.startswith(f"underact: error: {path}: its x_c coordinate") and "\n" not in line
+    assert "--xc" not in line and "array(" not in line and "not finite" in line

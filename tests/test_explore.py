@@ -160,3 +160,21 @@ def test_play_runs_the_grasp_to_its_end_and_stops():
         page._step()
     assert page.progress.value == page.progress.end
     assert page.now.location == pytest.approx(page.result.trace.progress[-1])
+
+
+@pytest.mark.parametrize("host", ["", " ", " 127.0.0.1"])
+def test_cli_refuses_an_empty_or_padded_host(host, monkeypatch):
+    """``--host ''`` served on every interface without saying so: now one line naming --host,
+    exit 2, and no server started."""
+    from typer.testing import CliRunner
+
+    from underact.cli import app
+    from underact.explore import server
+
+    def no_serve(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise AssertionError("serve() must not run")
+
+    monkeypatch.setattr(server, "serve", no_serve)
+    result = CliRunner().invoke(app, ["explore", "--host", host, "--no-browser"])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("underact: error: --host = ") and "0.0.0.0" in result.stderr

@@ -297,6 +297,10 @@ def test_cli_old_options_alone_write_the_design(tmp_path):
     (["--object", "circle:3"], "--object"),
     (["--object", "circle:0.3", "--palm-width", "0.3"], "--xc"),
     (["--link-length", "-1"], "--link-length"),
+    (["--proximal-stiffness", "1"], "--proximal-stiffness"),
+    (["--object", "polygon:3.99,0.5"], "--object"),
+    (["--object", "polygon:100000,0.5"], "--object"),
+    (["--object", "square:-1"], "HALF_WIDTH"),
 ])
 def test_cli_bad_general_options_are_one_line(tmp_path, args, flag):
     result = CliRunner().invoke(app, ["export-mjcf", str(tmp_path / "h.xml"), *args])
@@ -304,3 +308,20 @@ def test_cli_bad_general_options_are_one_line(tmp_path, args, flag):
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and flag in lines[0] and "Traceback" not in result.output
 
+
+
+def test_cli_proximal_stiffness_names_the_flag_it_needs(tmp_path):
+    """Without --link-length, --proximal-stiffness is refused naming --link-length (it said
+    "together with link_length", the API's name)."""
+    result = CliRunner().invoke(app, ["export-mjcf", str(tmp_path / "h.xml"), "--proximal-stiffness", "1"])
+    assert result.exit_code == 2 and "--link-length" in result.stderr and "link_length" not in result.stderr
+    assert not (tmp_path / "h.xml").exists()
+
+
+@pytest.mark.parametrize("name", ["h.txt", "h", "h.xml.gz", "h.mjcf"])
+def test_cli_writes_only_xml_names(tmp_path, name):
+    """An MJCF file's name ends in .xml: h.txt was written with XML in it."""
+    result = CliRunner().invoke(app, ["export-mjcf", str(tmp_path / name)])
+    assert result.exit_code == 2 and "OUT = " in result.stderr and ".xml" in result.stderr
+    assert list(tmp_path.iterdir()) == []
+    assert CliRunner().invoke(app, ["export-mjcf", str(tmp_path / "H.XML")]).exit_code == 0

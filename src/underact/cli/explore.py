@@ -18,6 +18,10 @@ def explore(
     """Explore grasps interactively: controls, the grasp and its forces, the force map (Bokeh)."""
     if not 0 <= port <= 65535:
         fail(f"--port = {port} is invalid: must be an integer in [0, 65535]")
+    if not host.strip() or host != host.strip():
+        # an empty address would bind every interface of the machine without saying so
+        fail(f"--host = {host!r} is invalid: must be an address or host name without spaces "
+             "(0.0.0.0 to serve on every interface)")
     try:
         from ..explore.server import serve
     except ImportError as exc:

@@ -97,6 +97,11 @@ def export_mjcf(
             raise InvalidParameterError("--torque-ratios", torque_ratios, "left out with --torque-ratio (one of the two)")
         if stiffness_ratio is not None and stiffnesses is not None:
             raise InvalidParameterError("--stiffnesses", stiffnesses, "left out with --stiffness-ratio (one of the two)")
+        if out.suffix.lower() != ".xml":
+            raise InvalidParameterError("OUT", str(out), "a file name ending in .xml (an MJCF model)")
+        if proximal_stiffness is not None and link_length is None:
+            raise InvalidParameterError("--proximal-stiffness", proximal_stiffness,
+                                        "given only with --link-length (the two set the file's SI scale)")
         length = None if link_length is None else check("link_length", link_length)
         k1 = None if proximal_stiffness is None else check("proximal_stiffness", proximal_stiffness)
         offset = check("object_offset", xc)

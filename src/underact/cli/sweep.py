@@ -15,7 +15,7 @@ import typer
 import xarray as xr
 
 from ..core.options import DEFAULT_MECHANICS, SCENARIOS
-from ..errors import InvalidParameterError
+from ..errors import InvalidParameterError, ResultFileError
 from ..io import check_output, read_result, write_dataset
 from ..parameters import dollar_howe_2011 as dh
 from ..quality import RANGE_RULES, RangeRule, best, quality
@@ -138,6 +138,10 @@ def sweep_command(
     the same command with --resume.
     """
     with cli_errors(SWEEP_FLAGS):
+        if dask_address is not None and backend != "dask":
+            raise InvalidParameterError("--dask-address", dask_address,
+                                        "given only with --backend dask (the address of a Dask "
+                                        "scheduler, whose workers run the sweep)")
         check_output(out, "--out")
         proximal, distal = parse_rest_angles(rest_angles, "--rest-angles")
         reduction = Reduction(tuple(parse_grid(sigma, "--sigma")),
@@ -219,10 +223,24 @@ ReadMechanics = Annotated[str | None, typer.Option(
 SweepFile = Annotated[Path, typer.Argument(metavar="SWEEP_FILE", help="A sweep file (.nc or .zarr).")]
 
 
+def _check_file_offsets(x_c: np.ndarray, path: Path) -> None:
+    """Refuse a sweep file whose ``x_c`` coordinate is not a grid of offsets, naming the file
+    (the offsets are the file's, not an option of the command)."""
+    x = np.asarray(x_c, dtype=float)
+    bad = int(np.count_nonzero(~np.isfinite(x)))
+    if bad or x.ndim != 1 or x.size == 0 or x[0] != 0 or np.any(np.diff(x) <= 0):
+        found = (f"{bad} of {x.size} not finite" if bad
+                 else "not increasing from 0" if x.size else "none")
+        raise ResultFileError(path, f"its x_c coordinate must be offsets increasing from 0 [l] "
+                                    f"({found}): the file is damaged; run the sweep again")
+
+
 def _quality(path: Path, sigma: str, targets: str | None, range_rule: str | None,
              mechanics: str | None) -> tuple[xr.Dataset, bool]:
     """The quality of a sweep file, or the content of a quality file; and which it was."""
     ds = _mechanics(read_result(path), mechanics, path)
+    if "Q" not in ds and "x_c" in ds.coords:
+        _check_file_offsets(ds["x_c"].values, path)
     if "Q" in ds:
         return _from_quality_file(ds, path, targets, range_rule), True
     rule = range_rule or "envelope"
