@@ -192,7 +192,9 @@ def simulate(
     Parameters
     ----------
     hand : the hand design.
-    obj : the object; it must fit the hand (:meth:`GraspObject.check_fits`).
+    obj : the object; it must fit the hand (:meth:`GraspObject.check_fits`): an
+        object that misses the hand is refused, as by :func:`underact.hands.grasp`
+        (neither returns the outcome ``miss``; a sweep does).
     scenario : "1", "1a", "2" or "2b" (see :mod:`underact.core.analytic.chain`).
     travel : forward travel ``y`` after first contact [l], scenario 1a only, in [0, 2].
     samples : number of trace samples over the actuation (>= 2).
