@@ -219,7 +219,12 @@ def test_mirrored_offset_mirrors_the_drawing():
     np.testing.assert_allclose(b.force, a.force * [-1.0, 1.0], atol=1e-9)
 
 
-def test_a_miss_draws_the_hand_at_rest():
+def test_a_miss_draws_the_hand_at_rest(monkeypatch):
+    """The engine's trace of an object beside the hand (which hands.grasp refuses: it is
+    built here past that check) draws the hand at rest and the object on the palm line."""
+    from underact import hands
+
+    monkeypatch.setattr(hands, "check_touches", lambda *args, **kwargs: None)
     g = grasp(Hand(), Circle(0.5), 1.9)
     assert g.rows.shape[0] == 0
     fig = g.plot()

@@ -368,7 +368,7 @@ def parse_grid(text: str, name: str = "grid") -> NDArray[np.float64]:
     if step <= 0 or stop < start:
         raise InvalidParameterError(name, text, "a non-empty range start:stop:step with step > 0 and stop >= start")
     n = check_points(grid_points(start, stop, step), name, text)
-    return np.round(start + np.arange(n) * step, 10)
+    return np.round(start + np.arange(n, dtype=np.float64) * step, 10)
 
 
 def check_points(n: int, name: str, text: object) -> int:
