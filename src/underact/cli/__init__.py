@@ -46,13 +46,17 @@ def set_process_defaults() -> None:
 
 
 def main() -> None:
-    """Console-script entry point: :func:`set_process_defaults`, the signal handling, then
-    the command."""
+    """Console-script entry point: :func:`set_process_defaults`, the signal handling, the
+    line printed when the kernels start compiling (:mod:`underact.cli._compile`), then the
+    command."""
     set_process_defaults()
     from ._signals import install
 
     install()
     from ._app import run
+    from ._compile import install as announce_compiling
+
+    announce_compiling()
 
     try:
         run()
