@@ -17,7 +17,6 @@ keeps only the quality measures of each design (``reduce="quality"``).
 from __future__ import annotations
 
 import math
-import sys
 import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import closing
@@ -28,7 +27,6 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 import xarray as xr
 from numpy.typing import ArrayLike, NDArray
-from tqdm.auto import tqdm
 
 from . import __version__, store
 from .backends import (
@@ -52,11 +50,13 @@ from .core.quality import largest_contiguous_range, run_length
 from .errors import Interrupted, InvalidParameterError
 from .io import check_output
 from .parameters import dollar_howe_2011 as dh
+from .progress import LogLines, progress_bar
 from .validation import BACKENDS, MAX_STORE_GRASPS, PARAMETERS, check_sweep, parse_grid
 from .validation import sweep_values as _grid
 
 if TYPE_CHECKING:  # zarr is imported where a store is read or written
     import zarr
+    from tqdm import tqdm
 
 __all__ = ["BACKENDS", "Backend", "Chunk", "Plan", "SweepSummary", "parse_grid", "plan", "sweep",
            "sweep_to_file"]
@@ -342,10 +342,6 @@ def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
                 _block(sizes, len(labels), target, whole))
 
 
-def _show_progress(progress: bool | None) -> bool:
-    return sys.stderr.isatty() if progress is None else bool(progress)
-
-
 def _engine(backend: str, jobs: int | None, address: str | None, todo: int) -> tuple[str, int]:
     """Backend and worker count for ``todo`` chunks: local processes only when they pay."""
     workers = check_engine(backend, jobs, address)
@@ -446,7 +442,9 @@ def sweep(
         Most grasps per task; default about 1/64 of the grid, within
         [4096, 2^20]. Results do not depend on it.
     progress : bool, optional
-        Show a progress bar on stderr; default only when stderr is a terminal.
+        Show a progress bar on stderr (True), none (False); default (None) a bar on a
+        terminal, elsewhere a plain line every few seconds once the sweep takes longer
+        (:func:`underact.progress.progress_bar`).
     backend : {"process", "serial", "dask"}
         Local process pool (serial when one chunk or ``jobs == 1``), the
         calling process, or Dask (``pip install 'underact[dask]'``).
@@ -493,9 +491,8 @@ def sweep(
     return _dataset(p.labels, p.axes, outcome, max_force, "x_c" in p.axes, p.attributes())
 
 
-def _bar(total: int, progress: bool | None) -> tqdm:
-    return tqdm(total=total, unit="grasp", unit_scale=True, file=sys.stderr,
-                disable=not _show_progress(progress), desc="sweep")
+def _bar(total: int, progress: bool | None) -> tqdm | LogLines:
+    return progress_bar(total, "sweep", "grasp", progress, unit_scale=True)
 
 
 def _dataset(labels: Mapping[str, Sequence[str]], axes: Mapping[str, NDArray[np.float64]],

@@ -23,7 +23,6 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import xarray as xr
-from tqdm.auto import tqdm
 
 from .. import __version__
 from ..backends import process_pool, terminate_pool
@@ -33,6 +32,7 @@ from ..design import GraspObject, HandDesign
 from ..errors import UnderactError
 from ..io import SWEEP_VARIABLES, read_dataset, write_dataset
 from ..parameters import dollar_howe_2011 as dh
+from ..progress import LogLines, progress_bar
 from ..quality import RANGE_RULES, RangeRule, quality
 from ..simulate import GraspResult, simulate
 from ..store import model_fingerprint
@@ -42,6 +42,7 @@ from .claims import ClaimResult, check_all
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
+    from tqdm import tqdm
 
 #: Quick mode: object-offset step [l] and every n-th paper torque ratio.
 QUICK_XC_STEP = 0.01
@@ -296,13 +297,14 @@ def analyse(sweeps: Mapping[str, xr.Dataset], rules: Sequence[str] = RANGE_RULES
     return qualities, verdicts
 
 
-def show_progress(quiet: bool) -> bool:
-    """Progress bars on unless ``quiet`` or stderr is not a terminal."""
-    return not quiet and sys.stderr.isatty()
+def show_progress(quiet: bool) -> bool | None:
+    """No progress if ``quiet``, else the default: bars on a terminal, plain lines elsewhere
+    (:func:`underact.progress.progress_bar`)."""
+    return False if quiet else None
 
 
 @contextmanager
-def _step(bar: tqdm, name: str) -> Iterator[None]:
+def _step(bar: tqdm | LogLines, name: str) -> Iterator[None]:
     bar.set_postfix_str(name)
     yield
     bar.update()
@@ -427,7 +429,7 @@ class FigureQueue:
     context manager; :meth:`collect` waits for every submitted figure.
     """
 
-    def __init__(self, out: Path, bar: tqdm, jobs: int | None = None) -> None:
+    def __init__(self, out: Path, bar: tqdm | LogLines, jobs: int | None = None) -> None:
         # Import matplotlib once here: forked workers inherit it.
         from .. import figures  # noqa: F401
 
@@ -513,7 +515,7 @@ class ReproduceOutput:
 
 
 def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None = None,
-              progress: bool = False, options: Mapping[str, Any] | None = None,
+              progress: bool | None = False, options: Mapping[str, Any] | None = None,
               mechanics: str = PAPER_OPTIONS["mechanics"]) -> ReproduceOutput:
     """Run the sweeps, draw Figures 9-14 and the gallery, write the report.
 
@@ -522,7 +524,8 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
     out : output folder; created if missing. Sweep caches (``*.nc``) are kept here.
     quick : coarse grids (x_c step 0.01 l, every second torque ratio).
     jobs : worker processes of the sweeps; default all cores.
-    progress : show progress bars on stderr.
+    progress : progress on stderr: True bars, False none, None bars on a terminal and
+        plain lines elsewhere (:func:`underact.progress.progress_bar`).
     options : extra model options passed to every :func:`underact.sweep.sweep`.
     mechanics : the mechanics of the paper's figures and claims (default the
         paper's chain), passed to every sweep and gallery grasp (it enters the
@@ -537,7 +540,7 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
                           {"mechanics": check_option("mechanics", mechanics), **dict(options or {})})
 
 
-def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool,
+def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool | None,
                options: Mapping[str, Any]) -> ReproduceOutput:
     """:func:`reproduce`'s run."""
     from .report import write_report
@@ -551,15 +554,16 @@ def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool,
     sweep_jobs = 1 if quick and jobs is None else jobs
     total = (len(reqs) * (1 + len(VARIANTS)) + 1 + len(VARIANTS) + len(FIGURES)
              + len(GALLERY_OUTCOMES) + 1 + sum(len(v) for v in VARIANT_FIGURES.values()))
-    with tqdm(total=total, desc="reproduce", unit="step", file=sys.stderr,
-              disable=not progress) as bar:
+    # Off a terminal the steps' lines say enough: the sweeps' own bars only on one.
+    sweep_progress = sys.stderr.isatty() if progress is None else progress
+    with progress_bar(total, "reproduce", "step", progress) as bar:
         reused: dict[str, bool] = {}
 
         def load(batch: Sequence[SweepRequest]) -> dict[str, xr.Dataset]:
             found: dict[str, xr.Dataset] = {}
             for req in batch:
                 with _step(bar, req.name):
-                    ds, reused[req.name] = run_sweep(req, out, jobs=sweep_jobs, progress=progress)
+                    ds, reused[req.name] = run_sweep(req, out, jobs=sweep_jobs, progress=sweep_progress)
                     found.update(split_scenarios(ds))
             return found
 
