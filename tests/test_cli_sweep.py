@@ -58,9 +58,37 @@ def test_quality_and_best(sweep_file, tmp_path):
         assert [ln.split()[0] for ln in lines[2:4]] == ["0.3", "0.9"]
 
 
+def test_model_options_sweep_comma_lists_and_best_selects_one(tmp_path):
+    """``--scenario 1,2 --mechanics contacts,paper`` sweeps both options (each a dimension);
+    ``best`` on that store needs one of each, names the flag that picks it when omitted, and
+    with both given recommends from the selected slice."""
+    out = tmp_path / "two.zarr"
+    result = runner.invoke(app, ["sweep", "--out", str(out), "--radius", "0.5", "--xc-step", "0.1",
+                                 "--xc-stop", "0.3", "--torque-ratio", "1,2", "--quiet",
+                                 "--scenario", "1,2", "--mechanics", "contacts,paper",
+                                 "--backend", "serial"])
+    assert result.exit_code == 0, result.output
+    ds = read_dataset(out)
+    assert list(ds["scenario"].values) == ["1", "2"]
+    assert list(ds["mechanics"].values) == ["contacts", "paper"]
+    for args, flag in ((["--mechanics", "paper"], "--scenario"), (["--scenario", "2"], "--mechanics")):
+        refused = runner.invoke(app, ["best", str(out), *args])
+        assert refused.exit_code == 2
+        assert refused.output.splitlines() == [
+            f"underact: error: {flag} = 'omitted' is invalid: must be one of "
+            f"{'1, 2' if flag == '--scenario' else 'contacts, paper'} (two.zarr sweeps the {flag[2:]})"]
+    chosen = runner.invoke(app, ["best", str(out), "--scenario", "2", "--mechanics", "paper"])
+    assert chosen.exit_code == 0, chosen.output
+    assert chosen.stdout.splitlines()[2].split()[0] == "0.5"
+    wrong = runner.invoke(app, ["best", str(out), "--scenario", "1a", "--mechanics", "paper"])
+    assert wrong.exit_code == 2 and "--scenario = '1a'" in wrong.output and "1, 2" in wrong.output
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
+        (["sweep", "--out", "x.nc", "--mechanics", "contacts,chain"], "--mechanics"),
+        (["sweep", "--out", "x.nc", "--scenario", "1,3"], "--scenario"),
         (["sweep", "--out", "x.nc", "--radius", "0.9:0.1:0.1"], "--radius"),
         (["sweep", "--out", "x.nc", "--radius", "big"], "--radius"),
         (["sweep", "--out", "x.nc", "--torque-ratio", "0:1:0.5"], "--torque-ratio"),

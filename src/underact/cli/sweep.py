@@ -14,7 +14,7 @@ import numpy as np
 import typer
 import xarray as xr
 
-from ..core.options import DEFAULT_MECHANICS, SCENARIOS
+from ..core.options import DEFAULT_MECHANICS, OPTIONS, SCENARIOS
 from ..errors import InvalidParameterError
 from ..io import check_output, read_result, write_dataset
 from ..parameters import dollar_howe_2011 as dh
@@ -31,13 +31,11 @@ from ..validation import (
 from ._app import (
     DistalForce,
     Jobs,
-    Mechanics,
     Out,
     Quiet,
     RestAngles,
     SideContact,
     app,
-    check_mechanics,
     cli_errors,
     jobs_option,
     number,
@@ -62,9 +60,14 @@ def _grid_or_scalar(text: str, flag: str) -> np.ndarray | float:
     return float(values[0]) if values.size == 1 else values
 
 
-def _choices(text: str) -> str | list[str]:
-    """A comma list of names: one name fixes the option, several sweep it."""
+def _choices(text: str, option: str) -> str | list[str]:
+    """A comma list of names of model option ``option`` (:data:`underact.core.options.OPTIONS`),
+    each checked: one name fixes the option, several sweep it."""
     names = text.split(",")
+    for name in names:
+        if name not in OPTIONS[option]:
+            raise InvalidParameterError(f"--{option.replace('_', '-')}", text,
+                                        f"one of {', '.join(OPTIONS[option])}, or a comma list of them")
     return names[0] if len(names) == 1 else names
 
 
@@ -98,7 +101,8 @@ SWEEP_FLAGS = {"object_offset": "--xc-step/--xc-stop", "dask_address": "--dask-a
 def sweep_command(
     out: Out,
     scenario: Annotated[str, typer.Option(metavar="NAMES", help=f"Scenario(s) (Section 2.2): {', '.join(SCENARIOS)}, or a comma list.")] = "1",
-    mechanics: Mechanics = DEFAULT_MECHANICS,
+    mechanics: Annotated[str, typer.Option(
+        metavar="NAMES", help=f"Grasp mechanics: {', '.join(OPTIONS['mechanics'])}, or a comma list.")] = DEFAULT_MECHANICS,
     radius: Annotated[str, number("object_radius", "GRID")] = DEFAULT_RADII,
     xc_step: Annotated[str, typer.Option(metavar="NUMBER", help="Step of the offsets x_c/l from 0 [l].")] = f"{dh.XC_STEP:g}",
     xc_stop: Annotated[str, typer.Option(metavar="NUMBER", help="Largest offset x_c/l [l].")] = f"{dh.XC_STOP:g}",
@@ -146,8 +150,9 @@ def sweep_command(
             summary = sweep_to_file(
                 out, _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
                 _grid_or_scalar(torque_ratio, "--torque-ratio"),
-                scenario=_choices(scenario), mechanics=_choices(check_mechanics(mechanics)),
-                side_contact=_choices(side_contact), distal_force=_choices(distal_force),
+                scenario=_choices(scenario, "scenario"), mechanics=_choices(mechanics, "mechanics"),
+                side_contact=_choices(side_contact, "side_contact"),
+                distal_force=_choices(distal_force, "distal_force"),
                 travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal,
                 rest_distal=distal,
                 stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
@@ -168,22 +173,39 @@ def sweep_command(
                f"{successes}{kept}")
 
 
-def _mechanics(ds: xr.Dataset, mechanics: str | None, path: Path) -> xr.Dataset:
-    """Select or check the mechanics of a file: a swept ``mechanics`` is selected, a fixed one
-    must match (files without the attribute were computed with the paper's chain)."""
-    if mechanics is None:
+def _select(ds: xr.Dataset, option: str, value: str | None, path: Path) -> xr.Dataset:
+    """Select or check model option ``option`` (``scenario``, ``mechanics``) of a file: a swept
+    option is selected, a fixed one must match (files without the attribute were computed with
+    the paper's chain, and the scenario is then unknown)."""
+    if value is None:
         return ds
-    check_mechanics(mechanics)
-    if "mechanics" in ds.dims:
-        present = [str(m) for m in ds["mechanics"].values]
-        if mechanics not in present:
-            raise InvalidParameterError("--mechanics", mechanics, f"one of {', '.join(present)} (in {path.name})")
-        return ds.sel(mechanics=mechanics).drop_vars("mechanics").assign_attrs(mechanics=mechanics)
-    recorded = str(ds.attrs.get("mechanics", "paper"))
-    if mechanics != recorded:
-        raise InvalidParameterError("--mechanics", mechanics,
-                                    f"{recorded}, the mechanics {path.name} was computed with")
+    flag = f"--{option}"
+    if value not in OPTIONS[option]:
+        raise InvalidParameterError(flag, value, f"one of {', '.join(OPTIONS[option])}")
+    if option in ds.dims:
+        present = [str(m) for m in ds[option].values]
+        if value not in present:
+            raise InvalidParameterError(flag, value, f"one of {', '.join(present)} (in {path.name})")
+        return ds.sel({option: value}).drop_vars(option).assign_attrs({option: value})
+    recorded = ds.attrs.get(option, "paper" if option == "mechanics" else None)
+    if recorded is not None and value != str(recorded):
+        raise InvalidParameterError(flag, value, f"{recorded}, the {option} {path.name} was computed with")
     return ds
+
+
+def _one_design_space(ds: xr.Dataset, path: Path) -> xr.Dataset:
+    """``ds`` if it sweeps no model option, else an error naming the flag that picks one."""
+    for option in ("scenario", "mechanics"):
+        if option in ds.dims:
+            present = ", ".join(str(v) for v in ds[option].values)
+            raise InvalidParameterError(f"--{option}", "omitted",
+                                        f"one of {present} ({path.name} sweeps the {option})")
+    return ds
+
+
+def _read(path: Path, mechanics: str | None, scenario: str | None = None) -> xr.Dataset:
+    """The result file at ``path`` with ``--mechanics`` and ``--scenario`` selected."""
+    return _select(_select(read_result(path), "mechanics", mechanics, path), "scenario", scenario, path)
 
 
 def _from_quality_file(qds: xr.Dataset, path: Path, targets: str | None,
@@ -216,13 +238,20 @@ Rule = Annotated[str | None, typer.Option(metavar="RULE", help=f"Grasps inside t
 ReadMechanics = Annotated[str | None, typer.Option(
     "--mechanics", metavar="NAME", help="Mechanics to read: selects it in a file that sweeps it, else must be the "
                         "file's [default: the file's].")]
+ReadScenario = Annotated[str | None, typer.Option(
+    "--scenario", metavar="NAME", help="Scenario to read: selects it in a file that sweeps it, else must be the "
+                        "file's [default: the file's].")]
 SweepFile = Annotated[Path, typer.Argument(metavar="SWEEP_FILE", help="A sweep file (.nc or .zarr).")]
 
 
 def _quality(path: Path, sigma: str, targets: str | None, range_rule: str | None,
-             mechanics: str | None) -> tuple[xr.Dataset, bool]:
-    """The quality of a sweep file, or the content of a quality file; and which it was."""
-    ds = _mechanics(read_result(path), mechanics, path)
+             mechanics: str | None, scenario: str | None = None,
+             best_of: bool = False) -> tuple[xr.Dataset, bool]:
+    """The quality of a sweep file, or the content of a quality file; and which it was.
+    ``best_of``: for a recommendation, which needs one scenario and one mechanics."""
+    ds = _read(path, mechanics, scenario)
+    if best_of:
+        ds = _one_design_space(ds, path)
     if "Q" in ds:
         return _from_quality_file(ds, path, targets, range_rule), True
     rule = range_rule or "envelope"
@@ -272,6 +301,7 @@ def best_command(
     targets: Targets = None,
     range_rule: Rule = None,
     mechanics: ReadMechanics = None,
+    scenario: ReadScenario = None,
 ) -> None:
     """Print the recommended torque ratio and target per object size.
 
@@ -279,5 +309,6 @@ def best_command(
     """
     with cli_errors({"x_t": "--targets", "sigma": "--sigma"}):
         value = LIMITS["sigma"].check(sigma, "--sigma")
-        recommendation = best(_quality(sweep_file, sigma, targets, range_rule, mechanics)[0], value)
+        recommendation = best(_quality(sweep_file, sigma, targets, range_rule, mechanics, scenario,
+                                       best_of=True)[0], value)
     typer.echo(str(recommendation))
