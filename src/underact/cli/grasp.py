@@ -19,7 +19,6 @@ import typer
 from ..core.options import DEFAULT_MECHANICS
 from ..design import Finger, GraspObject, Hand, HandDesign
 from ..errors import InvalidParameterError
-from ..io import replacing, write_text
 from ..parameters import dollar_howe_2011 as paper
 from ..simulate import GraspResult, simulate
 from ..units import HandHardware
@@ -37,6 +36,8 @@ from ._app import (
 )
 
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
     from ..hands import HandGrasp
 
 
@@ -299,14 +300,10 @@ def grasp(
     else:
         typer.echo(summary(result, hardware))
     if out is not None:
-        write_text(json.dumps(result.to_dict(), indent=1, allow_nan=False), out)
+        _write_json(result.to_dict(), out)
     if plot is not None:
-        from ..figures import metadata
-
-        fig = result.plot()
-        title = f"grasp, scenario {scenario}: {result.to_dict(trace=False)['parameters']}"
-        with replacing(plot) as tmp:
-            fig.savefig(tmp, metadata=metadata(plot.suffix.lstrip(".").lower(), title))
+        _write_plot(result.plot(), plot,
+                    f"grasp, scenario {scenario}: {result.to_dict(trace=False)['parameters']}")
         if not as_json:
             typer.echo(f"  plot written to {plot}")
     if animate is not None:
@@ -315,6 +312,22 @@ def grasp(
         animate_grasp(result, animate, frames=frames)
         if not as_json:
             typer.echo(f"  animation written to {animate}")
+
+
+def _write_json(record: dict[str, Any], out: Path) -> None:
+    """Write ``record`` as JSON to ``out`` (the file replaced whole or not at all)."""
+    from ..io import write_text  # xarray's import, paid only by a grasp that writes a file
+
+    write_text(json.dumps(record, indent=1, allow_nan=False), out)
+
+
+def _write_plot(fig: Figure, plot: Path, title: str) -> None:
+    """Save ``fig`` to ``plot`` with ``title`` in the file's metadata."""
+    from ..figures import metadata
+    from ..io import replacing
+
+    with replacing(plot) as tmp:
+        fig.savefig(tmp, metadata=metadata(plot.suffix.lstrip(".").lower(), title))
 
 
 def _grasp_any_hand(ctx: typer.Context, o: dict[str, Any]) -> None:
@@ -373,15 +386,10 @@ def _grasp_any_hand(ctx: typer.Context, o: dict[str, Any]) -> None:
     else:
         typer.echo(hand_summary(result, hardware, travel))
     if out is not None:
-        write_text(json.dumps(record, indent=1, allow_nan=False), out)
+        _write_json(record, out)
     if plot is not None:
-        from ..figures import metadata
-
-        fig = result.plot()
         parameters = {k: v for k, v in record.items() if k not in ("trace", "events")}
-        with replacing(plot) as tmp:
-            fig.savefig(tmp, metadata=metadata(plot.suffix.lstrip(".").lower(),
-                                               f"grasp of any hand: {json.dumps(parameters)}"))
+        _write_plot(result.plot(), plot, f"grasp of any hand: {json.dumps(parameters)}")
         if not o["as_json"]:
             typer.echo(f"  plot written to {plot}")
     if animate is not None:
