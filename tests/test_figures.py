@@ -147,3 +147,80 @@ def test_saved_png_has_the_pixels_and_metadata_of_the_default_compression(tmp_pa
     saved, expected = Image.open(png), Image.open(default)
     assert np.array_equal(np.asarray(saved.convert("RGBA")), np.asarray(expected.convert("RGBA")))
     assert saved.info["Title"] == "x" and "underact" in saved.info["Software"]
+
+
+def test_every_title_names_the_mechanics(small_sweep, small_quality):
+    """The force map, the quality figures and the gallery say which mechanics computed them
+    (a file without the attribute was the paper's chain), and the contact law when the
+    data's attributes name one."""
+    from underact.figures import model_name
+
+    engine = small_sweep.assign_attrs(mechanics="contacts")
+    assert force_map(engine, title="Fig. 9").texts[0].get_text() == "Fig. 9 (contact engine)"
+    chain = small_sweep.copy()
+    chain.attrs.pop("mechanics", None)
+    assert force_map(chain).texts[0].get_text() == "paper's chain"
+    lawful = small_quality.assign_attrs(mechanics="contacts", contact_law="coulomb")
+    fig10 = qfig.figure10(lawful, r=0.5, sigma=1.5)
+    assert fig10.texts[0].get_text().endswith("(contact engine, coulomb contact law)")
+    ax = qfig.figure12(figure12_curves(lawful, 0.1), radii=[0.1])
+    assert ax.get_title().endswith("(contact engine, coulomb contact law)")
+    fig13 = qfig.figure13({"a": lawful, "b": lawful}, r=0.5, sigma=0.5)
+    assert fig13.texts[0].get_text().endswith("(contact engine, coulomb contact law)")
+    grasps = [simulate(HandDesign(), GraspObject(0.5, 0.1), mechanics="paper")]
+    assert gallery(grasps, title="g").texts[0].get_text() == "g (paper's chain)"
+    assert model_name({"mechanics": "contacts"}) == "contact engine"
+
+
+def test_force_map_panels_share_the_y_scale(small_sweep):
+    """One y range for every radius (the largest panel's), tick labels on the first panel
+    only; with ``sharey=False`` each its own, and the titles say so."""
+    fig = force_map(small_sweep)
+    panels = fig.axes[:2]
+    assert panels[0].get_ylim() == panels[1].get_ylim()
+    fig.canvas.draw()
+    assert not [t for t in panels[1].get_yticklabels() if t.get_visible() and t.get_text()]
+    assert [t for t in panels[0].get_yticklabels() if t.get_visible() and t.get_text()]
+    own = force_map(small_sweep, sharey=False)
+    assert all(ax.get_title().endswith("(own y scale)") for ax in own.axes[:2])
+
+
+def test_figure10_force_quality_is_on_a_log_scale(small_quality):
+    """Panel (a)'s levels are evenly spaced in the logarithm over its positive values, its
+    colour bar logarithmic; panel (b) keeps linear levels."""
+    fig = qfig.figure10(small_quality, r=0.5, sigma=1.5)
+    force_levels = np.asarray(fig.axes[0].collections[0].levels)
+    ratios = force_levels[1:] / force_levels[:-1]
+    assert np.allclose(ratios, ratios[0]) and ratios[0] > 1
+    range_levels = np.asarray(fig.axes[1].collections[0].levels)
+    assert np.allclose(np.diff(range_levels), np.diff(range_levels)[0])
+    q = small_quality["Q_FRu"].sel(r=0.5, sigma=1.5).values
+    positive = q[np.isfinite(q) & (q > 0)]
+    assert force_levels[0] == pytest.approx(positive.min()) and force_levels[-1] == pytest.approx(positive.max())
+
+
+def test_figure13_panels_share_one_colour_scale(small_quality):
+    """Both scenarios' panels have the same levels, spanning the values of both."""
+    other = small_quality.copy()
+    other["Q"] = small_quality["Q"] * 2
+    fig = qfig.figure13({"a": small_quality, "b": other}, r=0.5, sigma=0.5)
+    first, second = (np.asarray(ax.collections[0].levels) for ax in fig.axes[:2])
+    assert np.array_equal(first, second)
+    both = np.concatenate([small_quality["Q"].sel(r=0.5, sigma=0.5).values.ravel(),
+                           other["Q"].sel(r=0.5, sigma=0.5).values.ravel()])
+    assert first[-1] == pytest.approx(np.nanmax(both))
+
+
+def test_figure12_legend_is_outside_the_curves(small_quality):
+    """The legend sits right of the axes: no curve passes under it."""
+    ax = qfig.figure12(figure12_curves(small_quality, 0.1), radii=[0.1, 0.5])
+    fig = ax.figure
+    fig.canvas.draw()
+    legend = ax.get_legend().get_window_extent()
+    assert legend.x0 >= ax.get_window_extent().x1
+
+
+def test_optimum_star_is_not_clipped(small_quality):
+    """The star at the optimum is drawn whole even on the axes' edge."""
+    ax = qfig.quality_panel(small_quality["Q"].sel(r=0.1, sigma=1.5))
+    assert ax.collections[-1].get_clip_on() is False

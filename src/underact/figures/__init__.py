@@ -7,7 +7,7 @@ only inside this package, with the non-interactive Agg backend.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +52,45 @@ SAVE_OPTIONS: dict[str, dict[str, Any]] = {"png": {"pil_kwargs": {"compress_leve
 #: Colour maps: forces (low is good) and quality measures (high is good).
 FORCE_CMAP = "YlOrRd"
 QUALITY_CMAP = "viridis"
+
+
+#: How a title names each mechanics (:data:`underact.core.options.MECHANICS`).
+MECHANICS_NAMES = {"paper": "paper's chain", "contacts": "contact engine"}
+
+
+def model_name(attrs: Mapping[str, Any]) -> str:
+    """The mechanics, and the contact law where ``attrs`` name one, as a title says them.
+
+    Parameters
+    ----------
+    attrs : a result's attributes (a Dataset's ``attrs``, or its scalar coordinates):
+        ``mechanics`` (a file without it was computed with the paper's chain) and, if
+        present, ``contact_law``.
+
+    Returns
+    -------
+    str
+        ``"contact engine"``, ``"paper's chain"``, or ``"contact engine, LAW contact law"``.
+    """
+    mechanics = str(attrs.get("mechanics", "paper"))
+    name = MECHANICS_NAMES.get(mechanics, mechanics)
+    law = attrs.get("contact_law")
+    return f"{name}, {law} contact law" if law else name
+
+
+def dataset_model(ds: Any) -> str:
+    """:func:`model_name` of a Dataset: its attributes, and the scalar coordinates
+    ``mechanics`` and ``contact_law`` left by a selection (``ds.sel(mechanics=...)``)."""
+    found = dict(getattr(ds, "attrs", {}))
+    for key in ("mechanics", "contact_law"):
+        if key in getattr(ds, "coords", {}) and ds[key].size == 1:
+            found[key] = str(ds[key].values.item())
+    return model_name(found)
+
+
+def titled(title: str, model: str) -> str:
+    """``title`` followed by the name of the model that computed the figure's data."""
+    return f"{title} ({model})" if title else model
 
 
 def panel_figure(nrows: int, ncols: int, panel: tuple[float, float], *,

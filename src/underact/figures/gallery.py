@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 
 from ..simulate import GraspResult
-from . import STYLE, TITLE, panel_figure
+from . import STYLE, TITLE, model_name, panel_figure, titled
 from .grasp import plot_grasp
 
 
@@ -20,7 +20,7 @@ def gallery(results: Sequence[GraspResult], *, fig: Figure | None = None, title:
     ----------
     results : simulated grasps.
     fig : figure to draw on; a new one is made if None.
-    title : figure title.
+    title : figure title; the mechanics (and contact law) of the grasps follow it.
 
     Returns
     -------
@@ -39,6 +39,8 @@ def gallery(results: Sequence[GraspResult], *, fig: Figure | None = None, title:
             ax.set_title(f"{res.outcome.name.lower().replace('_', ' ')}\n"
                          f"r/l = {res.obj.radius:g}, x_c/l = {res.obj.offset:g}, "
                          f"τ_r/k_r = {res.hand.torque_ratio:g}\n{force}", fontsize=8, **TITLE)
-        if title:
-            fig.suptitle(title)
+        models = sorted({model_name({"mechanics": res.mechanics,
+                                     "contact_law": getattr(res, "contact_law", None)})
+                         for res in results})
+        fig.suptitle(titled(title, ", ".join(models)))
     return fig

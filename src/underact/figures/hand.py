@@ -38,7 +38,7 @@ from ..core import shapes as core_shapes
 from ..design import Finger, Hand
 from ..errors import InvalidParameterError
 from ..objects import Circle, Ellipse, Shape, regular_polygon
-from . import STYLE, TITLE, panel_figure
+from . import STYLE, TITLE, model_name, panel_figure, titled
 from .grasp import (
     FINGER_COLOURS,
     FORCE_COLOUR,
@@ -498,8 +498,10 @@ def gallery(results: Sequence[HandGrasp] | None = None, *, fig: Figure | None = 
                          fontsize=8, **TITLE)
         for ax in axes.ravel()[len(results):]:
             ax.set_visible(False)
-        if title:
-            fig.suptitle(title)
+        models = sorted({model_name({"mechanics": "contacts",
+                                     "contact_law": getattr(res, "contact_law", None)})
+                         for res in results})
+        fig.suptitle(titled(title, ", ".join(models)))
     return fig
 
 

@@ -4,7 +4,9 @@ Each panel shows, for one object radius, the maximum unbalanced force
 ``F_Ru l/k1`` of every enveloping grasp over torque ratio (horizontal) and
 object position ``x_c/l`` (vertical). Grasps that never envelop the object are
 hatched; enveloping grasps whose force exceeded the limit are black. All panels
-share one colour scale, from 0 to the force limit.
+share one colour scale, from 0 to the force limit, and one vertical scale (so a
+small successful range looks small beside a large one), and the figure's title
+names the mechanics that computed the sweep.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Rectangle
 
 from ..core.outcomes import Outcome, is_enveloped
-from . import FORCE_CMAP, LABELS, STYLE, TITLE, panel_figure
+from . import FORCE_CMAP, LABELS, STYLE, TITLE, dataset_model, panel_figure, titled
 
 #: Headroom above the largest enveloped position in each panel [fraction].
 _HEADROOM = 0.15
@@ -34,8 +36,18 @@ def _cells(ds_r: xr.Dataset, key: str) -> np.ndarray:
     return ds_r[key].transpose("x_c", "torque_ratio").values
 
 
+def _top(ds_r: xr.Dataset) -> float:
+    """The upper end of the y range of one radius's panel [l]: the largest enveloped
+    position with :data:`_HEADROOM`, within the grid (the whole grid if nothing envelops)."""
+    xc = ds_r["x_c"].values
+    top = xc[is_enveloped(_cells(ds_r, "outcome")).any(axis=1)].max(initial=0.0)
+    step = xc[1] - xc[0] if xc.size > 1 else 0.0
+    return float(min(xc[-1], top * (1 + _HEADROOM) + step) or xc[-1])
+
+
 def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
-                norm: Normalize | None = None, range_var: str = "x_cmax") -> Axes:
+                norm: Normalize | None = None, range_var: str = "x_cmax",
+                ymax: float | None = None) -> Axes:
     """Draw the force map of one object radius.
 
     Parameters
@@ -45,6 +57,8 @@ def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
     ax : axes to draw on; a new figure is made if None.
     norm : colour normalisation of the force; 0 to ``ds_r.force_limit`` if None.
     range_var : the successful-range variable drawn as a step line.
+    ymax : upper end of the y axis [l]; a little above this radius's largest enveloped
+        position if None.
 
     Returns
     -------
@@ -60,10 +74,7 @@ def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
     xc = ds_r["x_c"].values
     code = _cells(ds_r, "outcome")
     force = _cells(ds_r, "max_force")
-    enveloped = is_enveloped(code)
-    top = xc[enveloped.any(axis=1)].max(initial=0.0)
-    step = xc[1] - xc[0] if xc.size > 1 else 0.0
-    ylim = (0.0, min(xc[-1], top * (1 + _HEADROOM) + step) or xc[-1])
+    ylim = (0.0, _top(ds_r) if ymax is None else ymax)
     # The cells above the y range are clipped away: the meshes leave them out but for two
     # rows, so that every cell in view has the edges it has in the whole grid.
     rows = slice(0, int(np.searchsorted(xc, ylim[1], side="right")) + 2)
@@ -84,7 +95,8 @@ def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
 
 
 def force_map(ds: xr.Dataset, *, radii: Sequence[float] | None = None,
-              fig: Figure | None = None, title: str = "", range_var: str = "x_cmax") -> Figure:
+              fig: Figure | None = None, title: str = "", range_var: str = "x_cmax",
+              sharey: bool = True) -> Figure:
     """Force maps of several radii side by side with one colour bar (Fig. 9, Fig. 14).
 
     Parameters
@@ -93,8 +105,11 @@ def force_map(ds: xr.Dataset, *, radii: Sequence[float] | None = None,
         ``force_limit`` attribute [k1/l].
     radii : object radii to draw [l]; all of ``ds.r`` if None.
     fig : figure to draw on; a new one is made if None.
-    title : figure title.
+    title : figure title; the mechanics (and contact law) of ``ds`` follow it
+        (:func:`underact.figures.dataset_model`).
     range_var : successful-range variable drawn as a step line in each panel.
+    sharey : one y scale for all panels (the largest panel's); if False each panel
+        has its own, and its title says so.
 
     Returns
     -------
@@ -110,10 +125,15 @@ def force_map(ds: xr.Dataset, *, radii: Sequence[float] | None = None,
     axes = axes[0]
     with plt.rc_context(STYLE):
         norm = Normalize(0.0, float(ds.attrs["force_limit"]))
+        ymax = max(_top(ds.sel(r=r)) for r in radii) if sharey else None
         for ax, r in zip(axes, radii, strict=True):
-            force_panel(ds.sel(r=r), ax, norm=norm, range_var=range_var)
+            force_panel(ds.sel(r=r), ax, norm=norm, range_var=range_var, ymax=ymax)
+            if not sharey:
+                ax.set_title(f"{ax.get_title()} (own y scale)", **TITLE)
         for ax in axes[1:]:
             ax.set_ylabel("")
+            if sharey:
+                ax.tick_params(labelleft=False)
         pos = axes[-1].get_position()
         width = fig.get_figwidth()
         cax = fig.add_axes((pos.x1 + 0.2 / width, pos.y0, 0.12 / width, pos.height))
@@ -125,6 +145,5 @@ def force_map(ds: xr.Dataset, *, radii: Sequence[float] | None = None,
             plt.Line2D([], [], color=_RANGE_COLOUR, label=r"successful range $x_{c\,max}$"),
         ]
         fig.legend(handles=handles, loc="lower center", ncols=3, frameon=False)
-        if title:
-            fig.suptitle(title)
+        fig.suptitle(titled(title, dataset_model(ds)))
     return fig

@@ -1,8 +1,12 @@
 """Quality-measure figures over torque ratio and target position (Figs. 10-13).
 
 Contour maps put the torque ratio ``tau_r/k_r`` on the horizontal axis and the
-target position ``x_t/l`` on the vertical axis; every panel has its own colour
-scale (as in the paper) and marks its optimum with a star.
+target position ``x_t/l`` on the vertical axis and mark their optimum with a star
+(never clipped at the axes' corners). Panels that are compared share one colour
+scale (Fig. 13's scenarios); panels of different measures or sizes have their own
+(Figs. 10 and 11, as in the paper), the force quality of Fig. 10 on a logarithmic
+one, so that its few large values near the range's end do not flatten the rest.
+Every title names the mechanics that computed the data.
 """
 
 from __future__ import annotations
@@ -14,11 +18,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 from matplotlib.axes import Axes
+from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
-from matplotlib.ticker import FormatStrFormatter, MaxNLocator
+from matplotlib.ticker import FormatStrFormatter, LogLocator, MaxNLocator
 
 from ..quality import normalised_average
-from . import FORCE_CMAP, LABELS, QUALITY_CMAP, STYLE, TITLE, panel_figure
+from . import FORCE_CMAP, LABELS, QUALITY_CMAP, STYLE, TITLE, dataset_model, panel_figure, titled
 
 #: Number of filled contour bands per panel.
 LEVELS = 12
@@ -31,8 +36,32 @@ _Q_CMAP = QUALITY_CMAP + "_r"
 _Q_LABEL = "Q [l/k₁]"
 
 
-def _levels(values: np.ndarray) -> np.ndarray:
-    """Contour levels spanning the finite values; a flat field gets one band."""
+def _log_levels(values: np.ndarray) -> np.ndarray | None:
+    """Levels evenly spaced in the logarithm over the positive values; None without two
+    distinct positive values."""
+    positive = values[np.isfinite(values) & (values > 0)]
+    if not positive.size or positive.max() <= positive.min():
+        return None
+    return np.geomspace(float(positive.min()), float(positive.max()), LEVELS + 1)
+
+
+def levels(values: np.ndarray, *, log: bool = False) -> np.ndarray:
+    """Contour levels spanning the finite values; a flat field gets one band.
+
+    Parameters
+    ----------
+    values : the values of one or several panels to share the levels.
+    log : levels evenly spaced in the logarithm, over the positive values (a field
+        without two distinct positive values falls back to linear levels).
+
+    Returns
+    -------
+    ndarray
+        ``LEVELS + 1`` increasing levels.
+    """
+    geometric = _log_levels(values) if log else None
+    if geometric is not None:
+        return geometric
     finite = values[np.isfinite(values)]
     lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     if hi <= lo:
@@ -42,7 +71,8 @@ def _levels(values: np.ndarray) -> np.ndarray:
 
 def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
                   label: str = "", cmap: str = _Q_CMAP,
-                  optimum: str | None = "max") -> Axes:
+                  optimum: str | None = "max", contour_levels: np.ndarray | None = None,
+                  log: bool = False) -> Axes:
     """Filled contours of one measure over torque ratio and target position.
 
     Parameters
@@ -54,6 +84,10 @@ def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
     label : colour-bar label.
     cmap : colour map name.
     optimum : ``"max"`` or ``"min"`` marks that extreme with a star; None marks nothing.
+    contour_levels : the levels of the colour scale (:func:`levels`), to share one scale
+        between panels; this panel's own if None.
+    log : a logarithmic colour scale (levels evenly spaced in the logarithm, and a
+        logarithmic colour bar) when ``contour_levels`` is None.
 
     Returns
     -------
@@ -64,10 +98,23 @@ def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
         _, ax = plt.subplots()
     z = q.transpose("x_t", "torque_ratio").values
     tr, xt = q["torque_ratio"].values, q["x_t"].values
-    cs = ax.contourf(tr, xt, z, levels=_levels(z), cmap=cmap)
+    geometric = _log_levels(z) if log and contour_levels is None else None
+    logarithmic = geometric is not None
+    if geometric is not None:
+        bands = geometric
+    else:
+        bands = levels(z) if contour_levels is None else np.asarray(contour_levels)
+    norm = LogNorm(bands[0], bands[-1]) if logarithmic else None
+    # a value at or below zero has no place on a log scale: it is drawn in the lowest band
+    cs = ax.contourf(tr, xt, np.clip(z, bands[0], None) if logarithmic else z, levels=bands,
+                     cmap=cmap, norm=norm)
     bar = ax.figure.colorbar(cs, cax=ax.inset_axes((1.03, 0.0, 0.05, 1.0)))
-    bar.set_label(label)
-    bar.ax.yaxis.set_major_locator(MaxNLocator(4))
+    bar.set_label(label + (" (log scale)" if logarithmic else ""))
+    if logarithmic:
+        bar.ax.set_yscale("log")
+        bar.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    else:
+        bar.ax.yaxis.set_major_locator(MaxNLocator(4))
     bar.ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
     bar.ax.tick_params(labelsize=7)
     if optimum is not None and np.isfinite(z).any():
@@ -108,19 +155,20 @@ def figure10(qds: xr.Dataset, *, r: float, sigma: float, fig: Figure | None = No
     Returns
     -------
     Figure
-        Two axes (a) ``Q_FRu`` with its minimum starred, (b) ``Q_xcmax`` with
-        its maximum starred, each followed by its colour bar.
+        Two axes (a) ``Q_FRu`` with its minimum starred, on a logarithmic colour
+        scale, (b) ``Q_xcmax`` with its maximum starred, each followed by its colour bar.
     """
     ax_f, ax_x = _axes(fig, 1, 2)[0]
     fig = ax_f.figure
     with plt.rc_context(STYLE):
         quality_panel(_at(qds, "Q_FRu", r=r, sigma=sigma), ax_f, cmap=FORCE_CMAP,
                       title=r"(a) force quality $Q_{F_{Ru}}$ (lower is better)",
-                      label=r"$Q_{F_{Ru}}$ [$k_1/l$]", optimum="min")
+                      label=r"$Q_{F_{Ru}}$ [$k_1/l$]", optimum="min", log=True)
         quality_panel(_at(qds, "Q_xcmax", r=r, sigma=sigma), ax_x,
                       title=r"(b) range quality $Q_{x_{c\,max}}$", label=r"$Q_{x_{c\,max}}$ [-]")
         ax_x.set_ylabel("")
-        fig.suptitle(f"Fig. 10 - quality measures, r/l = {r:g}, σ/l = {sigma:g}")
+        fig.suptitle(titled(f"Fig. 10 - quality measures, r/l = {r:g}, σ/l = {sigma:g}",
+                            dataset_model(qds)))
     return fig
 
 
@@ -157,7 +205,8 @@ def figure11(qds: xr.Dataset, *, radii: Sequence[float], sigmas: Sequence[float]
             ax.set_xlabel("")
         for ax in axes[:, 1:].ravel():
             ax.set_ylabel("")
-        fig.suptitle(f"Fig. 11 - overall quality Q (last row: normalised average over r/l = {sizes})")
+        fig.suptitle(titled(f"Fig. 11 - overall quality Q (last row: normalised average over "
+                            f"r/l = {sizes})", dataset_model(qds)))
     return fig
 
 
@@ -173,11 +222,12 @@ def figure12(curves: xr.Dataset, *, radii: Sequence[float], ax: Axes | None = No
     Returns
     -------
     Axes
-        Solid lines for ``radii``, then the mean (dotted) and minimum (dashed).
+        Solid lines for ``radii``, then the mean (dotted) and minimum (dashed); the
+        legend outside the axes, on their right.
     """
     with plt.rc_context(STYLE):
-        if ax is None:
-            ax = panel_figure(1, 1, (4.8, 3.0), margins=(0.7, 0.2, 0.55, 0.4))[1][0, 0]
+        if ax is None:  # room on the right for the legend, which then hides no curve
+            ax = panel_figure(1, 1, (4.8, 3.0), margins=(0.7, 1.75, 0.55, 0.4))[1][0, 0]
         tr = curves["torque_ratio"].values
         for r in radii:
             ax.plot(tr, curves["normalised"].sel(r=r).values, "-", label=f"r/l = {r:g}")
@@ -187,9 +237,11 @@ def figure12(curves: xr.Dataset, *, radii: Sequence[float], ax: Axes | None = No
         ax.set_ylim(0.0, 1.05)
         ax.set_xlabel(LABELS["torque_ratio"])
         ax.set_ylabel(r"normalised best-target quality $Q$ [-]")
-        ax.set_title(f"Fig. 12 - normalised quality, σ/l = {curves.attrs['sigma']:g}")
+        ax.set_title(titled(f"Fig. 12 - normalised quality, σ/l = {curves.attrs['sigma']:g}",
+                            dataset_model(curves)))
         ax.grid(alpha=0.3)
-        ax.legend(frameon=False, fontsize=8, loc="best")
+        ax.legend(frameon=False, fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0),
+                  borderaxespad=0.0)
     return ax
 
 
@@ -207,14 +259,18 @@ def figure13(panels: Mapping[str, xr.Dataset], *, r: float, sigma: float,
     Returns
     -------
     Figure
-        One axes per panel, each followed by its colour bar.
+        One axes per panel, each followed by its colour bar, all on one colour scale.
     """
     axes = _axes(fig, 1, len(panels))[0]
     fig = axes[0].figure
+    values = {title: _at(qds, "Q", r=r, sigma=sigma) for title, qds in panels.items()}
+    shared = levels(np.concatenate([q.values.ravel() for q in values.values()]))
     with plt.rc_context(STYLE):
-        for ax, (title, qds) in zip(axes, panels.items(), strict=True):
-            quality_panel(_at(qds, "Q", r=r, sigma=sigma), ax, title=title, label=_Q_LABEL)
+        for ax, (title, q) in zip(axes, values.items(), strict=True):
+            quality_panel(q, ax, title=title, label=_Q_LABEL, contour_levels=shared)
         for ax in axes[1:]:
             ax.set_ylabel("")
-        fig.suptitle(f"Fig. 13 - forward travel after contact, r/l = {r:g}, σ/l = {sigma:g}")
+        models = sorted({dataset_model(qds) for qds in panels.values()})
+        fig.suptitle(titled(f"Fig. 13 - forward travel after contact, r/l = {r:g}, σ/l = {sigma:g}",
+                            ", ".join(models)))
     return fig

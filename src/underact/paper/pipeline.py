@@ -331,11 +331,10 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
 
     s1, s2 = inputs.sweeps["1"], inputs.sweeps["2"]
     stem, _, variant = stem.partition("-")
-    engine = " - contact engine" if inputs.options.get("mechanics") == "contacts" else ""
     if stem == "fig09":
-        return force_map(s1, title=f"Fig. 9 - max unbalanced force, one actuator (scenario 1){engine}")
+        return force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)")
     if stem == "fig14":
-        return force_map(s2, title=f"Fig. 14 - max unbalanced force, two actuators (scenario 2){engine}")
+        return force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)")
     if stem == "gallery":
         grasps = inputs.grasps
         if grasps is None:
