@@ -164,3 +164,51 @@ def test_gif_frames_are_those_of_a_drawing_of_each_instant_alone(radius, offset,
             alone.draw_artist(artist)
         assert np.array_equal(frame, np.asarray(alone.canvas.buffer_rgba())[..., :3])
         plt.close(alone)
+
+
+def test_frames_asked_for_are_distinct_and_evenly_paced(tmp_path):
+    """Under the engine a grasp has few trace samples; ``--frames 30`` still gives 30
+    distinct frames, each shown for the same time, its states interpolated between samples
+    evenly in progress (:func:`even_trace`), the first and final states as sampled."""
+    from underact.figures.animation import even_trace
+
+    res = simulate(HandDesign(torque_ratio=1.6), GraspObject(0.7, 0.11))
+    assert res.trace.progress.size < 30
+    even = even_trace(res, 30)
+    index = frame_indices(even, 30)
+    assert np.unique(index).size == 30
+    assert np.allclose(np.diff(even.trace.progress[index]), even.trace.progress[-1] / 29)
+    kept = np.isin(even.trace.progress, res.trace.progress)
+    assert np.array_equal(even.trace.angles[kept], res.trace.angles)  # every sample stays
+    assert np.array_equal(even.trace.angles[-1], res.trace.angles[-1])
+    path = animate_grasp(res, tmp_path / "engine.gif", frames=30, dpi=60)
+    with Image.open(path) as gif:
+        assert gif.n_frames == 30
+        durations = set()
+        for i in range(gif.n_frames):
+            gif.seek(i)
+            durations.add(gif.info["duration"])
+        assert durations == {100}
+
+
+def test_text_is_at_least_ten_pixels_at_the_files_dpi():
+    """At a small dpi the text of every frame is enlarged to 10 px (the still drawing at
+    matplotlib's 100 dpi has none smaller)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.text import Text
+
+    from underact.figures.animation import MIN_TEXT_PX, Readable, summary_drawing
+    from underact.figures.grasp import SUMMARY_SIZE
+
+    res = simulate(HandDesign(), GraspObject(0.5, 0.2), mechanics="paper")
+    fig = plt.figure(figsize=SUMMARY_SIZE, dpi=60)
+    drawing = Readable(summary_drawing(fig, res))
+    drawing.show(res.trace.progress.size - 1)
+    sizes = [float(t.get_fontsize()) * fig.dpi / 72 for t in fig.findobj(Text) if t.get_text()]
+    assert min(sizes) >= MIN_TEXT_PX - 1e-9
+    plt.close(fig)
+    still = plt.figure(figsize=SUMMARY_SIZE)
+    summary_drawing(still, res).show(-1)
+    sizes = [float(t.get_fontsize()) * still.dpi / 72 for t in still.findobj(Text) if t.get_text()]
+    assert min(sizes) >= MIN_TEXT_PX - 1e-9
+    plt.close(still)

@@ -40,6 +40,8 @@ FORMATS = ("gif", "mp4")
 #: Default number of frames and frame rate [1/s].
 FRAMES = 30
 FPS = 10
+#: The smallest text of a frame [px]: smaller text is enlarged to it at the file's dpi.
+MIN_TEXT_PX = 10.0
 
 
 def summary_drawing(fig: Figure, result: Grasp, scale: float | None = None) -> SummaryDrawing:
@@ -53,6 +55,50 @@ def summary_drawing(fig: Figure, result: Grasp, scale: float | None = None) -> S
 
         return HandDrawing(fig, result, scale)
     return SummaryDrawing(fig, result, scale)
+
+
+def _unrolled(progress: np.ndarray) -> np.ndarray:
+    """Progress made increasing: a travel then an actuation, each from 0 (scenario 1a),
+    one after the other."""
+    if np.any(np.diff(progress) < 0):
+        return np.cumsum(np.r_[0.0, np.maximum(np.diff(progress), 0.0)])
+    return progress
+
+
+def even_trace(result: GraspResult, frames: int) -> GraspResult:
+    """``result`` with states added to its trace at ``frames`` instants evenly spaced over the
+    actuation (first and final states included), each quantity (angles, torques, forces)
+    interpolated linearly between the two samples around the instant.
+
+    The engine's accepted states are few (10-16 for a grasp): an animation of only those
+    jumps between them and holds each for a different time. The trace's own samples stay
+    (the force history drawn up to an instant is the still drawing's curve), so the frames
+    are the added instants (:func:`frame_indices` finds them) and an event falls between
+    two frames.
+    """
+    from dataclasses import replace
+
+    from ..simulate import Trace
+
+    t = result.trace
+    progress = np.asarray(t.progress, dtype=float)
+    if progress.size < 2:
+        return result
+    along = _unrolled(progress)
+    targets = np.linspace(0.0, float(along[-1]), frames)
+    added = targets[~np.isin(targets, along)]
+    order = np.argsort(np.concatenate([along, added]), kind="stable")
+
+    def at(values: np.ndarray) -> np.ndarray:
+        values = np.asarray(values, dtype=float)
+        flat = values.reshape(values.shape[0], -1)
+        new = np.stack([np.interp(added, along, flat[:, k]) for k in range(flat.shape[1])], axis=1)
+        merged = np.concatenate([flat, new])[order]
+        return merged.reshape((merged.shape[0], *values.shape[1:]))
+
+    resampled = Trace(progress=at(progress), torques=at(t.torques), angles=at(t.angles),
+                      normal=at(t.normal), tangential=at(t.tangential), force=at(t.force))
+    return replace(result, trace=resampled)
 
 
 def frame_indices(result: Grasp | ArrayLike, frames: int) -> np.ndarray:
@@ -73,8 +119,7 @@ def frame_indices(result: Grasp | ArrayLike, frames: int) -> np.ndarray:
         progress = np.asarray(result.trace.progress)
     else:
         progress = np.asarray(result, dtype=float)
-    if np.any(np.diff(progress) < 0):  # a travel then an actuation, each from 0 (scenario 1a)
-        progress = np.cumsum(np.r_[0.0, np.maximum(np.diff(progress), 0.0)])
+    progress = _unrolled(progress)
     targets = np.linspace(0.0, float(progress[-1]), frames)
     index = np.minimum(np.searchsorted(progress, targets), progress.size - 1)
     index[-1] = progress.size - 1
@@ -107,6 +152,38 @@ def check_animation_file(path: Path | str, frames: int = FRAMES, fps: int = FPS)
     return path
 
 
+def _readable(fig: Figure, artists: list[Artist] | None = None) -> None:
+    """Enlarge the text of ``artists`` (every text of ``fig`` if None) to at least
+    :data:`MIN_TEXT_PX` pixels at the figure's dpi."""
+    from matplotlib.text import Text
+
+    smallest = MIN_TEXT_PX * 72.0 / fig.dpi  # [pt]
+    found = fig.findobj(Text) if artists is None else [a for a in artists if isinstance(a, Text)]
+    for text in found:
+        # an arrow is an annotation without text, its head sized by the font: left alone
+        if text.get_text() and float(text.get_fontsize()) < smallest:
+            text.set_fontsize(smallest)
+
+
+class Readable:
+    """A drawing whose text is at least :data:`MIN_TEXT_PX` pixels high at its figure's dpi
+    (:func:`_readable` of the fixed parts, then of each instant's artists)."""
+
+    def __init__(self, drawing: SummaryDrawing) -> None:
+        self.drawing, self.fig, self.legend = drawing, drawing.fig, drawing.legend
+        self.progress = drawing.progress
+        _readable(self.fig)
+
+    def comment(self) -> str:
+        return self.drawing.comment()
+
+    def show(self, index: int) -> list[Artist]:
+        """The drawing's :meth:`show`, its text enlarged where it is too small."""
+        artists = self.drawing.show(index)
+        _readable(self.fig, artists)
+        return artists
+
+
 #: Pixels around an artist's box that drawing it may touch (anti-aliased edges) [px].
 _MARGIN = 3
 
@@ -121,7 +198,7 @@ def _pixel_box(extent: Bbox, size: tuple[int, int], margin: int) -> tuple[slice,
     return rows, cols
 
 
-def _gif_frames(drawing: SummaryDrawing, index: np.ndarray) -> list[Image.Image]:
+def _gif_frames(drawing: SummaryDrawing | Readable, index: np.ndarray) -> list[Image.Image]:
     """Each instant's frame: the fixed parts are drawn once, then only each instant's artists
     (and the legend above them) on a copy of that background.
 
@@ -196,7 +273,10 @@ def animate_grasp(result: Grasp, path: Path | str, *, frames: int = FRAMES, fps:
     result : the simulated grasp: the paper hand's
         (:func:`underact.simulate.simulate`) or any hand's (:func:`underact.hands.grasp`).
     path : output file; its suffix picks the format.
-    frames : number of frames (>= 1), evenly spaced over the actuation.
+    frames : number of frames (>= 1), evenly spaced over the actuation: for the paper
+        hand's grasp each a state interpolated between the trace's samples
+        (:func:`even_trace`), so every frame differs and the pace is even; for any hand's,
+        the nearest sample at or after each instant.
     fps : frames per second (>= 1).
     dpi : resolution [dots per inch]; matplotlib's figure default (that of
         the still ``--plot``) if None.
@@ -214,9 +294,13 @@ def animate_grasp(result: Grasp, path: Path | str, *, frames: int = FRAMES, fps:
         For ``frames`` or ``fps`` below 1, or a file suffix that is not .gif
         or .mp4 (or .mp4 without ffmpeg).
     """
+    from ..simulate import GraspResult
+
     path = check_animation_file(path, frames, fps)
+    if isinstance(result, GraspResult):
+        result = even_trace(result, int(frames))
     fig = plt.figure(figsize=SUMMARY_SIZE, dpi=dpi)
-    drawing = summary_drawing(fig, result)
+    drawing = Readable(summary_drawing(fig, result))
     comment = drawing.comment()
     index = frame_indices(drawing.progress, int(frames))
     if _format(path) == "gif":

@@ -26,6 +26,7 @@ from matplotlib.patches import Circle
 from matplotlib.ticker import MaxNLocator, MultipleLocator
 
 from ..core import geometry
+from . import model_name
 
 if TYPE_CHECKING:
     from ..simulate import GraspResult
@@ -33,6 +34,8 @@ if TYPE_CHECKING:
 FINGER_COLOURS = ("#1f4e79", "#7a2e8c")
 LINK_COLOURS = ("#1f4e79", "#5b9bd5", "#7a2e8c", "#c39bd3")
 FORCE_COLOUR = "#c0392b"
+#: The smallest text of a grasp's drawing [pt]: 10 px at matplotlib's default 100 dpi.
+SMALL_TEXT = 7.2
 #: Length of the largest force arrow of a grasp [l].
 ARROW_LENGTH = 0.4
 #: Size of the summary figure (grasp beside force history) [in].
@@ -140,7 +143,14 @@ def force_scale(result: GraspResult) -> float:
 def _title(result: GraspResult) -> str:
     peak = "n/a" if result.max_force is None else f"{result.max_force:.3g}"
     return (f"r/l={result.obj.radius:g}, x_c/l={result.obj.offset:g}, τr/kr={result.hand.torque_ratio:g}, "
-            f"scenario {result.scenario}\n{result.outcome.name.lower()}, max F_Ru l/k1 = {peak}")
+            f"scenario {result.scenario}\n{result.outcome.name.lower()}, max F_Ru l/k1 = {peak} "
+            f"({_model(result)})")
+
+
+def _model(result: Any) -> str:
+    """The mechanics (and contact law) of a grasp result, as its title says them."""
+    return model_name({"mechanics": getattr(result, "mechanics", "contacts"),
+                       "contact_law": getattr(result, "contact_law", None)})
 
 
 def scene_axes(ax: Axes, title: str, xlim: tuple[float, float], ylim: tuple[float, float]) -> None:
@@ -250,7 +260,8 @@ def history_frame(ax: Axes, curves: Sequence[tuple[str, str, float]], force_limi
     ax.yaxis.set_major_locator(MaxNLocator(5))
     ax.set_xlabel(xlabel)
     ax.set_ylabel("force [k1/l]")
-    return ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.03, 0.92))
+    # Middle left: below the event labels hanging from the top, left of the curves' rise
+    return ax.legend(handles=handles, fontsize=SMALL_TEXT, loc="center left", bbox_to_anchor=(0.03, 0.5))
 
 
 #: The event marks of a drawing, kept from one instant to the next: (progress [k1], label,
@@ -262,7 +273,7 @@ def mark_events(ax: Axes, events: Sequence[tuple[float, str]], progress: float,
                 top: float, marks: EventMarks | None = None) -> list[Artist]:
     """A vertical line and a label at each of ``events`` (progress [k1], name) reached at
     ``progress``, labels hanging from ``top`` [k1/l]; events at the same progress share one
-    line and one label (their names joined by " / ").
+    line and one label (their names one a line).
 
     With ``marks``, the line and label of an event drawn before and still on ``ax`` are
     returned again, unchanged, instead of new ones; new ones are added to ``marks``.
@@ -276,13 +287,17 @@ def mark_events(ax: Axes, events: Sequence[tuple[float, str]], progress: float,
         else:
             groups.append((p, [name]))
     artists: list[Artist] = []
+    lo, hi = ax.get_xlim()
     for p, names in groups:
-        label = " " + " / ".join(names)
+        # one name a line, so that a group's label is short; on the line's left in the right
+        # half of the axes, so that a label at the end stays inside them
+        label = "\n".join(f" {name} " for name in names)
         key = (p, label, top)
         pair = None if marks is None else marks.get(key)
         if pair is None or any(a.axes is not ax for a in pair):
             pair = (ax.axvline(p, color="0.7", lw=0.8),
-                    ax.text(p, top, label, rotation=90, va="top", fontsize=7, color="0.4"))
+                    ax.text(p, top, label, rotation=90, va="top", fontsize=SMALL_TEXT, color="0.4",
+                            ha="right" if p > (lo + hi) / 2 else "left"))
             if marks is not None:
                 marks[key] = pair
         artists += pair
