@@ -20,7 +20,7 @@ copyright = "underact developers (MIT licence)"
 extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.napoleon",
-    "sphinx.ext.mathjax",
+    "sphinx.ext.intersphinx",
     "myst_parser",
     "sphinx_gallery.gen_gallery",
 ]
@@ -39,6 +39,17 @@ napoleon_numpy_docstring = True
 # several attributes (``radius``) is ambiguous, not an error.
 suppress_warnings = ["ref.python"]
 
+# Links to NumPy, xarray and Matplotlib from inventories kept in _inv/ (written by
+# _inv/make_inventories.py): the site builds where the projects' own inventories cannot be
+# downloaded, and no installed package ships one. The local file is the only location,
+# so a build never reaches for the network.
+intersphinx_mapping = {
+    "numpy": ("https://numpy.org/doc/stable/", ("_inv/numpy.inv",)),
+    "xarray": ("https://docs.xarray.dev/en/stable/", ("_inv/xarray.inv",)),
+    "matplotlib": ("https://matplotlib.org/stable/", ("_inv/matplotlib.inv",)),
+}
+intersphinx_timeout = 1
+
 sphinx_gallery_conf = {
     "examples_dirs": "../examples",
     "gallery_dirs": "auto_examples",
@@ -49,9 +60,15 @@ sphinx_gallery_conf = {
     "reset_modules": ("matplotlib",),
     "show_memory": False,
     "plot_gallery": "True",
+    # an example that draws no figure shows a grasp, not sphinx-gallery's placeholder
+    "default_thumb_file": str(Path(__file__).parent / "img" / "any-hand.png"),
 }
 
 html_theme = "furo"
+# No page loads anything from another site: no math is typeset (so no MathJax from its
+# CDN), and the explorer is shown as a screenshot, not as an embedded Bokeh document.
+html_static_path = ["_static"]
+html_css_files = ["underact.css"]
 html_title = f"underact {__version__}"
 
 # The kernels' docstrings write absolute values as |x_c| and |F_Ru|, which
@@ -75,5 +92,14 @@ def _unlink_missing_svgs(app: object, docname: str, source: list[str]) -> None:
                        source[0])
 
 
+def _drop_cdn_scripts(app: object, docname: str, source: list[str]) -> None:
+    """sphinx-gallery's table of computation times loads jQuery and DataTables from CDNs to
+    sort itself: the site loads nothing from elsewhere, so the table stays a plain table."""
+    if docname.endswith("sg_execution_times"):
+        source[0] = re.sub(r"\n *\.\. raw:: html\n.*?(?=\n *\.\. list-table::)", "\n", source[0],
+                           flags=re.DOTALL)
+
+
 def setup(app: object) -> None:
     app.connect("source-read", _unlink_missing_svgs)  # type: ignore[attr-defined]
+    app.connect("source-read", _drop_cdn_scripts)  # type: ignore[attr-defined]

@@ -94,3 +94,30 @@ def test_broken_example_fails_the_build(tmp_path):
     done = build(docs, tmp_path / "html")
     assert done.returncode != 0
     assert "this example is broken" in done.stdout + done.stderr
+
+
+def test_site_starts_a_newcomer_and_loads_nothing_from_elsewhere(site):
+    """A getting-started page first in the contents; no page loads a script, style sheet or
+    image from another site (links to other sites are fine); the API's types link to
+    NumPy, xarray and Matplotlib through the local inventories; no gallery thumbnail is
+    sphinx-gallery's placeholder."""
+    index = (site / "index.html").read_text()
+    assert "getting-started.html" in index
+    assert index.index("getting-started.html") < index.index("readme.html")
+    tags = re.compile(r"<(script|img|link|iframe)\b[^>]*>", re.IGNORECASE)
+    elsewhere = re.compile(r"\b(?:src|href)=[\"'](?:https?:)?//", re.IGNORECASE)
+    for page in site.rglob("*.html"):
+        for tag in tags.finditer(page.read_text()):
+            loads = tag.group(1).lower() != "link" or re.search(r"rel=[\"'](?:stylesheet|preload|icon)",
+                                                               tag.group(0))
+            assert not (loads and elsewhere.search(tag.group(0))), (page.name, tag.group(0))
+    api = (site / "api.html").read_text()
+    for target in ("https://numpy.org/doc/stable/", "https://docs.xarray.dev/en/stable/",
+                   "https://matplotlib.org/stable/"):
+        assert f'href="{target}' in api, target
+    import sphinx_gallery
+
+    placeholder = (Path(sphinx_gallery.__file__).parent / "_static" / "no_image.png").read_bytes()
+    thumbs = list(site.rglob("sphx_glr_*_thumb.png"))
+    assert len(thumbs) >= len(EXAMPLES)
+    assert not [t.name for t in thumbs if t.read_bytes() == placeholder]
