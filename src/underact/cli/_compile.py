@@ -40,7 +40,8 @@ def notice(command: str | None, mechanics: str | None = None) -> str:
 
 def command_of(argv: Sequence[str]) -> tuple[str | None, str | None]:
     """The command named in ``argv`` (the arguments after the program's name) and the value
-    of its ``--mechanics``, each None if not given (the first mechanics of a comma list)."""
+    of its ``--mechanics``, each None if not given (a comma list that names the contact
+    engine counts as the engine, the longer compile)."""
     from ._app import COMMAND_MODULES
 
     first = next((a for a in argv if not a.startswith("-")), None)
