@@ -3,8 +3,9 @@
 Each command runs twice in a new interpreter with its own empty compile cache
 (``NUMBA_CACHE_DIR`` a fresh temporary folder): the first run compiles what the
 command calls and caches it, the second loads it. The difference of the two wall
-times is the command's compile time; the table also gives the kernels the first run
-cached (Numba's index files) and whether it printed the compile notice::
+times is the command's compile time, and the difference of their CPU times the compile's
+CPU time (which the machine's other load changes less); the table also gives the kernels
+the first run cached (Numba's index files) and whether it printed the compile notice::
 
     python benchmarks/bench_compile.py
     python benchmarks/bench_compile.py --only grasp,sweep --markdown
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -46,17 +48,21 @@ COMMANDS: list[tuple[str, list[str]]] = [
 NEEDED = {"sweep"}
 
 
-def run(args: list[str], cache: Path, cwd: Path) -> tuple[float, str]:
-    """Wall time [s] and stderr of ``underact args`` with compile cache ``cache``."""
+def run(args: list[str], cache: Path, cwd: Path) -> tuple[float, float, str]:
+    """Wall time [s], CPU time [s] (the process and its workers) and stderr of
+    ``underact args`` with compile cache ``cache``."""
     env = {k: v for k, v in os.environ.items() if k != "UNDERACT_CACHE_DIR"}
     env["NUMBA_CACHE_DIR"] = str(cache)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-m", "underact", *args], cwd=cwd, env=env,
                           capture_output=True, text=True)
     seconds = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
         raise SystemExit(f"underact {' '.join(args)} failed ({done.returncode}): {done.stderr}")
-    return seconds, done.stderr
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return seconds, cpu, done.stderr
 
 
 def main() -> None:
@@ -66,7 +72,8 @@ def main() -> None:
     args = parser.parse_args()
     wanted = set(args.only.split(",")) if args.only else None
     table = Table([("command", 24, "<s"), ("cold s", 7, ".1f"), ("warm s", 7, ".1f"),
-                   ("compile s", 9, ".1f"), ("kernels", 7, "d"), ("notice", 6, "s")],
+                   ("compile s", 9, ".1f"), ("compile cpu s", 13, ".1f"), ("kernels", 7, "d"),
+                   ("notice", 6, "s")],
                   markdown=args.markdown)
     with tempfile.TemporaryDirectory() as tmp, Speed() as speed:
         work = Path(tmp)
@@ -75,13 +82,13 @@ def main() -> None:
             if wanted is not None and name not in wanted and name not in NEEDED:
                 continue
             cache = work / f"cache-{len(list(work.glob('cache-*')))}"
-            cold, err = run(command, cache, work)
-            warm, _ = run(command, cache, work)
+            cold, cold_cpu, err = run(command, cache, work)
+            warm, warm_cpu, _ = run(command, cache, work)
             if wanted is not None and name not in wanted:
                 continue  # run only for the file a later command reads
             kernels = len(list(cache.rglob("*.nbi")))
             shown = "yes" if "compiling the kernels" in err else "no"
-            table.row(name, cold, warm, cold - warm, kernels, shown)
+            table.row(name, cold, warm, cold - warm, cold_cpu - warm_cpu, kernels, shown)
     print(speed.line())
 
 

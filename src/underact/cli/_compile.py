@@ -17,11 +17,12 @@ from typing import Any
 from numba.core import event
 
 #: Compile time of a command's first run on a fresh cache [s], by command and mechanics
-#: (``--mechanics``, the command's default if not given): the ``compile s`` column of
-#: ``benchmarks/bench_compile.py`` on the project's 2-core machine, rounded, under a load of
-#: about 4 running processes. Numba compiles a kernel when it is first called, so a command
-#: compiles only what it runs: the paper's chain is 18 small kernels, the contact engine 33.
-COMPILE_SECONDS = {("grasp", "contacts"): 80, ("grasp", "paper"): 6, ("sweep", "contacts"): 80,
+#: (``--mechanics``, the command's default if not given), from ``benchmarks/bench_compile.py``
+#: on the project's 2-core machine: the compile's CPU time where measured (the engine's
+#: 33 kernels 110 s, the chain's 18 kernels 5.4 s), which is its wall time on an idle core,
+#: else the wall time (``reproduce --quick``, 424 s with the cores busy). Numba compiles a
+#: kernel when it is first called, so a command compiles only what it runs.
+COMPILE_SECONDS = {("grasp", "contacts"): 110, ("grasp", "paper"): 6, ("sweep", "contacts"): 110,
                    ("sweep", "paper"): 15, ("reproduce", "paper"): 420}
 #: A command's mechanics when it names none: the engine, except ``reproduce``.
 DEFAULT_MECHANICS = {"reproduce": "paper"}
@@ -34,8 +35,8 @@ def notice(command: str | None, mechanics: str | None = None) -> str:
     key = (name, mechanics or DEFAULT_MECHANICS.get(name, "contacts"))
     seconds = COMPILE_SECONDS.get(key, COMPILE_SECONDS["grasp", "paper" if key[1] == "paper" else "contacts"])
     minutes = f"{seconds / 60:.0f} min" if seconds >= 120 else f"{seconds} s"
-    return (f"underact: compiling the kernels, first run only, about {minutes} on 2 cores "
-            "(cached for the next runs)")
+    return (f"underact: compiling the kernels, first run only, about {minutes} "
+            "(longer on a busy machine; cached for the next runs)")
 
 
 def command_of(argv: Sequence[str]) -> tuple[str | None, str | None]:
