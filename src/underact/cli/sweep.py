@@ -14,7 +14,7 @@ import numpy as np
 import typer
 import xarray as xr
 
-from ..core.options import DEFAULT_MECHANICS, SCENARIOS
+from ..core.options import DEFAULT_MECHANICS, OPTIONS, SCENARIOS
 from ..errors import InvalidParameterError, ResultFileError
 from ..io import check_output, read_result, write_dataset
 from ..parameters import dollar_howe_2011 as dh
@@ -31,14 +31,12 @@ from ..validation import (
 from ._app import (
     DistalForce,
     Jobs,
-    Mechanics,
     Out,
     Quiet,
     RestAngles,
     SideContact,
     app,
     check_contact_law,
-    check_mechanics,
     cli_errors,
     jobs_option,
     number,
@@ -63,9 +61,14 @@ def _grid_or_scalar(text: str, flag: str) -> np.ndarray | float:
     return float(values[0]) if values.size == 1 else values
 
 
-def _choices(text: str) -> str | list[str]:
-    """A comma list of names: one name fixes the option, several sweep it."""
+def _choices(text: str, option: str) -> str | list[str]:
+    """A comma list of names of model option ``option`` (:data:`underact.core.options.OPTIONS`),
+    each checked: one name fixes the option, several sweep it."""
     names = text.split(",")
+    for name in names:
+        if name not in OPTIONS[option]:
+            raise InvalidParameterError(f"--{option.replace('_', '-')}", text,
+                                        f"one of {', '.join(OPTIONS[option])}, or a comma list of them")
     return names[0] if len(names) == 1 else names
 
 
@@ -99,7 +102,8 @@ SWEEP_FLAGS = {"object_offset": "--xc-step/--xc-stop", "dask_address": "--dask-a
 def sweep_command(
     out: Out,
     scenario: Annotated[str, typer.Option(metavar="NAMES", help=f"Scenario(s) (Section 2.2): {', '.join(SCENARIOS)}, or a comma list.")] = "1",
-    mechanics: Mechanics = DEFAULT_MECHANICS,
+    mechanics: Annotated[str, typer.Option(
+        metavar="NAMES", help=f"Grasp mechanics: {', '.join(OPTIONS['mechanics'])}, or a comma list.")] = DEFAULT_MECHANICS,
     contact_law: Annotated[str, typer.Option(
         "--contact-law", metavar="NAMES",
         help="Contact law(s) of the contact engine: skin, creep, or skin,creep for both (what "
@@ -155,9 +159,10 @@ def sweep_command(
             summary = sweep_to_file(
                 out, _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
                 _grid_or_scalar(torque_ratio, "--torque-ratio"),
-                scenario=_choices(scenario), mechanics=_choices(check_mechanics(mechanics)),
-                contact_law=_choices(contact_law),
-                side_contact=_choices(side_contact), distal_force=_choices(distal_force),
+                scenario=_choices(scenario, "scenario"), mechanics=_choices(mechanics, "mechanics"),
+                contact_law=_choices(contact_law, "contact_law"),
+                side_contact=_choices(side_contact, "side_contact"),
+                distal_force=_choices(distal_force, "distal_force"),
                 travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal,
                 rest_distal=distal,
                 stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
@@ -178,21 +183,23 @@ def sweep_command(
                f"{successes}{kept}")
 
 
-def _mechanics(ds: xr.Dataset, mechanics: str | None, path: Path) -> xr.Dataset:
-    """Select or check the mechanics of a file: a swept ``mechanics`` is selected, a fixed one
-    must match (files without the attribute were computed with the paper's chain)."""
-    if mechanics is None:
+def _select(ds: xr.Dataset, option: str, value: str | None, path: Path) -> xr.Dataset:
+    """Select or check model option ``option`` (``scenario``, ``mechanics``) of a file: a swept
+    option is selected, a fixed one must match (files without the attribute were computed with
+    the paper's chain, and the scenario is then unknown)."""
+    if value is None:
         return ds
-    check_mechanics(mechanics)
-    if "mechanics" in ds.dims:
-        present = [str(m) for m in ds["mechanics"].values]
-        if mechanics not in present:
-            raise InvalidParameterError("--mechanics", mechanics, f"one of {', '.join(present)} (in {path.name})")
-        return ds.sel(mechanics=mechanics).drop_vars("mechanics").assign_attrs(mechanics=mechanics)
-    recorded = str(ds.attrs.get("mechanics", "paper"))
-    if mechanics != recorded:
-        raise InvalidParameterError("--mechanics", mechanics,
-                                    f"{recorded}, the mechanics {path.name} was computed with")
+    flag = f"--{option}"
+    if value not in OPTIONS[option]:
+        raise InvalidParameterError(flag, value, f"one of {', '.join(OPTIONS[option])}")
+    if option in ds.dims:
+        present = [str(m) for m in ds[option].values]
+        if value not in present:
+            raise InvalidParameterError(flag, value, f"one of {', '.join(present)} (in {path.name})")
+        return ds.sel({option: value}).drop_vars(option).assign_attrs({option: value})
+    recorded = ds.attrs.get(option, "paper" if option == "mechanics" else None)
+    if recorded is not None and value != str(recorded):
+        raise InvalidParameterError(flag, value, f"{recorded}, the {option} {path.name} was computed with")
     return ds
 
 
@@ -218,6 +225,21 @@ def _contact_law(ds: xr.Dataset, law: str | None, path: Path) -> xr.Dataset:
         raise InvalidParameterError("--contact-law", law,
                                     f"{recorded}, the contact law {path.name} was computed with")
     return ds
+
+
+def _one_design_space(ds: xr.Dataset, path: Path) -> xr.Dataset:
+    """``ds`` if it sweeps no model option, else an error naming the flag that picks one."""
+    for option in ("scenario", "mechanics"):
+        if option in ds.dims:
+            present = ", ".join(str(v) for v in ds[option].values)
+            raise InvalidParameterError(f"--{option}", "omitted",
+                                        f"one of {present} ({path.name} sweeps the {option})")
+    return ds
+
+
+def _read(path: Path, mechanics: str | None, scenario: str | None = None) -> xr.Dataset:
+    """The result file at ``path`` with ``--mechanics`` and ``--scenario`` selected."""
+    return _select(_select(read_result(path), "mechanics", mechanics, path), "scenario", scenario, path)
 
 
 def _from_quality_file(qds: xr.Dataset, path: Path, targets: str | None,
@@ -254,6 +276,9 @@ ReadContactLaw = Annotated[str | None, typer.Option(
     "--contact-law", metavar="NAME",
     help="Contact law to read: skin or creep (selected in a file that sweeps it), or robust: "
          "success under both, of a file swept with --contact-law skin,creep [default: the file's].")]
+ReadScenario = Annotated[str | None, typer.Option(
+    "--scenario", metavar="NAME", help="Scenario to read: selects it in a file that sweeps it, else must be the "
+                        "file's [default: the file's].")]
 SweepFile = Annotated[Path, typer.Argument(metavar="SWEEP_FILE", help="A sweep file (.nc or .zarr).")]
 
 
@@ -270,13 +295,17 @@ def _check_file_offsets(x_c: np.ndarray, path: Path) -> None:
 
 
 def _quality(path: Path, sigma: str, targets: str | None, range_rule: str | None,
-             mechanics: str | None, contact_law: str | None = None) -> tuple[xr.Dataset, bool]:
-    """The quality of a sweep file, or the content of a quality file; and which it was."""
-    ds = _mechanics(read_result(path), mechanics, path)
+             mechanics: str | None, scenario: str | None = None,
+             best_of: bool = False, contact_law: str | None = None) -> tuple[xr.Dataset, bool]:
+    """The quality of a sweep file, or the content of a quality file; and which it was.
+    ``best_of``: for a recommendation, which needs one scenario and one mechanics."""
+    ds = _read(path, mechanics, scenario)
     if "Q" not in ds and "x_c" in ds.coords:
         _check_file_offsets(ds["x_c"].values, path)
     if contact_law is not None or "contact_law" in ds.dims:
         ds = _contact_law(ds, contact_law, path)
+    if best_of:
+        ds = _one_design_space(ds, path)
     if "Q" in ds:
         return _from_quality_file(ds, path, targets, range_rule), True
     rule = range_rule or "envelope"
@@ -306,7 +335,8 @@ def quality_command(
     """
     with cli_errors({"x_t": "--targets", "sigma": "--sigma"}):
         check_output(out, "--out")
-        qds, was_quality = _quality(sweep_file, sigma, targets, range_rule, mechanics, contact_law)
+        qds, was_quality = _quality(sweep_file, sigma, targets, range_rule, mechanics,
+                                    contact_law=contact_law)
         if was_quality:
             raise InvalidParameterError("path", str(sweep_file),
                                         "a sweep file (this one already holds quality measures)")
@@ -327,6 +357,7 @@ def best_command(
     targets: Targets = None,
     range_rule: Rule = None,
     mechanics: ReadMechanics = None,
+    scenario: ReadScenario = None,
     contact_law: ReadContactLaw = None,
 ) -> None:
     """Print the recommended torque ratio and target per object size.
@@ -335,9 +366,10 @@ def best_command(
     """
     with cli_errors({"x_t": "--targets", "sigma": "--sigma"}):
         value = LIMITS["sigma"].check(sigma, "--sigma")
-        qds = _quality(sweep_file, sigma, targets, range_rule, mechanics, contact_law)[0]
+        qds = _quality(sweep_file, sigma, targets, range_rule, mechanics, scenario,
+                       best_of=True, contact_law=contact_law)[0]
         recommendation = best(qds, value)
     mech = str(qds.attrs.get("mechanics", "paper"))
     law = "" if mech == "paper" else f", contact law {qds.attrs.get('contact_law', 'skin')}"
-    typer.echo(f"mechanics {mech}{law}")
     typer.echo(str(recommendation))
+    typer.echo(f"(mechanics {mech}{law})")
