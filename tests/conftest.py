@@ -87,13 +87,24 @@ def interrupt(args: list[str], delay: float, cwd: Path, sig: int = signal.SIGINT
     return Stopped(proc.returncode, err, seconds, left)
 
 
+def before_underact(run: Stopped) -> bool:
+    """Whether the signal came while the interpreter itself started, before underact's first
+    line ran: killed silently (before Python's handler exists), or a KeyboardInterrupt whose
+    traceback has no frame of underact (the site hooks of the environment, runpy)."""
+    if run.code == -signal.SIGINT and run.stderr == "":
+        return True
+    frames = [line for line in run.stderr.splitlines() if line.lstrip().startswith("File ")]
+    return (run.code in (1, -signal.SIGINT) and run.stderr.rstrip().endswith("KeyboardInterrupt")
+            and not any("underact" in line for line in frames))
+
+
 def check_stopped(run: Stopped) -> None:
     assert run.left == [], f"processes left behind: {run.left}"
+    if before_underact(run):
+        return
     assert "Traceback" not in run.stderr, run.stderr
     if run.code == 0:  # the signal came after the work
         return
-    if run.code == -signal.SIGINT and run.stderr == "":
-        return  # killed while the interpreter itself starts, before any underact code runs
     assert run.code == 130, (run.code, run.stderr)
     assert run.seconds < STOP_WITHIN, run.seconds
     lines = run.stderr.strip().splitlines()

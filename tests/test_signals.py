@@ -109,3 +109,33 @@ def test_an_interrupt_lost_in_a_c_callback_is_not_printed_as_a_traceback(stoppin
         assert done.stderr == ""
     else:
         assert "Exception ignored" in done.stderr and "KeyboardInterrupt" in done.stderr
+
+
+#: Seeds of the start-up moments: each a delay in [0, 2) s from the program's start.
+STARTUP_SEEDS = range(20)
+
+
+def test_an_interrupt_during_start_up_is_one_line(faults, tmp_path):
+    """SIGINT at 20 seeded moments in the first 2 s of ``underact sweep`` (four at a time, so
+    start-up is slow as on a loaded machine): while ``underact.cli`` imports, the command
+    loads or the sweep runs, every run ends with the one line and exit 130 (or finishes,
+    exit 0), no traceback, no process left. Only a signal before underact's first line (the
+    interpreter's own start) may end it otherwise, and even then no frame of underact shows.
+    Pins the start-up window: until :func:`underact.cli.main` installed the handlers, the
+    import of :mod:`importlib.metadata` by the package printed a KeyboardInterrupt traceback."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(seed: int):
+        folder = tmp_path / str(seed)
+        folder.mkdir()
+        delay = random.Random(seed).uniform(0.0, 2.0)
+        args = ["sweep", "--radius", "0.5", "--mechanics", "paper", "-q", "--out", "x.nc"]
+        return delay, faults.interrupt(args, delay, folder)
+
+    with ThreadPoolExecutor(4) as pool:
+        runs = list(pool.map(one, STARTUP_SEEDS))
+    for delay, run in runs:
+        print(f"SIGINT {delay:.2f} s after start: exit {run.code}, {run.stderr.strip()[-60:]!r}")
+    for _, run in runs:
+        faults.check(run)
+    assert sum(run.code == 130 for _, run in runs) >= len(runs) // 2  # the moments hit the work

@@ -9,7 +9,13 @@ and imports only the module of the command that runs
 
 from __future__ import annotations
 
-from typing import Any
+import os
+import signal
+
+#: typing costs milliseconds of the start-up, during which a signal cannot be handled yet.
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Any
 
 __all__ = ["PROCESS_DEFAULTS", "app", "main", "set_process_defaults"]
 
@@ -45,9 +51,21 @@ def set_process_defaults() -> None:
     atexit.register(gc.freeze)
 
 
+def _stop_starting(signum: int, frame: Any) -> None:
+    """SIGINT or SIGTERM before the signal handling is installed: one line, exit 130."""
+    os.write(2, b"underact: interrupted\n")
+    os._exit(130)
+
+
 def main() -> None:
     """Console-script entry point: :func:`set_process_defaults`, the signal handling, then
-    the command."""
+    the command.
+
+    Until the full signal handling is in place (its module imports the worker backends) a
+    signal ends the program at once with the usual line: nothing is written yet.
+    """
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _stop_starting)
     set_process_defaults()
     from ._signals import install
 
