@@ -148,3 +148,48 @@ def test_closing_early_terminates_the_workers():
     assert multiprocessing.active_children() == []
 
 
+
+
+#: A sweep of ~4 s on one core (the paper's chain), in chunks of 20,000 grasps.
+SWEEP_ARGS = ["--radius", "0.1:0.9:0.04", "--xc-step", "0.005", "--torque-ratio", "0.1:3:0.05",
+              "--chunk-size", "20000", "--quiet", "--mechanics", "paper"]
+
+
+def _files(folder: Path) -> dict[str, tuple[int, int]]:
+    """Every file under ``folder``: size and modification time [ns]."""
+    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in folder.rglob("*") if p.is_file()}
+
+
+def test_workers_end_with_a_killed_parent_and_write_nothing_after(tmp_path):
+    """SIGKILL of ``underact sweep`` (process backend, 2 workers) while it writes a .zarr
+    store: within 5 s no process of its session is left, and not one file of the partial
+    store changes after the parent died. Pins the death signal of :func:`process_pool`'s
+    workers: without it they lived on, re-parented, and wrote more chunks."""
+    from conftest import session_processes
+
+    out = tmp_path / "o.zarr"
+    markers = tmp_path / "o.zarr.partial" / ".underact-chunks"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    proc = subprocess.Popen([sys.executable, "-m", "underact", "sweep", "-o", str(out), *SWEEP_ARGS,
+                             "--backend", "process", "--jobs", "2"], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (markers.is_dir() and any(markers.iterdir())):
+            assert proc.poll() is None and time.monotonic() < deadline, "no chunk written"
+            time.sleep(0.01)
+        assert len(session_processes(proc.pid)) >= 3  # the parent and its two workers
+        proc.kill()
+        proc.wait()
+        before = _files(out.with_name("o.zarr.partial"))
+        deadline = time.monotonic() + 5.0
+        while (left := session_processes(proc.pid)) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert left == [], f"processes of the killed sweep still alive: {left}"
+        assert _files(out.with_name("o.zarr.partial")) == before
+        assert not out.exists()
+    finally:
+        for pid in session_processes(proc.pid):
+            os.kill(pid, signal.SIGKILL)

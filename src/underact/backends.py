@@ -98,10 +98,47 @@ def check_engine(backend: str, jobs: int | None, dask_address: str | None) -> in
     return workers
 
 
-def _worker_signals() -> None:
-    """Workers leave SIGINT to the parent (which terminates them) and die on SIGTERM."""
+#: ``prctl`` option asking the kernel for a signal when the parent exits (linux/prctl.h).
+PR_SET_PDEATHSIG = 1
+#: Seconds between a worker's checks that its parent is alive, where the kernel cannot tell it.
+PARENT_POLL = 0.5
+
+
+def _die_with(parent: int) -> None:
+    """End this process as soon as process ``parent`` is gone, however it ended.
+
+    On Linux the kernel kills it when the parent exits (``PR_SET_PDEATHSIG``), even when
+    the parent was killed with SIGKILL and could run no cleanup, so no chunk is written
+    after the parent died; elsewhere a thread checks the parent every :data:`PARENT_POLL`
+    seconds. Either way a parent already gone before the check ends it at once.
+    """
+    armed = False
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+        except (OSError, AttributeError):
+            armed = False
+    if os.getppid() != parent:  # it died before the death signal was armed
+        os._exit(1)
+    if not armed:
+        threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(PARENT_POLL)
+    os._exit(1)
+
+
+def _worker_signals(parent: int) -> None:
+    """Workers leave SIGINT to the parent (which terminates them), die on SIGTERM, and die
+    with the parent (:func:`_die_with`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _die_with(parent)
 
 
 def terminate_pool(pool: ProcessPoolExecutor) -> None:
@@ -119,8 +156,14 @@ def terminate_pool(pool: ProcessPoolExecutor) -> None:
 
 
 def process_pool(workers: int) -> ProcessPoolExecutor:
-    """A local process pool whose workers ignore SIGINT (see :func:`terminate_pool`)."""
-    return ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+    """A local process pool whose workers ignore SIGINT (see :func:`terminate_pool`) and end
+    when this process ends, even killed (:func:`_die_with`).
+
+    The kernel's death signal follows the thread that started a worker: create and use the
+    pool from one thread that lives as long as it (the main thread, here).
+    """
+    return ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals,
+                               initargs=(os.getpid(),))
 
 
 def _bounded(submit: Callable[[Any], Any], tasks: Iterator[Any], limit: int,
