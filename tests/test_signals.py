@@ -139,3 +139,36 @@ def test_an_interrupt_during_start_up_is_one_line(faults, tmp_path):
     for _, run in runs:
         faults.check(run)
     assert sum(run.code == 130 for _, run in runs) >= len(runs) // 2  # the moments hit the work
+
+
+@pytest.mark.parametrize("backend", ["process", "serial"])
+def test_repeated_sigterm_is_still_one_line_and_130(tmp_path, backend):
+    """SIGTERM once the sweep has written a chunk, then again every 5 ms until the program
+    ends: exit 130 with the one line, not killed by a later SIGTERM (-15) while the
+    interpreter shuts down (it restores the default action of handled signals then)."""
+    import os
+    import subprocess
+    import sys
+    import time
+
+    from conftest import session_processes
+
+    out = tmp_path / "s.zarr"
+    markers = tmp_path / "s.zarr.partial" / ".underact-chunks"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    proc = subprocess.Popen([sys.executable, "-m", "underact", "sweep", "--out", str(out), *ARGS,
+                             "--backend", backend, "--jobs", "2"], env=env,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not (markers.is_dir() and any(markers.iterdir())):
+        assert proc.poll() is None and time.monotonic() < deadline, "no chunk written"
+        time.sleep(0.01)
+    sent = 0
+    while proc.poll() is None and sent < 2000:
+        proc.send_signal(signal.SIGTERM)
+        sent += 1
+        time.sleep(0.005)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, (proc.returncode, sent, err)
+    assert err.startswith("underact: interrupted") and len(err.splitlines()) == 1, err
+    assert session_processes(proc.pid) == []

@@ -7,7 +7,8 @@ temporary names. Inside one (a sweep, a reproduction) it raises
 :class:`KeyboardInterrupt` and sets :data:`underact.backends.STOP` (checked
 between kernel batches and while waiting for workers, in case the exception
 is swallowed by a C callback), so the work in progress stops its worker
-processes and reports what is kept; further signals are ignored while it does.
+processes and reports what is kept; further signals are ignored (at the kernel:
+:func:`_handler`) while it does.
 A C callback that swallows it (the JIT compiler's object cache, say) would
 have Python print it as "Exception ignored" with a traceback:
 :func:`_unraisable` keeps that one quiet, since :data:`STOP` carries the stop on.
@@ -45,6 +46,11 @@ def _handler(signum: int, frame: FrameType | None) -> None:
     if _state["seen"]:
         return
     _state["seen"] = True
+    # Further signals are ignored by the kernel from here: at its exit the interpreter puts
+    # back the default action of every signal with a Python handler (not of an ignored one),
+    # and a second SIGTERM in that moment would kill the program (-15) after its line.
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
     if _state["raise"]:
         STOP.set()
         threading.Thread(target=_watchdog, daemon=True).start()
