@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import sys
 import textwrap
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
 
 import underact.sweep as sw
+from underact import store
 from underact.errors import Interrupted, InvalidParameterError, ResultFileError
 from underact.io import read_dataset
 from underact.quality import quality
@@ -197,3 +202,57 @@ def test_memory_stays_bounded_on_a_grid_too_large_to_hold(tmp_path):
     whole = m["grasps"] * 9 / 2**20  # MiB of outcome + max_force held in memory
     assert m["grasps"] == 10**7 and m["chunks"] == 100
     assert m["growth"] < 40 < whole / 2
+
+
+def test_a_second_writer_is_refused_naming_the_holder(tmp_path):
+    """While one holder has the lock of a destination, another is refused at once with the
+    path and the holder's PID (flock locks open files: a second open in this process
+    conflicts as another process would); once released, the file is gone and it is free."""
+    out = tmp_path / "cc.zarr"
+    with store.locked(out) as lock:
+        assert lock.read_text() == f"{os.getpid()}\n"
+        with pytest.raises(ResultFileError, match=rf"cc\.zarr: .*PID {os.getpid()}"):
+            with store.locked(out):
+                pass
+    assert not lock.exists()
+    with store.locked(out):
+        pass
+
+
+def test_a_stale_lock_of_a_dead_process_is_taken_over(tmp_path):
+    """A lock file left by a killed writer (its PID dead, nothing holding the lock) does not
+    block a sweep, which takes it over and removes it when done."""
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    out = tmp_path / "s.zarr"
+    store.lock_path(out).write_text(f"{dead.pid}\n")
+    sweep_to_file(out, R, XC, TAU, backend="serial", progress=False, mechanics="paper")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.zarr"]
+
+
+def test_two_sweeps_of_one_destination_at_once(tmp_path):
+    """Two ``underact sweep -o cc.zarr`` (or ``.nc``) at once: the second is refused before
+    any work, exit 2, one line naming the path and the first one's PID; the first completes.
+    The first is paused (SIGSTOP) once its store exists, so it is surely still writing."""
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    args = ["--radius", "0.1:0.9:0.04", "--xc-step", "0.005", "--torque-ratio", "0.1:3:0.05",
+            "--chunk-size", "20000", "--quiet", "--mechanics", "paper", "--backend", "serial"]
+    for name in ("cc.zarr", "cc.nc"):
+        out = tmp_path / name
+        first = subprocess.Popen([sys.executable, "-m", "underact", "sweep", "-o", str(out),
+                                  *args], env=env, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 120
+        while not (out.with_name(name + ".partial") / ".underact-chunks").is_dir():
+            assert first.poll() is None and time.monotonic() < deadline, first.stderr
+            time.sleep(0.01)
+        first.send_signal(signal.SIGSTOP)
+        second = subprocess.run([sys.executable, "-m", "underact", "sweep", "-o", str(out), *args],
+                                env=env, capture_output=True, text=True, timeout=60)
+        first.send_signal(signal.SIGCONT)
+        assert second.returncode == 2, second.stderr
+        assert second.stderr.count("\n") == 1 and str(out) in second.stderr, second.stderr
+        assert f"PID {first.pid}" in second.stderr, second.stderr
+        assert first.wait(timeout=120) == 0, first.stderr.read() if first.stderr else ""
+        got = read_dataset(out)
+        assert int(got["success"].sum()) > 0 and got.attrs["underact_complete"] == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cc.nc", "cc.zarr"]

@@ -12,15 +12,18 @@ metadata consolidated, ``underact_complete = True`` (:func:`finalize`).
 A sweep to ``s.zarr`` is written to ``s.zarr.partial`` and moved into place
 when complete, so an earlier result at ``s.zarr`` is replaced only by a
 complete one; a sweep to ``x.nc`` is consolidated from ``x.nc.partial`` into
-NetCDF under a temporary name, then moved into place.
+NetCDF under a temporary name, then moved into place. While a process writes a
+sweep to ``out`` it holds ``out.lock`` (:func:`locked`), and a second writer is refused.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import json
 import os
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any, cast
 
@@ -46,6 +49,62 @@ from .io import (
 MARKERS = ".underact-chunks"
 #: Attribute holding the request (JSON) a store was made for.
 REQUEST_ATTR = "underact_request"
+
+
+#: Suffix of the lock file beside a sweep's destination while a process writes it.
+LOCK = ".lock"
+
+
+def lock_path(out: Path) -> Path:
+    """The lock file of a sweep to ``out``: ``out`` + :data:`LOCK`, holding the writer's PID."""
+    return out.with_name(out.name + LOCK)
+
+
+def _holder(fd: int) -> str:
+    os.lseek(fd, 0, os.SEEK_SET)
+    text = os.read(fd, 32).decode(errors="replace").strip()
+    return text if text.isdigit() else "unknown"
+
+
+@contextlib.contextmanager
+def locked(out: Path) -> Iterator[Path]:
+    """Hold the lock of the sweep to ``out`` while the block runs; refuse it if held.
+
+    The lock is an advisory ``flock`` on :func:`lock_path`, which holds the PID of its
+    holder. The kernel releases it when the holder ends however it ends, so a lock file
+    left by a killed process (a stale lock of a dead PID) is taken over; the file is
+    removed when the block ends.
+
+    Raises
+    ------
+    ResultFileError
+        At once, naming ``out`` and the holder's PID, while another process holds it.
+    """
+    path = lock_path(out)
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _holder(fd)
+            os.close(fd)
+            raise ResultFileError(out, f"is being written by another underact process "
+                                       f"(PID {holder}, lock {path.name}); wait for it or "
+                                       "stop it") from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)  # its holder removed that file as we opened it: lock the new one
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        yield path
+    finally:
+        path.unlink(missing_ok=True)
+        os.close(fd)
 
 
 def partial_path(out: Path) -> Path:

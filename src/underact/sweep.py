@@ -752,7 +752,8 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
     InvalidParameterError
         For a bad parameter or output path, before any work.
     ResultFileError
-        When resuming a store made for another request.
+        When resuming a store made for another request, or at once while another process
+        writes a sweep to ``out`` (:func:`underact.store.locked`).
     Interrupted
         On SIGINT (KeyboardInterrupt): the message says how many chunks are done.
     """
@@ -770,13 +771,14 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
     check_reachable(backend, dask_address)
     path, todo = store.partial_path(out), list(range(p.n_chunks))
     try:
-        path, finished, _ = _open_store(out, p, red, resume)
-        todo = [i for i in range(p.n_chunks) if i not in finished]
-        _run_chunks(path, p, red, todo, backend, jobs, dask_address, progress)
-        if todo or path.exists():
-            if red is None and "x_c" in p.axes and not p.x_c_whole:
-                _ranges_pass(path, p)
-            store.finalize(path, out)
+        with store.locked(out):
+            path, finished, _ = _open_store(out, p, red, resume)
+            todo = [i for i in range(p.n_chunks) if i not in finished]
+            _run_chunks(path, p, red, todo, backend, jobs, dask_address, progress)
+            if todo or path.exists():
+                if red is None and "x_c" in p.axes and not p.x_c_whole:
+                    _ranges_pass(path, p)
+                store.finalize(path, out)
     except Exception:
         if not STOP.is_set():
             raise
