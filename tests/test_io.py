@@ -5,7 +5,10 @@ from __future__ import annotations
 import json
 import math
 import os
+import resource
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +26,7 @@ from underact.io import (
     check_output,
     read_dataset,
     read_result,
+    replacing,
     write_dataset,
     write_json,
 )
@@ -185,3 +189,45 @@ def test_write_json(tmp_path, sweep_ds):
     assert data["x"] == 0.5 and data["a"] == [0, 1] and math.isnan(data["n"])
     with pytest.raises(InvalidParameterError, match="obj"):
         write_json([1, 2], tmp_path / "list.json")
+
+
+def _limited_sweep(out: Path, limit: int) -> subprocess.CompletedProcess[str]:
+    """``underact sweep -o OUT`` with the file-size limit (``ulimit -f``) at ``limit`` bytes."""
+    def limit_files() -> None:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, resource.getrlimit(resource.RLIMIT_FSIZE)[1]))
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    return subprocess.run([sys.executable, "-m", "underact", "sweep", "-o", str(out),
+                           "--radius", "0.1:0.9:0.1", "--torque-ratio", "0.1:3:0.05",
+                           "--mechanics", "paper", "-q"], env=env, preexec_fn=limit_files,
+                          capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize(("name", "limit"), [("x.nc", 100 * 1024), ("x.nc", 4096),
+                                             ("x.zarr", 4096)])
+def test_a_file_size_limit_is_one_line_and_keeps_the_earlier_result(tmp_path, sweep_ds, name,
+                                                                     limit):
+    """A sweep under ``ulimit -f`` (100 kB, 4 kB) into .nc and .zarr: exit 2, one line naming
+    the user's file (not a temporary name), no segfault (HDF5 crashed on a failed write of
+    the NetCDF file: exit 139), the earlier result at the path intact, no temporary file."""
+    out = write_dataset(sweep_ds, tmp_path / name)
+    before = read_dataset(out)
+    done = _limited_sweep(out, limit)
+    assert done.returncode == 2, (done.returncode, done.stderr[-2000:])
+    line = done.stderr.strip()
+    assert "\n" not in line and line.startswith(f"underact: error: {out}: cannot be written"), line
+    assert ".tmp" not in line and ("File too large" in line or "file-size limit" in line), line
+    xr.testing.assert_identical(read_dataset(out), before)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([name, name + ".partial"])
+
+
+def test_replacing_names_the_destination_when_a_write_fails(tmp_path):
+    """An OSError inside :func:`underact.io.replacing` (here: the block's write into a name
+    that is a folder) is a ResultFileError naming the destination, and no temporary is left."""
+    with pytest.raises(ResultFileError, match=r"h\.txt: cannot be written") as info:
+        with replacing(tmp_path / "h.txt") as tmp:
+            tmp.mkdir()
+            (tmp / "x").mkdir()
+            tmp.write_text("x")
+    assert ".tmp" not in str(info.value)
+    assert list(tmp_path.iterdir()) == []

@@ -15,8 +15,10 @@ files with a :class:`~underact.errors.ResultFileError` naming the file.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
+import resource
 import shutil
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -151,12 +153,55 @@ def move_into_place(tmp: Path, path: Path) -> None:
         os.replace(tmp, path)
 
 
+#: errno of a write that found no room: a full disk, a file-size limit (``ulimit -f``), a quota.
+NO_ROOM = frozenset({errno.ENOSPC, errno.EFBIG, errno.EDQUOT})
+
+
+def unwritable(path: Path, exc: OSError, kept: str = "an earlier file there is left as it was"
+               ) -> ResultFileError:
+    """The error of a failed write of ``path`` (the user's name, never the temporary one)."""
+    reason = exc.strerror or type(exc).__name__
+    if exc.errno in NO_ROOM:
+        reason += " (a full disk or a file-size limit)"
+    return ResultFileError(path, f"cannot be written: {reason}; {kept}")
+
+
+def check_room(path: Path, size: int) -> None:
+    """Refuse, before writing, a file of about ``size`` bytes that the file-size limit
+    (``ulimit -f``) or the free space of its disk cannot hold.
+
+    HDF5 (NetCDF) does not survive a write that fails for want of room: it prints an error
+    stack per block and can crash the process, so a NetCDF file is checked first.
+
+    Raises
+    ------
+    ResultFileError
+        Naming ``path``, the size needed and the room there is.
+    """
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+    free = shutil.disk_usage(path.parent).free
+    for room, what in ((limit, "the file-size limit (ulimit -f)"), (free, "the free space")):
+        if room != resource.RLIM_INFINITY and size > room:
+            raise ResultFileError(path, f"cannot be written: it needs about {size / 1e6:.3g} MB, "
+                                        f"more than {what} of {room / 1e6:.3g} MB; an earlier "
+                                        "file there is left as it was")
+
+
+def _netcdf_size(ds: xr.Dataset) -> int:
+    """An upper bound of the size of ``ds`` as an uncompressed NetCDF4 file [byte]: the data,
+    twice the attribute text, and HDF5's headers (measured: 15 kB for a sweep's 8 variables)."""
+    text = sum(len(str(v)) for var in (ds, *ds.variables.values()) for v in var.attrs.values())
+    return int(ds.nbytes) + 2 * text + 65536 + 8192 * len(ds.variables)
+
+
 @contextmanager
 def replacing(path: str | Path) -> Iterator[Path]:
     """Write a file or folder under a temporary name; move it to ``path`` when complete.
 
     An exception (or an interrupt) inside the block removes the temporary and
-    leaves whatever was at ``path`` untouched.
+    leaves whatever was at ``path`` untouched; an :class:`OSError` (no room, no
+    permission, a busy name) becomes a :class:`~underact.errors.ResultFileError`
+    naming ``path``.
 
     Examples
     --------
@@ -169,6 +214,9 @@ def replacing(path: str | Path) -> Iterator[Path]:
     try:
         yield tmp
         move_into_place(tmp, path)
+    except OSError as exc:
+        _remove(tmp)
+        raise unwritable(path, exc) from None
     except BaseException:
         _remove(tmp)
         raise
@@ -186,7 +234,8 @@ def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     """Write a Dataset to NetCDF4 (``.nc``, h5netcdf engine) or Zarr format 2 (``.zarr``).
 
     Adds ``underact_version`` if missing; replaces an existing file only once
-    the new one is complete (:func:`replacing`).
+    the new one is complete (:func:`replacing`). A NetCDF file that would not fit
+    (:func:`check_room`) is refused before it is begun.
 
     Parameters
     ----------
@@ -204,6 +253,8 @@ def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     suffix = _suffix(path)
     out = _map_attrs(ds, _encode_attrs)
     out.attrs.setdefault("underact_version", __version__)
+    if suffix == ".nc":
+        check_room(path, _netcdf_size(out))
     with replacing(path) as tmp:
         if suffix == ".nc":
             out.to_netcdf(tmp, engine="h5netcdf")

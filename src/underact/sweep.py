@@ -50,7 +50,7 @@ from .core.options import (
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
 from .core.quality import largest_contiguous_range, run_length
 from .errors import Interrupted, InvalidParameterError
-from .io import check_output
+from .io import check_output, unwritable
 from .parameters import dollar_howe_2011 as dh
 from .validation import BACKENDS, MAX_STORE_GRASPS, PARAMETERS, check_sweep, parse_grid
 from .validation import sweep_values as _grid
@@ -779,6 +779,9 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
                 if red is None and "x_c" in p.axes and not p.x_c_whole:
                     _ranges_pass(path, p)
                 store.finalize(path, out)
+    except OSError as exc:  # a chunk that could not be written (no room, no permission)
+        raise unwritable(out, exc, f"the chunks done are kept in {path.name}: rerun with "
+                                   "--resume once it can be written") from None
     except Exception:
         if not STOP.is_set():
             raise
