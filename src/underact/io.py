@@ -190,7 +190,8 @@ def check_room(path: Path, size: int) -> None:
 def _netcdf_size(ds: xr.Dataset) -> int:
     """An upper bound of the size of ``ds`` as an uncompressed NetCDF4 file [byte]: the data,
     twice the attribute text, and HDF5's headers (measured: 15 kB for a sweep's 8 variables)."""
-    text = sum(len(str(v)) for var in (ds, *ds.variables.values()) for v in var.attrs.values())
+    owners: list[Mapping[str, Any]] = [ds.attrs, *(v.attrs for v in ds.variables.values())]
+    text = sum(len(str(value)) for attrs in owners for value in attrs.values())
     return int(ds.nbytes) + 2 * text + 65536 + 8192 * len(ds.variables)
 
 
