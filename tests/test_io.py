@@ -76,7 +76,7 @@ def test_bad_paths(tmp_path, sweep_ds):
 @pytest.mark.parametrize(
     ("name", "allowed"),
     [("x.txt", "ending in .nc or .zarr"), ("nowhere/x.nc", "does not exist"),
-     ("folder.nc", "not an existing folder")],
+     ("folder.nc", "a file name, not a folder")],
 )
 def test_check_output_before_any_work(tmp_path, name, allowed):
     (tmp_path / "folder.nc").mkdir()
@@ -231,3 +231,52 @@ def test_replacing_names_the_destination_when_a_write_fails(tmp_path):
             tmp.write_text("x")
     assert ".tmp" not in str(info.value)
     assert list(tmp_path.iterdir()) == []
+
+
+#: Every command that writes, with each output option: its arguments around the path, and
+#: whether the path is a file (else a folder of files).
+WRITERS = {
+    "grasp --out": (["grasp", "-r", "0.5", "--out"], [], "g.json", True),
+    "grasp --plot": (["grasp", "-r", "0.5", "--plot"], [], "g.png", True),
+    "grasp --animate": (["grasp", "-r", "0.5", "--frames", "3", "--animate"], [], "g.gif", True),
+    "sweep --out": (["sweep", "--radius", "0.5", "--mechanics", "paper", "-q", "--out"], [],
+                    "s.nc", True),
+    "quality --out": (["quality", "SWEEP", "--out"], [], "q.nc", True),
+    "design --out": (["design", "--radius", "0.5", "--coarse", "3", "--budget", "3", "-q",
+                      "--out"], [], "d", False),
+    "export-mjcf": (["export-mjcf"], ["--radius", "0.5"], "h.xml", True),
+    "reproduce --out": (["reproduce", "--quick", "-q", "--out"], [], "r", False),
+}
+BAD_FILE_PATHS = ["missing/NAME", "readonly/NAME", "folder", "", "/", ".."]
+BAD_FOLDER_PATHS = ["missing/NAME", "readonly/NAME", "file.txt", "/"]
+
+
+@pytest.mark.parametrize("writer", WRITERS)
+def test_every_writer_refuses_an_unwritable_path_before_the_work(writer, tmp_path, monkeypatch,
+                                                                 sweep_ds):
+    """Each output path of each command that writes, into a missing or read-only folder, a
+    folder, '' or '/' (a file wanted), or a file or '/' where a folder is wanted: exit 2,
+    one line naming the user's path, nothing printed on stdout (no work done) and nothing
+    written. ``export-mjcf h.txt`` is refused too (XML in a .txt name). The read-only
+    folder is one ``os.access`` says is not writable (these tests may run as root)."""
+    before, after, name, is_file = WRITERS[writer]
+    (tmp_path / "folder").mkdir()
+    (tmp_path / "readonly").mkdir()
+    (tmp_path / "file.txt").write_text("")
+    sweep_file = write_dataset(sweep_ds, tmp_path / "given.nc")
+    readonly, access = (tmp_path / "readonly").resolve(), os.access
+    monkeypatch.setattr(os, "access", lambda p, mode, **kw: False if Path(p).resolve() == readonly
+                        else access(p, mode, **kw))
+    monkeypatch.chdir(tmp_path)
+    bad = BAD_FILE_PATHS if is_file else BAD_FOLDER_PATHS
+    cases = [p.replace("NAME", name) for p in bad] + (["h.txt"] if writer == "export-mjcf" else [])
+    for path in cases:
+        args = [str(sweep_file) if a == "SWEEP" else a for a in before] + [path, *after]
+        listing = sorted(p.name for p in tmp_path.iterdir())
+        result = CliRunner().invoke(app, args)
+        assert result.exit_code == 2, (path, result.output)
+        assert result.stdout == "", (path, result.stdout)
+        line = result.stderr.strip()
+        assert "\n" not in line and line.startswith("underact: error: "), (path, line)
+        assert repr(str(Path(path))) in line and ".tmp" not in line, (path, line)
+        assert sorted(p.name for p in tmp_path.iterdir()) == listing, path

@@ -114,18 +114,44 @@ def check_output(path: str | Path, name: str = "out",
     ------
     InvalidParameterError
         For an unknown suffix, a missing or read-only folder, or a path that is a folder
-        where a file is wanted.
+        where a file is wanted (``.``, ``/``, ``..``, an existing folder).
     """
     path = Path(path)
     if suffixes and path.suffix not in suffixes:
         raise InvalidParameterError(name, str(path), f"a file name ending in {' or '.join(suffixes)}")
-    folder = path.parent
+    if path.name in ("", "..") or (path.suffix != ".zarr" and path.is_dir()):
+        raise InvalidParameterError(name, str(path), "a file name, not a folder")
+    _check_folder(path.parent, path, name)
+    return path
+
+
+def _check_folder(folder: Path, path: Path, name: str) -> None:
     if not folder.is_dir():
         raise InvalidParameterError(name, str(path), f"in an existing folder ({folder} does not exist)")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise InvalidParameterError(name, str(path), f"in a writable folder ({folder} is not)")
-    if path.suffix != ".zarr" and path.is_dir():
-        raise InvalidParameterError(name, str(path), "a file name, not an existing folder")
+
+
+def check_output_folder(path: str | Path, name: str = "out") -> Path:
+    """Check, before any work, that files can be written into folder ``path``: an existing
+    writable folder, or a new name in one.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a file, the root folder, a missing parent folder, or a folder that is not
+        writable.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InvalidParameterError(name, str(path), "a folder, not a file")
+    if path.resolve() == Path(path.anchor or "/").resolve() and path.is_absolute():
+        # dozens of figures, caches and reports spread over the top of the file system
+        raise InvalidParameterError(name, str(path), "a folder of its own, not the root folder")
+    if path.is_dir():
+        _check_folder(path, path, name)
+    else:
+        _check_folder(path.parent, path, name)
     return path
 
 

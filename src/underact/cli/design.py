@@ -16,6 +16,7 @@ from typing import Annotated, Any
 import typer
 
 from ..errors import InvalidParameterError, UnderactError
+from ..io import check_output_folder
 from ..objects import Shape
 from ..objectset import ObjectSet, parse_objects
 from ..optimize import METHODS, VARIABLES, DesignResult, DesignSpace
@@ -223,8 +224,8 @@ def design_command(
                           "force_budget": to_float(force_budget, "force_budget",
                                                    "a positive number of newtons")}
             spec_sheet = _spec_sheet()
-        if out is not None and (out.exists() and not out.is_dir() or not out.parent.is_dir()):
-            raise InvalidParameterError("--out", str(out), "a folder (new or existing) in an existing folder")
+        if out is not None:
+            check_output_folder(out, "--out")
         with stoppable():
             result = optimise_command(space, objs, sigma, scenario, seed, n_coarse, total - n_coarse,
                                       method, xc_step, weight, range_rule, n_jobs, quiet)

@@ -20,6 +20,7 @@ import typer
 from ..core.options import SCENARIOS
 from ..design import GraspObject, Hand, HandDesign
 from ..errors import InvalidParameterError
+from ..io import check_output
 from ..objects import Circle
 from ..parameters import dollar_howe_2011 as paper
 from ..validation import check, parse_rest_angles
@@ -90,6 +91,10 @@ def export_mjcf(
                                            *second.values()))
                or len(rest_angles.split(",")) != 2)
     flags = dict(FLAGS) if obj is not None else {k: v for k, v in FLAGS.items() if v != "--object"}
+    try:  # the positional argument, named as the help shows it
+        check_output(out, "OUT", (".xml",))
+    except InvalidParameterError as exc:
+        fail(str(exc))
     with cli_errors(flags if general else None):
         if radius is not None and obj is not None:
             raise InvalidParameterError("--object", obj, "left out with --radius (give a circle as circle:R)")

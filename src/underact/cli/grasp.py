@@ -19,7 +19,7 @@ import typer
 from ..core.options import DEFAULT_MECHANICS
 from ..design import Finger, GraspObject, Hand, HandDesign
 from ..errors import InvalidParameterError
-from ..io import replacing, write_text
+from ..io import check_output, replacing, write_text
 from ..parameters import dollar_howe_2011 as paper
 from ..simulate import GraspResult, simulate
 from ..units import HandHardware
@@ -69,11 +69,11 @@ def summary(result: GraspResult, hardware: HandHardware | None = None) -> str:
 
 def check_outputs(out: Path | None, plot: Path | None, animate: Path | None, frames: int) -> None:
     """Refuse ``--out``/``--plot``/``--animate`` files that cannot be written, before any work."""
-    for name, path in (("out", out), ("plot", plot), ("animate", animate)):
-        if path is not None and not path.parent.is_dir():
-            raise InvalidParameterError(name, str(path), "a file in an existing folder")
     if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
         raise InvalidParameterError("plot", str(plot), "a file name ending in .png or .svg")
+    for name, path in (("out", out), ("plot", plot), ("animate", animate)):
+        if path is not None:
+            check_output(path, name, ())
     if animate is not None:
         from ..figures.animation import check_animation_file
 

@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from ..io import check_output_folder
 from ..paper import DEFAULT_OUT
 from ._app import Jobs, Mechanics, Quiet, app, check_mechanics, cli_errors, jobs_option, stoppable
 
@@ -24,8 +25,7 @@ def reproduce_command(
     from ..paper.report import tally
 
     with cli_errors():
-        if out.exists() and not out.is_dir():
-            raise NotADirectoryError(f"--out = {str(out)!r} is invalid: must be a folder")
+        check_output_folder(out, "--out")
         with stoppable(f"interrupted; the sweeps finished so far are cached in {out}: "
                        "rerun to reuse them"):
             result = reproduce(out, quick=quick, jobs=jobs_option(jobs),
