@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -256,3 +257,29 @@ def test_two_sweeps_of_one_destination_at_once(tmp_path):
         got = read_dataset(out)
         assert int(got["success"].sum()) > 0 and got.attrs["underact_complete"] == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cc.nc", "cc.zarr"]
+
+
+@pytest.mark.parametrize("where", ["label", "request"])
+def test_resume_refuses_a_store_of_another_version(tmp_path, monkeypatch, where):
+    """A partial store written by another underact version, by its label (the attribute the
+    finished file keeps) or by the version in its request, is refused by name; before, the
+    label was not compared and the finished store was labelled with the other version."""
+    import zarr
+
+    from underact import __version__
+
+    out = tmp_path / "s.zarr"
+    _interrupt_after(monkeypatch, 2)
+    with pytest.raises(Interrupted):
+        sweep_to_file(out, R, XC, TAU, chunk_size=40, backend="serial", progress=False)
+    monkeypatch.undo()
+    group = zarr.open_group(str(partial_path(out)), mode="r+", zarr_format=2)
+    if where == "label":
+        group.attrs["underact_version"] = "0.3.0"
+    else:
+        request = json.loads(str(group.attrs["underact_request"]))
+        group.attrs["underact_request"] = json.dumps({**request, "underact_version": "0.3.0"})
+    with pytest.raises(ResultFileError, match=rf"s\.zarr\.partial: was written by underact "
+                                              rf"0\.3\.0, this is {re.escape(__version__)}"):
+        sweep_to_file(out, R, XC, TAU, chunk_size=40, backend="serial", resume=True)
+    assert not out.exists()

@@ -262,6 +262,13 @@ def _made_for(path: Path, request: Mapping[str, Any], rerun: str) -> bool:
     old = stored_request(path)
     if old is None:
         return False
+    # The version is in the request and, as the label the finished file keeps, in the
+    # attributes: either differing from this version's refuses the file.
+    versions = {str(old.get("underact_version")), str(_attributes(path).get("underact_version"))}
+    if versions != {__version__}:
+        other = ", ".join(sorted(versions - {__version__}))
+        raise ResultFileError(path, f"was written by underact {other}, this is {__version__}; "
+                                    f"rerun without --resume to {rerun}")
     changed = differences(old, dict(request))
     if changed:
         raise ResultFileError(path, f"was made for another request (differs in {', '.join(changed)}); "
