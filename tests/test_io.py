@@ -280,3 +280,57 @@ def test_every_writer_refuses_an_unwritable_path_before_the_work(writer, tmp_pat
         assert "\n" not in line and line.startswith("underact: error: "), (path, line)
         assert repr(str(Path(path))) in line and ".tmp" not in line, (path, line)
         assert sorted(p.name for p in tmp_path.iterdir()) == listing, path
+
+
+def _cf_outcomes(ds: xr.Dataset) -> dict[int, str]:
+    """The outcome names of a file's codes as a CF reader takes them from the attributes."""
+    attrs = ds["outcome"].attrs
+    return dict(zip(attrs["flag_values"].tolist(), attrs["flag_meanings"].split(), strict=True))
+
+
+@pytest.mark.parametrize("suffix", [".nc", ".zarr"])
+@pytest.mark.parametrize("writer", ["write_dataset", "sweep_to_file"])
+def test_outcome_flags_are_cf_numeric_arrays(tmp_path, suffix, writer):
+    """``outcome``'s CF ``flag_values`` in a written file (read raw, without underact) is a
+    numeric array of the variable's dtype, not a JSON string with underact's own marker: a
+    CF reader (cf-xarray, or ``zip(flag_values, flag_meanings.split())``) names the
+    outcomes. Before, a sweep consolidated into NetCDF held the JSON string '[0, 1, ...]'."""
+    from underact import Outcome
+    from underact.sweep import sweep_to_file
+
+    path = tmp_path / f"s{suffix}"
+    grid = ([0.3, 0.7], np.round(np.arange(0, 0.5, 0.05), 10), [0.5, 2.0])
+    if writer == "write_dataset":
+        write_dataset(sweep(*grid, mechanics="paper", backend="serial"), path)
+    else:
+        sweep_to_file(path, *grid, mechanics="paper", backend="serial", progress=False)
+    raw = (xr.open_dataset(path, engine="h5netcdf") if suffix == ".nc" else xr.open_zarr(path))
+    with raw:
+        flags = raw["outcome"].attrs["flag_values"]
+        if suffix == ".nc":  # Zarr keeps attributes as JSON, where a list is its array
+            assert isinstance(flags, np.ndarray) and flags.dtype == raw["outcome"].dtype
+        assert "flag_values" not in str(raw.attrs.get("underact_json_attrs", ""))
+        names = dict(zip(np.asarray(flags).tolist(), raw["outcome"].attrs["flag_meanings"].split(),
+                         strict=True))
+        assert names == {o.value: o.name.lower() for o in Outcome}
+        cf_xarray = pytest.importorskip("cf_xarray")
+        assert cf_xarray is not None
+        decoded = raw["outcome"].load().cf == "success"
+        np.testing.assert_array_equal(decoded, raw["success"].values)
+    assert _cf_outcomes(read_dataset(path)) == names
+
+
+def test_old_json_string_flags_still_read(tmp_path, sweep_ds):
+    """A file of an earlier version, with ``flag_values`` a JSON string listed in
+    ``underact_json_attrs``, reads with the numeric array of the outcome dtype."""
+    old = sweep_ds.copy()
+    old["outcome"].attrs.update(flag_values=json.dumps(old["outcome"].attrs["flag_values"].tolist()),
+                                underact_json_attrs="flag_values")
+    path = tmp_path / "old.nc"
+    old.attrs = {"underact_version": "0.3.0"}
+    old.to_netcdf(path, engine="h5netcdf")
+    with xr.open_dataset(path, engine="h5netcdf") as raw:
+        assert isinstance(raw["outcome"].attrs["flag_values"], str)
+    back = read_dataset(path)
+    assert back["outcome"].attrs["flag_values"].dtype == np.int8
+    assert _cf_outcomes(back)[0] == "success"

@@ -78,6 +78,24 @@ def _decode_attrs(attrs: Mapping[str, Any]) -> dict[str, Any]:
     return {k: (json.loads(v) if k in names else v) for k, v in attrs.items() if k != JSON_ATTRS}
 
 
+#: The CF attribute of a flag variable listing its codes: a numeric array of the variable's
+#: dtype in every file (older files hold a JSON string, or a list in a sweep's NetCDF).
+FLAG_VALUES = "flag_values"
+
+
+def _cf_flags(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` (a shallow copy) with every ``flag_values`` an array of its variable's dtype
+    (of integers, as they are, on a variable that is not of integers)."""
+    out = ds.copy()
+    for name, var in out.variables.items():
+        values = var.attrs.get(FLAG_VALUES)
+        if values is not None:
+            codes = np.asarray(json.loads(values) if isinstance(values, str) else values,
+                               dtype=var.dtype if var.dtype.kind in "iu" else None)
+            out.variables[name].attrs = {**var.attrs, FLAG_VALUES: codes}
+    return out
+
+
 def _map_attrs(ds: xr.Dataset, func: Any) -> xr.Dataset:
     out = ds.copy()
     out.attrs = func(ds.attrs)
@@ -278,7 +296,7 @@ def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     """
     path = Path(path)
     suffix = _suffix(path)
-    out = _map_attrs(ds, _encode_attrs)
+    out = _map_attrs(_cf_flags(ds), _encode_attrs)
     out.attrs.setdefault("underact_version", __version__)
     if suffix == ".nc":
         check_room(path, _netcdf_size(out))
@@ -366,7 +384,7 @@ def read_dataset(path: str | Path) -> xr.Dataset:
     loaded = _open(path, suffix)
     if "underact_version" not in loaded.attrs:
         raise ResultFileError(path, "not an underact result (no underact_version attribute)")
-    return _map_attrs(loaded, _decode_attrs)
+    return _cf_flags(_map_attrs(loaded, _decode_attrs))
 
 
 #: Variables of a sweep and of a quality Dataset.
