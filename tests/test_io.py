@@ -334,3 +334,131 @@ def test_old_json_string_flags_still_read(tmp_path, sweep_ds):
     back = read_dataset(path)
     assert back["outcome"].attrs["flag_values"].dtype == np.int8
     assert _cf_outcomes(back)[0] == "success"
+
+
+DAMAGE_GRID = ([0.3, 0.7], np.round(np.arange(0, 0.5, 0.05), 10), [0.5, 2.0])
+
+
+@pytest.fixture(scope="module")
+def stores(tmp_path_factory) -> dict[str, Path]:
+    """A sweep written chunk by chunk to .zarr and to .nc (with checksums)."""
+    from underact.sweep import sweep_to_file
+
+    folder = tmp_path_factory.mktemp("stores")
+    return {s: sweep_to_file(folder / f"s{s}", *DAMAGE_GRID, mechanics="paper", backend="serial",
+                             progress=False, chunk_size=20).path for s in (".zarr", ".nc")}
+
+
+def _damaged(values: np.ndarray, how: str) -> np.ndarray | None:
+    """``values`` damaged as ``how`` says; None where that damage does not apply to the dtype."""
+    out = values.copy()
+    if how == "nan" and out.dtype.kind == "f" and np.isfinite(out).any():
+        out.flat[np.flatnonzero(np.isfinite(out))[0]] = np.nan
+    elif how == "code" and out.dtype.kind in "iu":
+        out.flat[0] = 99
+    elif how == "invert" and out.dtype.kind == "b":
+        out = ~out
+    else:
+        return None
+    return out
+
+
+def _damage_zarr(path: Path, name: str, how: str) -> bool:
+    array = zarr.open_array(str(path / name), mode="r+", zarr_format=2)
+    if how == "flip":
+        chunk = sorted(f for f in (path / name).iterdir() if not f.name.startswith("."))[-1]
+        data = bytearray(chunk.read_bytes())
+        data[-1] ^= 0xFF
+        chunk.write_bytes(bytes(data))
+        return True
+    damaged = _damaged(array[...], how)
+    if damaged is not None:
+        array[...] = damaged
+    return damaged is not None
+
+
+def _damage_netcdf(path: Path, name: str, how: str) -> bool:
+    import h5py
+
+    with h5py.File(path, "r+") as f:
+        data = f[name]
+        if how == "flip":
+            offset = data.id.get_offset()
+            size = data.id.get_storage_size()
+        else:
+            damaged = _damaged(data[...].astype(bool) if data.attrs.get("dtype") == b"bool"
+                              or data.attrs.get("dtype") == "bool" else data[...], how)
+            if damaged is None:
+                return False
+            data[...] = damaged
+            return True
+    raw = bytearray(path.read_bytes())
+    raw[offset + size - 1] ^= 0xFF
+    path.write_bytes(bytes(raw))
+    return True
+
+
+def _variables(path: Path) -> list[str]:
+    return list(read_dataset(path).data_vars)
+
+
+@pytest.mark.parametrize("suffix", [".zarr", ".nc"])
+@pytest.mark.parametrize("how", ["flip", "nan", "code", "invert"])
+def test_damaged_content_is_refused_naming_the_variable(stores, tmp_path, suffix, how):
+    """Each data variable of a sweep file, damaged in turn: its last byte flipped, a NaN, an
+    unknown outcome code (99), ``success`` inverted. Every one is refused with a
+    ResultFileError naming the file and the variable (its checksum, or the invariants);
+    before, ``underact best`` read them (a flipped ``success`` byte changed its warnings)."""
+    tried = 0
+    for name in _variables(stores[suffix]):
+        path = tmp_path / f"{name}-{how}{suffix}"
+        (shutil.copytree if suffix == ".zarr" else shutil.copy)(stores[suffix], path)
+        if not (_damage_zarr if suffix == ".zarr" else _damage_netcdf)(path, name, how):
+            continue
+        tried += 1
+        with pytest.raises(ResultFileError) as info:
+            read_dataset(path)
+        message = str(info.value)
+        assert message.startswith(f"{path}: ") and repr(name) in message, message
+    assert tried >= 1
+
+
+@pytest.mark.parametrize("how", ["nan", "code", "invert", "incomplete"])
+def test_old_files_without_checksums_still_checked_by_invariants(stores, tmp_path, how):
+    """A file of an earlier version (no checksums) still reads when intact, and is refused
+    when its content breaks a sweep's invariants: a NaN ``max_force`` where the grasp
+    enveloped, an unknown outcome code, ``success`` inverted, ``underact_complete = 0``."""
+    import h5py
+
+    path = tmp_path / "old.nc"
+    shutil.copy(stores[".nc"], path)
+    with h5py.File(path, "r+") as f:
+        for name in f:
+            f[name].attrs.pop("underact_sha256", None)
+    intact = read_dataset(path)
+    target = {"nan": "max_force", "code": "outcome", "invert": "success"}.get(how)
+    with h5py.File(path, "r+") as f:
+        if target is None:
+            f.attrs["underact_complete"] = 0
+        else:
+            values = intact[target].values
+            if how == "nan":  # where the grasp enveloped the object
+                values = values.copy()
+                values[intact["success"].values] = np.nan
+            else:
+                values = _damaged(values, how)
+            f[target][...] = values
+    with pytest.raises(ResultFileError, match=rf"old\.nc: .*{target or 'underact_complete'}"):
+        read_dataset(path)
+
+
+def test_best_refuses_a_damaged_store_in_one_line(stores, tmp_path):
+    """``underact best`` on a store whose ``success`` chunk has a flipped byte: exit 2, one
+    line naming the store and the variable (before: exit 0)."""
+    path = tmp_path / "s.zarr"
+    shutil.copytree(stores[".zarr"], path)
+    _damage_zarr(path, "success", "flip")
+    result = CliRunner().invoke(app, ["best", str(path)])
+    assert result.exit_code == 2
+    line = result.stderr.strip()
+    assert "\n" not in line and str(path) in line and "'success'" in line, line

@@ -16,7 +16,9 @@ files with a :class:`~underact.errors.ResultFileError` naming the file.
 from __future__ import annotations
 
 import errno
+import hashlib
 import json
+import math
 import os
 import resource
 import shutil
@@ -94,6 +96,69 @@ def _cf_flags(ds: xr.Dataset) -> xr.Dataset:
                                dtype=var.dtype if var.dtype.kind in "iu" else None)
             out.variables[name].attrs = {**var.attrs, FLAG_VALUES: codes}
     return out
+
+
+#: Attribute of every data variable of a file: :func:`digest` of its values when written.
+CHECKSUM_ATTR = "underact_sha256"
+#: Elements hashed at a time, so a variable larger than memory is read piece by piece.
+HASH_SLAB = 2**22
+
+
+def digest(values: Any) -> str:
+    """SHA-256 (16 hex digits) of an array's dtype, shape and values in C order.
+
+    ``values`` is anything sliced like a NumPy array (a NumPy, Dask or Zarr array), read in
+    slabs along its first axis: the slabs' bytes in order are the whole array's.
+    """
+    h = hashlib.sha256(f"{np.dtype(values.dtype).str} {tuple(values.shape)}".encode())
+    if len(values.shape) == 0:
+        h.update(np.ascontiguousarray(np.asarray(values[()])).tobytes())
+        return h.hexdigest()[:16]
+    step = max(1, HASH_SLAB // max(1, math.prod(values.shape[1:])))
+    for start in range(0, values.shape[0], step):
+        h.update(np.ascontiguousarray(np.asarray(values[start:start + step])).tobytes())
+    return h.hexdigest()[:16]
+
+
+def _check_content(path: Path, ds: xr.Dataset) -> xr.Dataset:
+    """Refuse damaged content: a data variable that does not match its checksum (files of
+    this version), then the invariants of a sweep (old files too). Drops the checksums.
+
+    The invariants: ``underact_complete`` is 1 where recorded; the outcome codes are among
+    ``flag_values``; ``success`` is ``outcome == success``; ``max_force`` is finite wherever
+    the grasp enveloped the object (outcomes ``success`` and ``force_limit``).
+    """
+    for name, var in ds.data_vars.items():
+        want = var.attrs.pop(CHECKSUM_ATTR, None)
+        if want is not None and digest(var.data) != want:
+            raise ResultFileError(path, f"variable {name!r} does not match the checksum written "
+                                        "with it: the file is damaged")
+    if COMPLETE_ATTR in ds.attrs and ds.attrs[COMPLETE_ATTR] != 1:
+        raise ResultFileError(path, f"{COMPLETE_ATTR} = {ds.attrs[COMPLETE_ATTR]!r}: a partial "
+                                    "sweep store, not a result")
+    if "outcome" in ds and FLAG_VALUES in ds["outcome"].attrs:
+        _check_outcomes(path, ds)
+    return ds
+
+
+def _check_outcomes(path: Path, ds: xr.Dataset) -> None:
+    outcome = ds["outcome"]
+    flags = np.asarray(outcome.attrs[FLAG_VALUES])
+    unknown = np.setdiff1d(np.unique(outcome.values), flags)
+    if unknown.size:
+        raise ResultFileError(path, f"variable 'outcome' holds codes outside its flag_values "
+                                    f"({', '.join(str(c) for c in unknown[:5])}): the file is damaged")
+    code = dict(zip(str(outcome.attrs.get("flag_meanings", "")).split(), flags.tolist(),
+                    strict=False))
+    if "success" not in code:
+        return
+    if "success" in ds and not bool((ds["success"] == (outcome == code["success"])).all()):
+        raise ResultFileError(path, "variable 'success' disagrees with 'outcome' (it must be "
+                                    "outcome == success): the file is damaged")
+    enveloped = outcome.isin([code["success"], code.get("force_limit", code["success"])])
+    if "max_force" in ds and not bool((~enveloped | np.isfinite(ds["max_force"])).all()):
+        raise ResultFileError(path, "variable 'max_force' is not finite where the grasp enveloped "
+                                    "the object: the file is damaged")
 
 
 def _map_attrs(ds: xr.Dataset, func: Any) -> xr.Dataset:
@@ -278,7 +343,8 @@ def write_text(text: str, path: str | Path) -> Path:
 def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     """Write a Dataset to NetCDF4 (``.nc``, h5netcdf engine) or Zarr format 2 (``.zarr``).
 
-    Adds ``underact_version`` if missing; replaces an existing file only once
+    Adds ``underact_version`` if missing and a checksum to every data variable
+    (:data:`CHECKSUM_ATTR`, checked by :func:`read_dataset`); replaces an existing file only once
     the new one is complete (:func:`replacing`). A NetCDF file that would not fit
     (:func:`check_room`) is refused before it is begun.
 
@@ -298,6 +364,8 @@ def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     suffix = _suffix(path)
     out = _map_attrs(_cf_flags(ds), _encode_attrs)
     out.attrs.setdefault("underact_version", __version__)
+    for var in out.data_vars.values():
+        var.attrs[CHECKSUM_ATTR] = digest(var.data)
     if suffix == ".nc":
         check_room(path, _netcdf_size(out))
     with replacing(path) as tmp:
@@ -372,7 +440,9 @@ def read_dataset(path: str | Path) -> xr.Dataset:
     ------
     ResultFileError
         For a missing, empty, truncated or foreign file, a partial sweep store
-        (``underact_complete`` not set), or a Zarr store with chunk files missing.
+        (``underact_complete`` not set), a Zarr store with chunk files missing, or damaged
+        content: a variable that does not match its checksum, or a sweep whose outcome
+        codes, ``success`` or ``max_force`` break their invariants (:func:`_check_content`).
     """
     path = Path(path)
     if path.suffix == PARTIAL:
@@ -384,7 +454,7 @@ def read_dataset(path: str | Path) -> xr.Dataset:
     loaded = _open(path, suffix)
     if "underact_version" not in loaded.attrs:
         raise ResultFileError(path, "not an underact result (no underact_version attribute)")
-    return _cf_flags(_map_attrs(loaded, _decode_attrs))
+    return _check_content(path, _cf_flags(_map_attrs(loaded, _decode_attrs)))
 
 
 #: Variables of a sweep and of a quality Dataset.

@@ -33,6 +33,7 @@ import xarray as xr
 from . import __version__
 from .errors import ResultFileError
 from .io import (
+    CHECKSUM_ATTR,
     COMPLETE_ATTR,
     PARTIAL,
     STORE_ATTR,
@@ -41,6 +42,7 @@ from .io import (
     _map_attrs,
     _plain,
     _remove,
+    digest,
     move_into_place,
     write_dataset,
 )
@@ -292,6 +294,10 @@ def finalize(path: Path, out: Path) -> None:
         raise ResultFileError(path, f"{finished} of {total} chunks done")
     group.attrs[COMPLETE_ATTR] = 1
     _remove(path / MARKERS)
+    if out.suffix == ".zarr":  # a NetCDF file gets its checksums as it is written
+        for name, array in group.arrays():
+            if name not in cast(list[str], array.attrs.get("_ARRAY_DIMENSIONS", [])):  # data
+                array.attrs[CHECKSUM_ATTR] = digest(array)
     zarr.consolidate_metadata(str(path), zarr_format=2)
     if out.suffix == ".zarr":
         move_into_place(path, out)
