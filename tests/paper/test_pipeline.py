@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import gc
+import os
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -239,3 +241,47 @@ def test_a_nested_bulk_gc_freezes_what_was_made_since_and_the_outermost_unfreeze
         assert gc.get_freeze_count() >= outer + len(made)  # left to the outermost
         del made
     assert gc.get_freeze_count() == frozen
+
+
+def _children(pid: int) -> list[int]:
+    """Processes whose parent is ``pid``."""
+    found = []
+    for name in os.listdir("/proc"):
+        try:
+            if name.isdigit() and int(Path(f"/proc/{name}/stat").read_text().rsplit(")", 1)[1]
+                                      .split()[1]) == pid:
+                found.append(int(name))
+        except (OSError, IndexError, ValueError):
+            pass
+    return found
+
+
+def test_a_killed_reproduce_leaves_no_worker(tmp_path):
+    """SIGKILL of ``reproduce --quick`` once its figure workers run: within 5 s no process of
+    its session is left (before, the workers lived on, re-parented, for 81 s and more)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from conftest import session_processes
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[2] / "src")}
+    proc = subprocess.Popen([sys.executable, "-m", "underact", "reproduce", "--quick", "-q",
+                             "--jobs", "2", "--out", str(tmp_path / "r")], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 300
+        while len(_children(proc.pid)) < 2:
+            assert proc.poll() is None and time.monotonic() < deadline, "no workers started"
+            time.sleep(0.02)
+        proc.kill()
+        proc.wait()
+        deadline = time.monotonic() + 5.0
+        while (left := session_processes(proc.pid)) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert left == [], f"processes of the killed reproduce still alive: {left}"
+    finally:
+        for pid in session_processes(proc.pid):
+            os.kill(pid, signal.SIGKILL)
