@@ -20,7 +20,6 @@ import typer
 from ..core.options import SCENARIOS
 from ..design import GraspObject, Hand, HandDesign
 from ..errors import InvalidParameterError
-from ..io import check_output
 from ..objects import Circle
 from ..parameters import dollar_howe_2011 as paper
 from ..validation import check, parse_rest_angles
@@ -81,6 +80,7 @@ def export_mjcf(
         help="k1 [N m/rad], in [1e-6, 1e4], with --link-length (default 0.1).")] = None,
 ) -> None:
     """Write the hand (joint springs, tendons with the pulley ratios, motors) and its fixed object as MJCF."""
+    from ..io import check_output
     from ..mjcf import write_mjcf
 
     if scenario not in SCENARIOS:

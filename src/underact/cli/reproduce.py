@@ -7,7 +7,6 @@ from typing import Annotated
 
 import typer
 
-from ..io import check_output_folder
 from ..paper import DEFAULT_OUT
 from ._app import Jobs, Mechanics, Quiet, app, check_mechanics, cli_errors, jobs_option, stoppable
 
@@ -21,6 +20,7 @@ def reproduce_command(
     mechanics: Mechanics = "paper",
 ) -> None:
     """Reproduce the paper: sweeps, Figures 9-14, a grasp gallery, the claims, report.md/html."""
+    from ..io import check_output_folder
     from ..paper.pipeline import reproduce, show_progress
     from ..paper.report import tally
 
