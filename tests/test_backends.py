@@ -161,18 +161,20 @@ def _files(folder: Path) -> dict[str, tuple[int, int]]:
             for p in folder.rglob("*") if p.is_file()}
 
 
-def test_workers_end_with_a_killed_parent_and_write_nothing_after(tmp_path):
-    """SIGKILL of ``underact sweep`` (process backend, 2 workers) while it writes a .zarr
-    store: within 5 s no process of its session is left, and not one file of the partial
-    store changes after the parent died. Pins the death signal of :func:`process_pool`'s
-    workers: without it they lived on, re-parented, and wrote more chunks."""
+@pytest.mark.parametrize("backend", ["process", pytest.param("dask", marks=needs_dask)])
+def test_workers_end_with_a_killed_parent_and_write_nothing_after(tmp_path, backend):
+    """SIGKILL of ``underact sweep`` (2 local processes, or a local Dask cluster of 2) while
+    it writes a .zarr store: within 5 s no process of the sweep is left, and not one file
+    of the partial store changes after the parent died. Pins the death signal of the
+    workers (:func:`process_pool`, :class:`LocalDask`): without it they lived on,
+    re-parented, and wrote more chunks."""
     from conftest import session_processes
 
     out = tmp_path / "o.zarr"
     markers = tmp_path / "o.zarr.partial" / ".underact-chunks"
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
     proc = subprocess.Popen([sys.executable, "-m", "underact", "sweep", "-o", str(out), *SWEEP_ARGS,
-                             "--backend", "process", "--jobs", "2"], env=env,
+                             "--backend", backend, "--jobs", "2"], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     try:
@@ -180,7 +182,7 @@ def test_workers_end_with_a_killed_parent_and_write_nothing_after(tmp_path):
         while not (markers.is_dir() and any(markers.iterdir())):
             assert proc.poll() is None and time.monotonic() < deadline, "no chunk written"
             time.sleep(0.01)
-        assert len(session_processes(proc.pid)) >= 3  # the parent and its two workers
+        assert len(session_processes(proc.pid)) >= 3  # the parent and two workers (+ scheduler)
         proc.kill()
         proc.wait()
         before = _files(out.with_name("o.zarr.partial"))

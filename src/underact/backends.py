@@ -112,19 +112,23 @@ def _die_with(parent: int) -> None:
     after the parent died; elsewhere a thread checks the parent every :data:`PARENT_POLL`
     seconds. Either way a parent already gone before the check ends it at once.
     """
-    armed = False
-    if sys.platform.startswith("linux"):
-        import ctypes
-
-        try:
-            libc = ctypes.CDLL(None, use_errno=True)
-            armed = libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
-        except (OSError, AttributeError):
-            armed = False
+    armed = _death_signal()
     if os.getppid() != parent:  # it died before the death signal was armed
         os._exit(1)
     if not armed:
         threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+def _death_signal() -> bool:
+    """Have the kernel send this process SIGKILL when its parent exits (Linux); whether it will."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    try:
+        return bool(ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0)
+    except (OSError, AttributeError):
+        return False
 
 
 def _watch_parent(parent: int) -> None:
@@ -259,7 +263,8 @@ class LocalDask:
 
     Each runs in a session of its own, so a terminal's Ctrl-C (sent to the
     whole foreground process group) reaches only underact, which then stops
-    them: :meth:`close` terminates each session and kills what is left.
+    them: :meth:`close` terminates each session and kills what is left. Each
+    also dies with underact, even one killed by SIGKILL (:func:`_death_signal`).
     """
 
     def __init__(self, jobs: int) -> None:
@@ -283,9 +288,11 @@ class LocalDask:
     def _start(self, args: list[str]) -> None:
         env = {**os.environ, OWNER_VARIABLE: str(os.getpid())}
         with deferring_signals():  # an interrupt inside Popen would lose the started process
+            # the death signal survives the exec: killed with underact, even by SIGKILL
             self.procs.append(subprocess.Popen([sys.executable, "-m", *args], env=env,
                                                stdout=subprocess.DEVNULL,
-                                               stderr=subprocess.DEVNULL, start_new_session=True))
+                                               stderr=subprocess.DEVNULL, start_new_session=True,
+                                               preexec_fn=_death_signal))
 
     def _address(self, info: Path) -> str | None:
         if any(p.poll() is not None for p in self.procs):
