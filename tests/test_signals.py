@@ -109,3 +109,66 @@ def test_an_interrupt_lost_in_a_c_callback_is_not_printed_as_a_traceback(stoppin
         assert done.stderr == ""
     else:
         assert "Exception ignored" in done.stderr and "KeyboardInterrupt" in done.stderr
+
+
+#: Seeds of the start-up moments: each a delay in [0, 2) s from the program's start.
+STARTUP_SEEDS = range(20)
+
+
+def test_an_interrupt_during_start_up_is_one_line(faults, tmp_path):
+    """SIGINT at 20 seeded moments in the first 2 s of ``underact sweep`` (four at a time, so
+    start-up is slow as on a loaded machine): while ``underact.cli`` imports, the command
+    loads or the sweep runs, every run ends with the one line and exit 130 (or finishes,
+    exit 0), no traceback, no process left. Only a signal before underact's first line (the
+    interpreter's own start) may end it otherwise, and even then no frame of underact shows.
+    Pins the start-up window: until :func:`underact.cli.main` installed the handlers, the
+    import of :mod:`importlib.metadata` by the package printed a KeyboardInterrupt traceback."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(seed: int):
+        folder = tmp_path / str(seed)
+        folder.mkdir()
+        delay = random.Random(seed).uniform(0.0, 2.0)
+        args = ["sweep", "--radius", "0.5", "--mechanics", "paper", "-q", "--out", "x.nc"]
+        return delay, faults.interrupt(args, delay, folder)
+
+    with ThreadPoolExecutor(4) as pool:
+        runs = list(pool.map(one, STARTUP_SEEDS))
+    for delay, run in runs:
+        print(f"SIGINT {delay:.2f} s after start: exit {run.code}, {run.stderr.strip()[-60:]!r}")
+    for _, run in runs:
+        faults.check(run)
+    assert sum(run.code == 130 for _, run in runs) >= len(runs) // 2  # the moments hit the work
+
+
+@pytest.mark.parametrize("backend", ["process", "serial"])
+def test_repeated_sigterm_is_still_one_line_and_130(tmp_path, backend):
+    """SIGTERM once the sweep has written a chunk, then again every 5 ms until the program
+    ends: exit 130 with the one line, not killed by a later SIGTERM (-15) while the
+    interpreter shuts down (it restores the default action of handled signals then)."""
+    import os
+    import subprocess
+    import sys
+    import time
+
+    from conftest import session_processes
+
+    out = tmp_path / "s.zarr"
+    markers = tmp_path / "s.zarr.partial" / ".underact-chunks"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    proc = subprocess.Popen([sys.executable, "-m", "underact", "sweep", "--out", str(out), *ARGS,
+                             "--backend", backend, "--jobs", "2"], env=env,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not (markers.is_dir() and any(markers.iterdir())):
+        assert proc.poll() is None and time.monotonic() < deadline, "no chunk written"
+        time.sleep(0.01)
+    sent = 0
+    while proc.poll() is None and sent < 2000:
+        proc.send_signal(signal.SIGTERM)
+        sent += 1
+        time.sleep(0.005)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, (proc.returncode, sent, err)
+    assert err.startswith("underact: interrupted") and len(err.splitlines()) == 1, err
+    assert session_processes(proc.pid) == []

@@ -98,10 +98,51 @@ def check_engine(backend: str, jobs: int | None, dask_address: str | None) -> in
     return workers
 
 
-def _worker_signals() -> None:
-    """Workers leave SIGINT to the parent (which terminates them) and die on SIGTERM."""
+#: ``prctl`` option asking the kernel for a signal when the parent exits (linux/prctl.h).
+PR_SET_PDEATHSIG = 1
+#: Seconds between a worker's checks that its parent is alive, where the kernel cannot tell it.
+PARENT_POLL = 0.5
+
+
+def _die_with(parent: int) -> None:
+    """End this process as soon as process ``parent`` is gone, however it ended.
+
+    On Linux the kernel kills it when the parent exits (``PR_SET_PDEATHSIG``), even when
+    the parent was killed with SIGKILL and could run no cleanup, so no chunk is written
+    after the parent died; elsewhere a thread checks the parent every :data:`PARENT_POLL`
+    seconds. Either way a parent already gone before the check ends it at once.
+    """
+    armed = _death_signal()
+    if os.getppid() != parent:  # it died before the death signal was armed
+        os._exit(1)
+    if not armed:
+        threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+def _death_signal() -> bool:
+    """Have the kernel send this process SIGKILL when its parent exits (Linux); whether it will."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    try:
+        return bool(ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0)
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(PARENT_POLL)
+    os._exit(1)
+
+
+def _worker_signals(parent: int) -> None:
+    """Workers leave SIGINT to the parent (which terminates them), die on SIGTERM, and die
+    with the parent (:func:`_die_with`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _die_with(parent)
 
 
 def terminate_pool(pool: ProcessPoolExecutor) -> None:
@@ -119,8 +160,14 @@ def terminate_pool(pool: ProcessPoolExecutor) -> None:
 
 
 def process_pool(workers: int) -> ProcessPoolExecutor:
-    """A local process pool whose workers ignore SIGINT (see :func:`terminate_pool`)."""
-    return ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+    """A local process pool whose workers ignore SIGINT (see :func:`terminate_pool`) and end
+    when this process ends, even killed (:func:`_die_with`).
+
+    The kernel's death signal follows the thread that started a worker: create and use the
+    pool from one thread that lives as long as it (the main thread, here).
+    """
+    return ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals,
+                               initargs=(os.getpid(),))
 
 
 def _bounded(submit: Callable[[Any], Any], tasks: Iterator[Any], limit: int,
@@ -216,7 +263,8 @@ class LocalDask:
 
     Each runs in a session of its own, so a terminal's Ctrl-C (sent to the
     whole foreground process group) reaches only underact, which then stops
-    them: :meth:`close` terminates each session and kills what is left.
+    them: :meth:`close` terminates each session and kills what is left. Each
+    also dies with underact, even one killed by SIGKILL (:func:`_death_signal`).
     """
 
     def __init__(self, jobs: int) -> None:
@@ -240,9 +288,11 @@ class LocalDask:
     def _start(self, args: list[str]) -> None:
         env = {**os.environ, OWNER_VARIABLE: str(os.getpid())}
         with deferring_signals():  # an interrupt inside Popen would lose the started process
+            # the death signal survives the exec: killed with underact, even by SIGKILL
             self.procs.append(subprocess.Popen([sys.executable, "-m", *args], env=env,
                                                stdout=subprocess.DEVNULL,
-                                               stderr=subprocess.DEVNULL, start_new_session=True))
+                                               stderr=subprocess.DEVNULL, start_new_session=True,
+                                               preexec_fn=_death_signal))
 
     def _address(self, info: Path) -> str | None:
         if any(p.poll() is not None for p in self.procs):

@@ -15,8 +15,12 @@ files with a :class:`~underact.errors.ResultFileError` naming the file.
 
 from __future__ import annotations
 
+import errno
+import hashlib
 import json
+import math
 import os
+import resource
 import shutil
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -76,6 +80,87 @@ def _decode_attrs(attrs: Mapping[str, Any]) -> dict[str, Any]:
     return {k: (json.loads(v) if k in names else v) for k, v in attrs.items() if k != JSON_ATTRS}
 
 
+#: The CF attribute of a flag variable listing its codes: a numeric array of the variable's
+#: dtype in every file (older files hold a JSON string, or a list in a sweep's NetCDF).
+FLAG_VALUES = "flag_values"
+
+
+def _cf_flags(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` (a shallow copy) with every ``flag_values`` an array of its variable's dtype
+    (of integers, as they are, on a variable that is not of integers)."""
+    out = ds.copy()
+    for name, var in out.variables.items():
+        values = var.attrs.get(FLAG_VALUES)
+        if values is not None:
+            codes = np.asarray(json.loads(values) if isinstance(values, str) else values,
+                               dtype=var.dtype if var.dtype.kind in "iu" else None)
+            out.variables[name].attrs = {**var.attrs, FLAG_VALUES: codes}
+    return out
+
+
+#: Attribute of every data variable of a file: :func:`digest` of its values when written.
+CHECKSUM_ATTR = "underact_sha256"
+#: Elements hashed at a time, so a variable larger than memory is read piece by piece.
+HASH_SLAB = 2**22
+
+
+def digest(values: Any) -> str:
+    """SHA-256 (16 hex digits) of an array's dtype, shape and values in C order.
+
+    ``values`` is anything sliced like a NumPy array (a NumPy, Dask or Zarr array), read in
+    slabs along its first axis: the slabs' bytes in order are the whole array's.
+    """
+    h = hashlib.sha256(f"{np.dtype(values.dtype).str} {tuple(values.shape)}".encode())
+    if len(values.shape) == 0:
+        h.update(np.ascontiguousarray(np.asarray(values[()])).tobytes())
+        return h.hexdigest()[:16]
+    step = max(1, HASH_SLAB // max(1, math.prod(values.shape[1:])))
+    for start in range(0, values.shape[0], step):
+        h.update(np.ascontiguousarray(np.asarray(values[start:start + step])).tobytes())
+    return h.hexdigest()[:16]
+
+
+def _check_content(path: Path, ds: xr.Dataset) -> xr.Dataset:
+    """Refuse damaged content: a data variable that does not match its checksum (files of
+    this version), then the invariants of a sweep (old files too). Drops the checksums.
+
+    The invariants: ``underact_complete`` is 1 where recorded; the outcome codes are among
+    ``flag_values``; ``success`` is ``outcome == success``; ``max_force`` is finite wherever
+    the grasp enveloped the object (outcomes ``success`` and ``force_limit``).
+    """
+    for name, var in ds.data_vars.items():
+        want = var.attrs.pop(CHECKSUM_ATTR, None)
+        if want is not None and digest(var.data) != want:
+            raise ResultFileError(path, f"variable {name!r} does not match the checksum written "
+                                        "with it: the file is damaged")
+    if COMPLETE_ATTR in ds.attrs and ds.attrs[COMPLETE_ATTR] != 1:
+        raise ResultFileError(path, f"{COMPLETE_ATTR} = {ds.attrs[COMPLETE_ATTR]!r}: a partial "
+                                    "sweep store, not a result")
+    if "outcome" in ds and FLAG_VALUES in ds["outcome"].attrs:
+        _check_outcomes(path, ds)
+    return ds
+
+
+def _check_outcomes(path: Path, ds: xr.Dataset) -> None:
+    outcome = ds["outcome"]
+    flags = np.asarray(outcome.attrs[FLAG_VALUES])
+    unknown = np.setdiff1d(np.unique(outcome.values), flags)
+    if unknown.size:
+        raise ResultFileError(path, f"variable 'outcome' holds codes outside its flag_values "
+                                    f"({', '.join(str(c) for c in unknown[:5])}): the file is damaged")
+    code = dict(zip(str(outcome.attrs.get("flag_meanings", "")).split(), flags.tolist(),
+                    strict=False))
+    if "success" not in code:
+        return
+    if "success" in ds and not bool((ds["success"] == (outcome == code["success"])).all()):
+        raise ResultFileError(path, "variable 'success' disagrees with 'outcome' (it must be "
+                                    "outcome == success): the file is damaged")
+    enveloped = outcome.isin([code["success"], code.get("force_limit", code["success"])])
+    if "max_force" in ds and not bool((~enveloped | np.isfinite(ds["max_force"])).all()):
+        raise ResultFileError(path, "variable 'max_force' is not finite where the grasp enveloped "
+                                    "the object: the file is damaged")
+
+
 def _map_attrs(ds: xr.Dataset, func: Any) -> xr.Dataset:
     out = ds.copy()
     out.attrs = func(ds.attrs)
@@ -112,18 +197,44 @@ def check_output(path: str | Path, name: str = "out",
     ------
     InvalidParameterError
         For an unknown suffix, a missing or read-only folder, or a path that is a folder
-        where a file is wanted.
+        where a file is wanted (``.``, ``/``, ``..``, an existing folder).
     """
     path = Path(path)
     if suffixes and path.suffix not in suffixes:
         raise InvalidParameterError(name, str(path), f"a file name ending in {' or '.join(suffixes)}")
-    folder = path.parent
+    if path.name in ("", "..") or (path.suffix != ".zarr" and path.is_dir()):
+        raise InvalidParameterError(name, str(path), "a file name, not a folder")
+    _check_folder(path.parent, path, name)
+    return path
+
+
+def _check_folder(folder: Path, path: Path, name: str) -> None:
     if not folder.is_dir():
         raise InvalidParameterError(name, str(path), f"in an existing folder ({folder} does not exist)")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise InvalidParameterError(name, str(path), f"in a writable folder ({folder} is not)")
-    if path.suffix != ".zarr" and path.is_dir():
-        raise InvalidParameterError(name, str(path), "a file name, not an existing folder")
+
+
+def check_output_folder(path: str | Path, name: str = "out") -> Path:
+    """Check, before any work, that files can be written into folder ``path``: an existing
+    writable folder, or a new name in one.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a file, the root folder, a missing parent folder, or a folder that is not
+        writable.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InvalidParameterError(name, str(path), "a folder, not a file")
+    if path.resolve() == Path(path.anchor or "/").resolve() and path.is_absolute():
+        # dozens of figures, caches and reports spread over the top of the file system
+        raise InvalidParameterError(name, str(path), "a folder of its own, not the root folder")
+    if path.is_dir():
+        _check_folder(path, path, name)
+    else:
+        _check_folder(path.parent, path, name)
     return path
 
 
@@ -151,12 +262,56 @@ def move_into_place(tmp: Path, path: Path) -> None:
         os.replace(tmp, path)
 
 
+#: errno of a write that found no room: a full disk, a file-size limit (``ulimit -f``), a quota.
+NO_ROOM = frozenset({errno.ENOSPC, errno.EFBIG, errno.EDQUOT})
+
+
+def unwritable(path: Path, exc: OSError, kept: str = "an earlier file there is left as it was"
+               ) -> ResultFileError:
+    """The error of a failed write of ``path`` (the user's name, never the temporary one)."""
+    reason = exc.strerror or type(exc).__name__
+    if exc.errno in NO_ROOM:
+        reason += " (a full disk or a file-size limit)"
+    return ResultFileError(path, f"cannot be written: {reason}; {kept}")
+
+
+def check_room(path: Path, size: int) -> None:
+    """Refuse, before writing, a file of about ``size`` bytes that the file-size limit
+    (``ulimit -f``) or the free space of its disk cannot hold.
+
+    HDF5 (NetCDF) does not survive a write that fails for want of room: it prints an error
+    stack per block and can crash the process, so a NetCDF file is checked first.
+
+    Raises
+    ------
+    ResultFileError
+        Naming ``path``, the size needed and the room there is.
+    """
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+    free = shutil.disk_usage(path.parent).free
+    for room, what in ((limit, "the file-size limit (ulimit -f)"), (free, "the free space")):
+        if room != resource.RLIM_INFINITY and size > room:
+            raise ResultFileError(path, f"cannot be written: it needs about {size / 1e6:.3g} MB, "
+                                        f"more than {what} of {room / 1e6:.3g} MB; an earlier "
+                                        "file there is left as it was")
+
+
+def _netcdf_size(ds: xr.Dataset) -> int:
+    """An upper bound of the size of ``ds`` as an uncompressed NetCDF4 file [byte]: the data,
+    twice the attribute text, and HDF5's headers (measured: 15 kB for a sweep's 8 variables)."""
+    owners: list[Mapping[str, Any]] = [ds.attrs, *(v.attrs for v in ds.variables.values())]
+    text = sum(len(str(value)) for attrs in owners for value in attrs.values())
+    return int(ds.nbytes) + 2 * text + 65536 + 8192 * len(ds.variables)
+
+
 @contextmanager
 def replacing(path: str | Path) -> Iterator[Path]:
     """Write a file or folder under a temporary name; move it to ``path`` when complete.
 
     An exception (or an interrupt) inside the block removes the temporary and
-    leaves whatever was at ``path`` untouched.
+    leaves whatever was at ``path`` untouched; an :class:`OSError` (no room, no
+    permission, a busy name) becomes a :class:`~underact.errors.ResultFileError`
+    naming ``path``.
 
     Examples
     --------
@@ -169,6 +324,9 @@ def replacing(path: str | Path) -> Iterator[Path]:
     try:
         yield tmp
         move_into_place(tmp, path)
+    except OSError as exc:
+        _remove(tmp)
+        raise unwritable(path, exc) from None
     except BaseException:
         _remove(tmp)
         raise
@@ -185,8 +343,10 @@ def write_text(text: str, path: str | Path) -> Path:
 def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     """Write a Dataset to NetCDF4 (``.nc``, h5netcdf engine) or Zarr format 2 (``.zarr``).
 
-    Adds ``underact_version`` if missing; replaces an existing file only once
-    the new one is complete (:func:`replacing`).
+    Adds ``underact_version`` if missing and a checksum to every data variable
+    (:data:`CHECKSUM_ATTR`, checked by :func:`read_dataset`); replaces an existing file only once
+    the new one is complete (:func:`replacing`). A NetCDF file that would not fit
+    (:func:`check_room`) is refused before it is begun.
 
     Parameters
     ----------
@@ -202,8 +362,12 @@ def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     """
     path = Path(path)
     suffix = _suffix(path)
-    out = _map_attrs(ds, _encode_attrs)
+    out = _map_attrs(_cf_flags(ds), _encode_attrs)
     out.attrs.setdefault("underact_version", __version__)
+    for var in out.data_vars.values():
+        var.attrs[CHECKSUM_ATTR] = digest(var.data)
+    if suffix == ".nc":
+        check_room(path, _netcdf_size(out))
     with replacing(path) as tmp:
         if suffix == ".nc":
             out.to_netcdf(tmp, engine="h5netcdf")
@@ -276,7 +440,9 @@ def read_dataset(path: str | Path) -> xr.Dataset:
     ------
     ResultFileError
         For a missing, empty, truncated or foreign file, a partial sweep store
-        (``underact_complete`` not set), or a Zarr store with chunk files missing.
+        (``underact_complete`` not set), a Zarr store with chunk files missing, or damaged
+        content: a variable that does not match its checksum, or a sweep whose outcome
+        codes, ``success`` or ``max_force`` break their invariants (:func:`_check_content`).
     """
     path = Path(path)
     if path.suffix == PARTIAL:
@@ -288,7 +454,7 @@ def read_dataset(path: str | Path) -> xr.Dataset:
     loaded = _open(path, suffix)
     if "underact_version" not in loaded.attrs:
         raise ResultFileError(path, "not an underact result (no underact_version attribute)")
-    return _map_attrs(loaded, _decode_attrs)
+    return _check_content(path, _cf_flags(_map_attrs(loaded, _decode_attrs)))
 
 
 #: Variables of a sweep and of a quality Dataset.

@@ -12,15 +12,18 @@ metadata consolidated, ``underact_complete = True`` (:func:`finalize`).
 A sweep to ``s.zarr`` is written to ``s.zarr.partial`` and moved into place
 when complete, so an earlier result at ``s.zarr`` is replaced only by a
 complete one; a sweep to ``x.nc`` is consolidated from ``x.nc.partial`` into
-NetCDF under a temporary name, then moved into place.
+NetCDF under a temporary name, then moved into place. While a process writes a
+sweep to ``out`` it holds ``out.lock`` (:func:`locked`), and a second writer is refused.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import json
 import os
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any, cast
 
@@ -30,6 +33,7 @@ import xarray as xr
 from . import __version__
 from .errors import ResultFileError
 from .io import (
+    CHECKSUM_ATTR,
     COMPLETE_ATTR,
     PARTIAL,
     STORE_ATTR,
@@ -38,6 +42,7 @@ from .io import (
     _map_attrs,
     _plain,
     _remove,
+    digest,
     move_into_place,
     write_dataset,
 )
@@ -46,6 +51,62 @@ from .io import (
 MARKERS = ".underact-chunks"
 #: Attribute holding the request (JSON) a store was made for.
 REQUEST_ATTR = "underact_request"
+
+
+#: Suffix of the lock file beside a sweep's destination while a process writes it.
+LOCK = ".lock"
+
+
+def lock_path(out: Path) -> Path:
+    """The lock file of a sweep to ``out``: ``out`` + :data:`LOCK`, holding the writer's PID."""
+    return out.with_name(out.name + LOCK)
+
+
+def _holder(fd: int) -> str:
+    os.lseek(fd, 0, os.SEEK_SET)
+    text = os.read(fd, 32).decode(errors="replace").strip()
+    return text if text.isdigit() else "unknown"
+
+
+@contextlib.contextmanager
+def locked(out: Path) -> Iterator[Path]:
+    """Hold the lock of the sweep to ``out`` while the block runs; refuse it if held.
+
+    The lock is an advisory ``flock`` on :func:`lock_path`, which holds the PID of its
+    holder. The kernel releases it when the holder ends however it ends, so a lock file
+    left by a killed process (a stale lock of a dead PID) is taken over; the file is
+    removed when the block ends.
+
+    Raises
+    ------
+    ResultFileError
+        At once, naming ``out`` and the holder's PID, while another process holds it.
+    """
+    path = lock_path(out)
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _holder(fd)
+            os.close(fd)
+            raise ResultFileError(out, f"is being written by another underact process "
+                                       f"(PID {holder}, lock {path.name}); wait for it or "
+                                       "stop it") from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)  # its holder removed that file as we opened it: lock the new one
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        yield path
+    finally:
+        path.unlink(missing_ok=True)
+        os.close(fd)
 
 
 def partial_path(out: Path) -> Path:
@@ -203,6 +264,13 @@ def _made_for(path: Path, request: Mapping[str, Any], rerun: str) -> bool:
     old = stored_request(path)
     if old is None:
         return False
+    # The version is in the request and, as the label the finished file keeps, in the
+    # attributes: either differing from this version's refuses the file.
+    versions = {str(old.get("underact_version")), str(_attributes(path).get("underact_version"))}
+    if versions != {__version__}:
+        other = ", ".join(sorted(versions - {__version__}))
+        raise ResultFileError(path, f"was written by underact {other}, this is {__version__}; "
+                                    f"rerun without --resume to {rerun}")
     changed = differences(old, dict(request))
     if changed:
         raise ResultFileError(path, f"was made for another request (differs in {', '.join(changed)}); "
@@ -226,6 +294,10 @@ def finalize(path: Path, out: Path) -> None:
         raise ResultFileError(path, f"{finished} of {total} chunks done")
     group.attrs[COMPLETE_ATTR] = 1
     _remove(path / MARKERS)
+    if out.suffix == ".zarr":  # a NetCDF file gets its checksums as it is written
+        for name, array in group.arrays():
+            if name not in cast(list[str], array.attrs.get("_ARRAY_DIMENSIONS", [])):  # data
+                array.attrs[CHECKSUM_ATTR] = digest(array)
     zarr.consolidate_metadata(str(path), zarr_format=2)
     if out.suffix == ".zarr":
         move_into_place(path, out)

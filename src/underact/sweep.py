@@ -50,7 +50,7 @@ from .core.options import (
 from .core.outcomes import FORCE_DEFINED, Outcome, flag_attributes, is_enveloped
 from .core.quality import largest_contiguous_range, run_length
 from .errors import Interrupted, InvalidParameterError
-from .io import check_output
+from .io import check_output, unwritable
 from .parameters import dollar_howe_2011 as dh
 from .progress import LogLines, progress_bar
 from .validation import BACKENDS, MAX_STORE_GRASPS, PARAMETERS, check_sweep, parse_grid
@@ -771,7 +771,8 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
     InvalidParameterError
         For a bad parameter or output path, before any work.
     ResultFileError
-        When resuming a store made for another request.
+        When resuming a store made for another request, or at once while another process
+        writes a sweep to ``out`` (:func:`underact.store.locked`).
     Interrupted
         On SIGINT (KeyboardInterrupt): the message says how many chunks are done.
     """
@@ -789,13 +790,17 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
     check_reachable(backend, dask_address)
     path, todo = store.partial_path(out), list(range(p.n_chunks))
     try:
-        path, finished, _ = _open_store(out, p, red, resume)
-        todo = [i for i in range(p.n_chunks) if i not in finished]
-        _run_chunks(path, p, red, todo, backend, jobs, dask_address, progress)
-        if todo or path.exists():
-            if red is None and "x_c" in p.axes and not p.x_c_whole:
-                _ranges_pass(path, p)
-            store.finalize(path, out)
+        with store.locked(out):
+            path, finished, _ = _open_store(out, p, red, resume)
+            todo = [i for i in range(p.n_chunks) if i not in finished]
+            _run_chunks(path, p, red, todo, backend, jobs, dask_address, progress)
+            if todo or path.exists():
+                if red is None and "x_c" in p.axes and not p.x_c_whole:
+                    _ranges_pass(path, p)
+                store.finalize(path, out)
+    except OSError as exc:  # a chunk that could not be written (no room, no permission)
+        raise unwritable(out, exc, f"the chunks done are kept in {path.name}: rerun with "
+                                   "--resume once it can be written") from None
     except Exception:
         if not STOP.is_set():
             raise

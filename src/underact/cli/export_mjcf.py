@@ -80,6 +80,7 @@ def export_mjcf(
         help="k1 [N m/rad], in [1e-6, 1e4], with --link-length (default 0.1).")] = None,
 ) -> None:
     """Write the hand (joint springs, tendons with the pulley ratios, motors) and its fixed object as MJCF."""
+    from ..io import check_output
     from ..mjcf import write_mjcf
 
     if scenario not in SCENARIOS:
@@ -90,6 +91,10 @@ def export_mjcf(
                                            *second.values()))
                or len(rest_angles.split(",")) != 2)
     flags = dict(FLAGS) if obj is not None else {k: v for k, v in FLAGS.items() if v != "--object"}
+    try:  # the positional argument, named as the help shows it
+        check_output(out, "OUT", (".xml",))
+    except InvalidParameterError as exc:
+        fail(str(exc))
     with cli_errors(flags if general else None):
         if radius is not None and obj is not None:
             raise InvalidParameterError("--object", obj, "left out with --radius (give a circle as circle:R)")

@@ -87,11 +87,15 @@ def contact_line(mechanics: str, contact_law: str, demand: float | None, frictio
 
 def check_outputs(out: Path | None, plot: Path | None, animate: Path | None, frames: int) -> None:
     """Refuse ``--out``/``--plot``/``--animate`` files that cannot be written, before any work."""
-    for name, path in (("out", out), ("plot", plot), ("animate", animate)):
-        if path is not None and not path.parent.is_dir():
-            raise InvalidParameterError(name, str(path), "a file in an existing folder")
     if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
         raise InvalidParameterError("plot", str(plot), "a file name ending in .png or .svg")
+    if out is None and plot is None and animate is None:
+        return
+    from ..io import check_output  # xarray's import, paid only by a grasp that writes a file
+
+    for name, path in (("out", out), ("plot", plot), ("animate", animate)):
+        if path is not None:
+            check_output(path, name, ())
     if animate is not None:
         from ..figures.animation import check_animation_file
 

@@ -20,12 +20,12 @@ def reproduce_command(
     mechanics: Mechanics = "paper",
 ) -> None:
     """Reproduce the paper: sweeps, Figures 9-14, a grasp gallery, the claims, report.md/html."""
+    from ..io import check_output_folder
     from ..paper.pipeline import reproduce, show_progress
     from ..paper.report import tally
 
     with cli_errors():
-        if out.exists() and not out.is_dir():
-            raise NotADirectoryError(f"--out = {str(out)!r} is invalid: must be a folder")
+        check_output_folder(out, "--out")
         with stoppable(f"interrupted; the sweeps finished so far are cached in {out}: "
                        "rerun to reuse them"):
             result = reproduce(out, quick=quick, jobs=jobs_option(jobs),
