@@ -119,7 +119,7 @@ def robust(ds: xr.Dataset) -> xr.Dataset:
         skin["outcome"].attrs)
     out = skin.assign(outcome=outcome, success=(outcome == Outcome.SUCCESS).assign_attrs(
         long_name="grasp succeeded under both contact laws (friction-robust)", units="1"),
-        max_force=np.fmax(skin["max_force"], creep["max_force"]).where(
+        max_force=xr.apply_ufunc(np.fmax, skin["max_force"], creep["max_force"]).where(
             xr.apply_ufunc(lambda c: np.isin(c, FORCE_DEFINED), outcome)).assign_attrs(
             skin["max_force"].attrs))
     if "x_c" in out.dims:

@@ -125,6 +125,21 @@ class Grasps(NamedTuple):
     #: largest ``|F_T|/F_N`` up to the end [-], the engine's; NaN under the chain or without force
     friction_demand: NDArray[np.float32]
 
+    @classmethod
+    def empty(cls, shape: int | tuple[int, ...]) -> Grasps:
+        """Uninitialised arrays of ``shape``, to be filled with :meth:`put`."""
+        return cls(np.empty(shape, dtype=np.int8), np.empty(shape), np.empty(shape, dtype=np.float32))
+
+    def put(self, where: Any, part: Grasps) -> None:
+        """Write ``part`` into the region ``where`` of these arrays."""
+        self.outcome[where] = part.outcome
+        self.max_force[where] = part.max_force
+        self.friction_demand[where] = part.friction_demand
+
+    def reshape(self, shape: tuple[int, ...]) -> Grasps:
+        return Grasps(self.outcome.reshape(shape), self.max_force.reshape(shape),
+                      self.friction_demand.reshape(shape))
+
 
 def grasps(choices: Mapping[str, str], values: Mapping[str, ArrayLike]) -> Grasps:
     """Outcome, force and friction demand of a batch of grasps: the one call of the model kernel.
@@ -191,17 +206,16 @@ def compute_chunk(chunk: Chunk) -> Grasps:
                   for i, (name, v) in enumerate(chunk.values.items())}
         with deferring_signals():
             res = grasps(chunk.choices, {**chunk.fixed, **values})
-        return Grasps(*(a.reshape(shape) for a in res))
-    out = Grasps(np.empty(n, dtype=np.int8), np.empty(n), np.empty(n, dtype=np.float32))
+        return res.reshape(shape)
+    out = Grasps.empty(n)
     for start in range(0, n, KERNEL_BATCH):
         stop = min(n, start + KERNEL_BATCH)
         index = np.unravel_index(np.arange(start, stop), axis_shape) if axis_shape else ()
         values = {name: v[i] for (name, v), i in zip(chunk.values.items(), index, strict=True)}
         with deferring_signals():
             res = grasps(chunk.choices, {**chunk.fixed, **values})
-        for whole, part in zip(out, res, strict=True):
-            whole[start:stop] = part
-    return Grasps(*(a.reshape(shape) for a in out))
+        out.put(slice(start, stop), res)
+    return out.reshape(shape)
 
 
 def _block(sizes: Mapping[str, int], n_labels: int, target: int,
@@ -499,15 +513,12 @@ def sweep(
         engine, workers = "serial", 1
     if engine == "process":
         _load_kernel(p)
-    out = Grasps(np.empty(p.sizes, dtype=np.int8), np.empty(p.sizes),
-                 np.empty(p.sizes, dtype=np.float32))
+    out = Grasps.empty(p.sizes)
     with _bar(p.n_grasps, progress) as bar, \
             closing(run_tasks(_memory_task, p.chunks(), backend=engine, jobs=workers,
                               address=dask_address)) as results:
         for index, res in results:
-            region = p.region(index)
-            for whole, part in zip(out, res, strict=True):
-                whole[region] = part
+            out.put(p.region(index), res)
             bar.update(res.outcome.size)
     return _dataset(p.labels, p.axes, out, "x_c" in p.axes, p.attributes())
 
