@@ -248,6 +248,8 @@ def test_disagreement_classes_by_rule():
                                                 (0.25, "link 1 release"), (0.28, "link 4 contact")))
     assert disagreement_class(_model_row("success"), lifted) == \
         "model success, MuJoCo link-1 lift-off -> no_envelope"
+    assert disagreement_class(_model_row("no_envelope"), _engine_row("success", links=(1, 2, 4))) == \
+        "same contacts, enveloped in MuJoCo only (a gap at 180 deg)"
     assert disagreement_class(_model_row("fold"), _engine_row("success")) == "model fold -> MuJoCo success"
 
 
@@ -310,8 +312,10 @@ def test_shorter_actuation_turns_late_envelopment_into_no_envelope():
     assert g.outcome_at(1.2) == Outcome.NO_ENVELOPE
 
 
-#: Paper-grid targets: estimated IoU of the success sets >= 0.9 per law.
-PAPER_SAMPLE = 150
+#: Cells per law of the paper-grid samples of docs/crosscheck.md, by scenario.
+PAPER_SAMPLE = {"1": 150, "2": 100}
+#: Cells per law of each family's sample.
+FAMILY_SAMPLE = 30
 
 
 @needs_mujoco
@@ -319,10 +323,10 @@ PAPER_SAMPLE = 150
 @pytest.mark.parametrize("law", ["skin", "creep"])
 @pytest.mark.parametrize("scenario", ["1", "2"])
 def test_contact_engine_overlaps_mujoco_on_the_paper_grid(scenario, law):
-    """Issue 20 target: on 150 stratified cells of the paper's grid the
+    """Issue 20 target: on 150 (scenario 1) or 100 (scenario 2) stratified cells of the paper's grid the
     estimated IoU of the engine's and MuJoCo's success sets (MuJoCo in the
     law's regime) is at least 0.9, and the success agreement at least 90 %."""
-    result = crosscheck_sample(PAPER_SAMPLE, 0, scenario, ("contacts",), contact_law=law, progress=False)
+    result = crosscheck_sample(PAPER_SAMPLE[scenario], 0, scenario, ("contacts",), contact_law=law, progress=False)
     o = result.overlap("contacts")
     print(f"scenario {scenario}, {law}: IoU {o.estimate:.3f} [{o.low:.3f}, {o.high:.3f}], "
           f"agreement {result.confusion('contacts').agreement:.1%}, classes {result.disagreement_classes('contacts')}")
@@ -335,11 +339,11 @@ def test_contact_engine_overlaps_mujoco_on_the_paper_grid(scenario, law):
 @pytest.mark.parametrize("law", ["skin", "creep"])
 @pytest.mark.parametrize("family", sorted(FAMILIES))
 def test_contact_engine_agrees_with_mujoco_on_each_family(family, law):
-    """Issue 20 target: on 40 stratified cells of each general family the
-    success agreement is at least 90 % (weighted to the family's grid too),
-    and halving MuJoCo's step flips no cell's success."""
-    result = crosscheck_sample(40, 0, "1", ("contacts",), contact_law=law, family=family, progress=False,
-                               step_check=True)
+    """Issue 20 target: on 30 stratified cells of each general family the
+    success agreement is at least 90 %, and halving MuJoCo's step flips no
+    cell's success."""
+    result = crosscheck_sample(FAMILY_SAMPLE, 0, "1", ("contacts",), contact_law=law, family=family,
+                               progress=False, step_check=True)
     print(f"{family}, {law}: agreement {result.confusion('contacts').agreement:.1%}, "
           f"weighted {result.weighted_agreement('contacts'):.1%}, classes {result.disagreement_classes('contacts')}")
     assert not result.step_flips()

@@ -510,10 +510,16 @@ def mujoco_regime(contact_law: str, settings: MujocoSettings | None = None) -> M
       removes the creep: a contact that sticks holds its tangential force, as
       the skin does inside its cone.
 
-    Every other setting is ``settings``' (default :class:`MujocoSettings`).
+    Every other setting is ``settings``' (default :class:`MujocoSettings`);
+    ``settings.frictionless`` (``creep`` only) takes the creep's quasi-static
+    limit in MuJoCo, contacts without friction, where the ramp is too fast
+    for MuJoCo's creep to finish.
     """
     law = check_option("contact_law", contact_law)
-    return replace(settings or MujocoSettings(), noslip_iterations=NOSLIP_ITERATIONS if law == "skin" else 0)
+    base = settings or MujocoSettings()
+    if base.frictionless and law != "creep":
+        raise InvalidParameterError("frictionless", True, "False unless contact_law is creep")
+    return replace(base, noslip_iterations=NOSLIP_ITERATIONS if law == "skin" else 0)
 
 
 @dataclass(frozen=True)
@@ -982,9 +988,13 @@ def disagreement_class(model: dict[str, Any], engine: dict[str, Any]) -> str:
        ``model envelops after MuJoCo's end of actuation``;
     3. a fingertip on one side only: ``tip contact in MuJoCo: model X`` or
        ``tip contact in the model: MuJoCo Y``;
-    4. the model succeeds, MuJoCo ends not enveloped after a link the model
+    4. the same links loaded at the end, one side enveloped, the other not:
+       ``same contacts, enveloped in MuJoCo only (a gap at 180 deg)`` (or in
+       the model only): the largest gap between the contact normals is at
+       the 180 deg of the envelopment rule;
+    5. the model succeeds, MuJoCo ends not enveloped after a link the model
        keeps lifted off: ``model success, MuJoCo link-k lift-off -> no_envelope``;
-    5. otherwise ``model X -> MuJoCo Y`` (the outcomes).
+    6. otherwise ``model X -> MuJoCo Y`` (the outcomes).
     """
     m, e = model["outcome"], engine["outcome"]
     wrapped = ("success", "force_limit")
@@ -998,6 +1008,10 @@ def disagreement_class(model: dict[str, Any], engine: dict[str, Any]) -> str:
     end = model.get("end_progress")
     if m in wrapped and e == "no_envelope" and end is not None and end > mujoco_end * (1 + 1e-9):
         return "model envelops after MuJoCo's end of actuation"
+    same = sorted(model.get("links", [])) == sorted(engine["links"])
+    if same and {m, e} & set(wrapped) and {m, e} & {"no_envelope"}:
+        side = "MuJoCo" if e in wrapped else "the model"
+        return f"same contacts, enveloped in {side} only (a gap at 180 deg)"
     if (m == "tip_contact") != (e == "tip_contact"):
         return f"tip contact in MuJoCo: model {m}" if e == "tip_contact" else f"tip contact in the model: MuJoCo {e}"
     if m == "success" and e == "no_envelope":

@@ -97,6 +97,10 @@ class MujocoSettings:
         of sticking contacts, but along a proximal link, where a tangential
         force has no moment about the joint, it lets the force drift (by 20 %
         of the normal force at r/l = 0.1), so it is off.
+    frictionless : contacts without friction (``condim`` 1) instead of the
+        elliptic cone of the design's mu: the quasi-static limit of MuJoCo's
+        creeping friction, for the cross-check of the engine's ``creep`` law
+        (docs/crosscheck.md). Off in the exported file.
     mesh_points : points of the outline of an ellipse or a polygon in its
         mesh to start from (a circle is an exact cylinder), doubled until the
         outline is within ``mesh_tolerance`` (:func:`object_outline`).
@@ -111,6 +115,7 @@ class MujocoSettings:
     contact_time: float = 0.002
     distal_pulley_radius: float = 0.1
     noslip_iterations: int = 0
+    frictionless: bool = False
     mesh_points: int = 256
     mesh_tolerance: float = 5e-5
 
@@ -431,7 +436,7 @@ def hand_mjcf(hand: HandLike, obj: ObjectLike | None = None, scenario: str = "1"
   <compiler angle="radian"/>
   <option timestep="{s.timestep}" gravity="0 0 0" cone="elliptic" noslip_iterations="{s.noslip_iterations}"/>
   <default>
-    <geom contype="1" conaffinity="0" condim="3" friction="{mu} {0.005 * length} {0.0001 * length}"
+    <geom contype="1" conaffinity="0" condim="{1 if s.frictionless else 3}" friction="{mu} {0.005 * length} {0.0001 * length}"
           solref="{s.contact_time} 1" solimp="0.99 0.999 {0.0005 * length}"/>
   </default>{asset}
   <worldbody>{obj_geom}{palm}{_finger(model, 0, hw, s)}{_finger(model, 1, hw, s)}

@@ -54,6 +54,7 @@ def _print_sample(result: CrosscheckResult) -> None:
     what = ("the paper's grid" if result.family not in FAMILIES
             else f"family {result.family} ({FAMILIES[result.family].description})")
     regime = ("no-slip pass on (rigid stick)" if result.settings.noslip_iterations
+              else "frictionless contacts (the creep's limit)" if result.settings.frictionless
               else "no-slip pass off (creeping friction)")
     typer.echo(f"\n=== contact law {result.contact_law}: MuJoCo {regime}, step {result.settings.timestep:g} s ===")
     typer.echo(f"scenario {result.scenario}: {n} cells of {what}, stratified by the contact engine's outcome, "
@@ -119,6 +120,9 @@ def crosscheck(
     end_factor: Annotated[float | None, typer.Option(
         "--end-factor", metavar="NUMBER", help="End of MuJoCo's actuation, times the reference progress (the "
         "chain's distal-contact progress, default 3; a family's: the engine's end, default 1).")] = None,
+    mujoco_frictionless: Annotated[bool, typer.Option(
+        "--mujoco-frictionless", help="With --contact-law creep: MuJoCo's contacts without friction (the "
+        "creep's quasi-static limit) instead of its creeping friction.")] = False,
     step_check: Annotated[bool, typer.Option(
         "--step-check", help="Run every cell of --sample again at half the time step; count the flips.")] = False,
     jobs: Annotated[int, typer.Option("--jobs", "-j", metavar="N", help="Processes for the MuJoCo runs.")] = 2,
@@ -164,6 +168,10 @@ def crosscheck(
         if judged == ("paper",) and "creep" in laws and sample is not None:
             raise InvalidParameterError("--mechanics", mechanics, "contacts with --contact-law creep "
                                         "(the paper's chain has the skin law only)")
+        if mujoco_frictionless and (laws != ("creep",) or sample is None):
+            raise InvalidParameterError("--mujoco-frictionless", True, "given only with --sample and "
+                                        "--contact-law creep")
+        settings = cc.MujocoSettings(frictionless=True) if mujoco_frictionless else None
         ramp = None if end_factor is None else cc.RampSettings(end_factor=end_factor)
         progress = False if quiet else None
         if sample is None and side_contact_survey is None:
@@ -178,7 +186,8 @@ def crosscheck(
             for law in laws:
                 chosen = tuple(m for m in judged if law == "skin" or m != "paper")
                 results[law] = cc.crosscheck_sample(sample, seed, scenario, chosen, contact_law=law, family=family,
-                                                    ramp=ramp, jobs=jobs, progress=progress, step_check=step_check)
+                                                    ramp=ramp, settings=settings, jobs=jobs, progress=progress,
+                                                    step_check=step_check)
     if results:
         for result in results.values():
             _print_sample(result)
