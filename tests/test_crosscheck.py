@@ -37,7 +37,7 @@ from underact.crosscheck import (
     weighted_iou,
 )
 from underact.design import GraspObject, HandDesign
-from underact.mjcf import MujocoSettings, as_hand, object_centre
+from underact.mjcf import MujocoSettings, as_hand, hand_mjcf, object_centre
 
 needs_mujoco = pytest.mark.skipif(importlib.util.find_spec("mujoco") is None, reason="MuJoCo not installed")
 
@@ -260,6 +260,12 @@ def test_mujoco_regime_pairs_each_law():
     assert mujoco_regime("creep", base) == base
     with pytest.raises(ValueError, match="contact_law"):
         mujoco_regime("glue")
+    # the creep's frictionless limit: creep only, written as condim 1
+    assert mujoco_regime("creep", MujocoSettings(frictionless=True)).frictionless
+    with pytest.raises(ValueError, match="frictionless"):
+        mujoco_regime("skin", MujocoSettings(frictionless=True))
+    text = hand_mjcf(HandDesign(), GraspObject(0.5, 0.1), settings=MujocoSettings(frictionless=True))
+    assert 'condim="1"' in text and 'condim="3"' in hand_mjcf(HandDesign(), GraspObject(0.5, 0.1))
 
 
 @pytest.mark.parametrize("name", sorted(FAMILIES))
@@ -403,6 +409,8 @@ def test_cli_sample_prints_the_statistics_and_saves_rows(tmp_path):
     (["--sample", "2", "--family", "square", "--mechanics", "paper"], "--mechanics"),
     (["--sample", "2", "--mechanics", "paper"], "--mechanics"),
     (["--sample", "2", "--end-factor", "0"], "--end-factor"),
+    (["--sample", "2", "--mujoco-frictionless"], "--mujoco-frictionless"),
+    (["--mujoco-frictionless", "--contact-law", "creep"], "--mujoco-frictionless"),
 ])
 def test_cli_bad_option_is_one_line_before_any_work(args, flag):
     """Refused with exit 2 and one line naming the flag the user typed, before
