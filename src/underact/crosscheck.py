@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import __version__
 from .core import batch, geometry
 from .core import hand as core_hand
+from .core import shapes as core_shapes
 from .core.analytic import chain as sc
 from .core.engine import EngineBatch, contact_links
 from .core.options import check_option
@@ -257,8 +258,9 @@ class _Sampler:
     """
 
     def __init__(self, mujoco: Any, model: Any, links: int, centre: np.ndarray, bound: float,
-                 ramp: RampSettings) -> None:
+                 ramp: RampSettings, shape: Shape) -> None:
         self.mujoco, self.model, self.centre, self.bound, self.ramp = mujoco, model, centre, bound, ramp
+        self.kind, self.params = int(shape.kind), np.asarray(shape.params, dtype=float)
         self.n = links
         self.links = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"link{k}") for k in range(1, 2 * links + 1)]
         self.target = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "object")
@@ -270,7 +272,7 @@ class _Sampler:
 
     def read(self, data: Any) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], bool,
                                        set[int]]:
-        """Normal force per link, total force on the object, outward object
+        """Normal force per link, total force on the object, the shape's outward
         normals at the loaded contacts, tip loaded, links within the approach gap (1-based)."""
         normal, total, dirs, tip = np.zeros(2 * self.n), np.zeros(2), [], False
         for c in range(data.ncon):
@@ -286,13 +288,16 @@ class _Sampler:
             total += (world if on_geom2 else -world)[:2]
             if self.wrench[0] <= self.ramp.load_threshold:
                 continue
-            # MuJoCo's normal points from geom1 to geom2: outward from the object when it is geom1
-            out = -frame[0, :2] if on_geom2 else frame[0, :2]
-            dirs.append(out / np.linalg.norm(out))
+            # the shape's own outward normal where MuJoCo touches it: the mesh's face normals are
+            # quantised (opposite faces of a symmetric outline exactly antiparallel), which decides
+            # envelopment wherever the gap between two normals is near 180 deg
+            pos = np.asarray(con.pos[:2])
+            dirs.append(core_shapes.outward_normal(self.kind, self.params, self.centre[0], self.centre[1],
+                                                   float(pos[0]), float(pos[1])))
             if link in self.tips:
                 body = self.tips[link]
                 axis = np.asarray(data.xmat[body]).reshape(3, 3)[:2, 0]
-                along = float((np.asarray(con.pos[:2]) - data.xpos[body][:2]) @ axis)
+                along = float((pos - data.xpos[body][:2]) @ axis)
                 tip |= on_tip(along, 2.0 * float(self.half[link]), self.ramp.tip_tolerance)
         return normal, total, np.array(dirs).reshape(-1, 2), tip, self.near(data)
 
@@ -340,8 +345,8 @@ def run_engine(hand: HandLike, obj: ObjectLike, scenario: str = "1", *, offset: 
     and at ``fast_rate`` otherwise (:class:`RampSettings`); the proximal
     torques follow the scenario's schedule and each tendon's tension is
     ``tau / r1``. At every sample the contacts carrying more than
-    ``load_threshold`` are read; the run ends at the first of: their outward
-    normals envelop the object (largest angular gap below pi, Section 2.2.1,
+    ``load_threshold`` are read; the run ends at the first of: the shape's
+    outward normals at their points envelop the object (largest angular gap below pi, Section 2.2.1,
     the contact engine's rule), a fingertip is loaded (:func:`on_tip`), a
     joint reaches pi, the end of actuation. Lengths [l], torques [k1], forces
     [k1/l].
@@ -388,7 +393,7 @@ def run_engine(hand: HandLike, obj: ObjectLike, scenario: str = "1", *, offset: 
     model.actuator_ctrllimited[:] = 0  # the ramp's end bounds the tension, not the file's range
     data = mujoco.MjData(model)
     n = model_hand.links
-    sampler = _Sampler(mujoco, model, n, centre, bound, ramp)
+    sampler = _Sampler(mujoco, model, n, centre, bound, ramp, shape)
     r1, _ = pulley_radii(hand, hardware_of(hand), settings)
     rate = ramp.rate
     s_max = ramp.end_factor * s_ref
