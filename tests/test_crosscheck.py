@@ -20,8 +20,11 @@ from underact.core.outcomes import Outcome
 from underact.crosscheck import (
     FAMILIES,
     NOSLIP_ITERATIONS,
+    Case,
     Confusion,
     EngineGrasp,
+    RampSettings,
+    _hand_model,
     bootstrap_iou,
     compare,
     crosscheck_sample,
@@ -295,6 +298,23 @@ def test_creep_law_lifts_link1_off_in_the_issue_cells():
         assert creep.outcome == Outcome.NO_ENVELOPE and creep.final_contacts == (2, 4)
         skin = engine.trace_grasp("1", r, x_c, ratio, **params)
         assert skin.outcome == Outcome.SUCCESS and skin.final_contacts == (1, 2, 4)
+
+
+@needs_mujoco
+def test_envelopment_uses_the_shapes_normals_not_the_meshs():
+    """An ellipse turned 45 deg at (0.5, -0.26, 3), creep: the engine envelops
+    with links 2, 3, 4 at F = 0.589, the largest gap between their normals
+    177.8 deg. MuJoCo's mesh has quantised face normals, opposite faces
+    exactly antiparallel, which made that gap 180 deg (no envelopment, F =
+    4.5 at the end); judged on the ellipse's own normals at MuJoCo's contact
+    points the grasp succeeds with the same links and force (2 %)."""
+    hand, shape = FAMILIES["ellipse45"].build(0.5, 3.0)
+    model = _hand_model(Case(hand, shape, -0.26), "creep")
+    assert model["outcome"] == "success" and model["links"] == [2, 3, 4]
+    run = run_engine(hand, shape, "1", offset=-0.26, settings=mujoco_regime("creep"),
+                     ramp=RampSettings(end_factor=1.0))
+    assert run.grasp.outcome == Outcome.SUCCESS and run.grasp.links == (2, 3, 4)
+    assert run.grasp.max_force == pytest.approx(model["max_force"], rel=0.02)
 
 
 @needs_mujoco
