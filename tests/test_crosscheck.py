@@ -348,7 +348,7 @@ MISSED = {
     ("paper", "1", "skin"): "IoU 0.894 [0.777, 0.988]: 3 at the force limit, 2 gaps at 180 deg, 1 link-1 lift-off",
     ("paper", "2", "skin"): "IoU 0.675: MuJoCo's rigid stick lifts link 1 or 3 off (7 of 11)",
     ("paper", "2", "creep"): "IoU 0.866: MuJoCo's creep unfinished at the ramp rate (7 force disagreements)",
-    ("ellipse0", "1", "skin"): "80 %: 5 force disagreements (MuJoCo's rigid-stick split of the load)",
+    ("ellipse0", "1", "skin"): "76.7 %: 5 force disagreements (MuJoCo's rigid-stick split of the load)",
     ("three_link", "1", "skin"): "83 %: 5 force disagreements",
     ("three_link", "1", "creep"): "83 %: MuJoCo's creep unfinished at the ramp rate (4 force disagreements)",
 }
