@@ -461,6 +461,7 @@ def test_cli_sample_prints_the_statistics_and_saves_rows(tmp_path):
     (["--sample", "2", "--end-factor", "0"], "--end-factor"),
     (["--sample", "2", "--mujoco-frictionless"], "--mujoco-frictionless"),
     (["--mujoco-frictionless", "--contact-law", "creep"], "--mujoco-frictionless"),
+    (["--sample", "2", "--timestep", "0.01"], "--timestep"),
 ])
 def test_cli_bad_option_is_one_line_before_any_work(args, flag):
     """Refused with exit 2 and one line naming the flag the user typed, before
@@ -478,7 +479,8 @@ def test_cli_help_metavars():
     for option, metavar in (("--radius", "NUMBER"), ("--xc", "NUMBER"), ("--torque-ratio", "NUMBER"),
                             ("--end-factor", "NUMBER"), ("--sample", "N"), ("--seed", "N"), ("--jobs", "N"),
                             ("--side-contact-survey", "N"), ("--mechanics", "NAME"), ("--contact-law", "NAME"),
-                            ("--family", "NAME"), ("--scenario", "NAME"), ("--out", "FILE")):
+                            ("--family", "NAME"), ("--scenario", "NAME"), ("--out", "FILE"),
+                            ("--timestep", "NUMBER")):
         assert re.search(re.escape(option) + r"(?: -\w)? " + metavar + r"\b", text), option
 
 

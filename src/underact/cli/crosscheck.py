@@ -123,6 +123,9 @@ def crosscheck(
     mujoco_frictionless: Annotated[bool, typer.Option(
         "--mujoco-frictionless", help="With --contact-law creep: MuJoCo's contacts without friction (the "
         "creep's quasi-static limit) instead of its creeping friction.")] = False,
+    timestep: Annotated[float | None, typer.Option(
+        "--timestep", metavar="NUMBER", help="MuJoCo's time step [s] of --sample (default 0.001), sampled every "
+        "4 ms as at the default.")] = None,
     step_check: Annotated[bool, typer.Option(
         "--step-check", help="Run every cell of --sample again at half the time step; count the flips.")] = False,
     jobs: Annotated[int, typer.Option("--jobs", "-j", metavar="N", help="Processes for the MuJoCo runs.")] = 2,
@@ -171,8 +174,19 @@ def crosscheck(
         if mujoco_frictionless and (laws != ("creep",) or sample is None):
             raise InvalidParameterError("--mujoco-frictionless", True, "given only with --sample and "
                                         "--contact-law creep")
-        settings = cc.MujocoSettings(frictionless=True) if mujoco_frictionless else None
-        ramp = None if end_factor is None else cc.RampSettings(end_factor=end_factor)
+        settings = None
+        if mujoco_frictionless or timestep is not None:
+            if timestep is not None and (sample is None or not 0 < timestep <= cc.MujocoSettings.timestep):
+                raise InvalidParameterError("--timestep", timestep, f"a step in (0, {cc.MujocoSettings.timestep:g}] s, "
+                                            "given with --sample")
+            settings = cc.MujocoSettings(frictionless=mujoco_frictionless,
+                                         timestep=cc.MujocoSettings.timestep if timestep is None else timestep)
+        ramp = None
+        if end_factor is not None or timestep is not None:
+            every = 1 if timestep is None else max(round(4 * cc.MujocoSettings.timestep / timestep), 1)
+            ramp = cc.RampSettings(end_factor=end_factor if end_factor is not None else
+                                   (3.0 if family == cc.PAPER else 1.0),
+                                   sample_every=cc.RampSettings.sample_every if timestep is None else every)
         progress = False if quiet else None
         if sample is None and side_contact_survey is None:
             check("object_radius", radius)
