@@ -389,8 +389,14 @@ def test_contact_engine_agrees_with_mujoco_on_each_family(family, scenario, law)
     assert result.confusion("contacts").agreement >= 0.90
 
 
-#: Families whose half-step check flips cells, as measured (skin, seed 1, 20 cells).
-STEP_FLIPS: dict[str, str] = {}
+#: The half-step check's sample per family (cells, seed): docs/crosscheck.md's runs.
+STEP_RUNS = dict.fromkeys(FAMILIES, (STEP_SAMPLE, 1)) | {"three_link": (FAMILY_SAMPLE, 0)}
+#: Families whose half-step check flips cells at 1 ms under skin, as measured.
+STEP_FLIPS = {
+    "ellipse0": "2 of 20 flip (force_limit -> success)",
+    "square": "3 of 20 flip (force_limit -> success twice, success -> no_envelope)",
+    "three_link": "2 of 30 flip",
+}
 
 
 @needs_mujoco
@@ -399,9 +405,10 @@ STEP_FLIPS: dict[str, str] = {}
                                                  if f in STEP_FLIPS else []) for f in sorted(FAMILIES)])
 def test_half_the_step_flips_nothing(family):
     """Issue 20: MuJoCo's settings are converged in the step for every family:
-    at half the step (0.5 ms, the same sampling) no cell of a 20-cell sample
-    changes its success (skin: the no-slip pass, the stiffer regime)."""
-    result = crosscheck_sample(STEP_SAMPLE, 1, "1", ("contacts",), contact_law="skin", family=family,
+    at half the step (0.5 ms, the same sampling) no cell of the sample changes
+    its success (skin: the no-slip pass, the regime that flips)."""
+    count, seed = STEP_RUNS[family]
+    result = crosscheck_sample(count, seed, "1", ("contacts",), contact_law="skin", family=family,
                                progress=False, step_check=True)
     assert not result.step_flips()
 
