@@ -394,6 +394,7 @@ STEP_RUNS = dict.fromkeys(FAMILIES, (STEP_SAMPLE, 1)) | {"three_link": (FAMILY_S
 #: Families whose half-step check flips cells at 1 ms under skin, as measured.
 STEP_FLIPS = {
     "ellipse0": "2 of 20 flip (force_limit -> success)",
+    "ellipse90": "1 of 20 flips (success -> tip_contact)",
     "square": "3 of 20 flip (force_limit -> success twice, success -> no_envelope)",
     "three_link": "2 of 30 flip",
 }
