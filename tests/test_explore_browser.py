@@ -2,8 +2,12 @@
 
 The server runs as ``underact explore --port 0 --no-browser`` in a subprocess;
 the page's numbers are compared with ``underact grasp --json`` for the same
-inputs. Skipped locally without Chromium, chromedriver or Selenium; under CI
-(``CI`` set) their absence is a failure, since ``.ci/run`` installs them.
+inputs. The latency test times parameter changes in the page itself, from the
+key press to the repaint of both grasp plots (a ``requestAnimationFrame``
+after their canvas paint). Skipped locally without Chromium, chromedriver or
+Selenium; under CI (``CI`` set) their absence is a failure, since ``.ci/run``
+installs them. With ``UNDERACT_SCREENSHOTS=DIR`` the screenshots are also
+written to DIR (the README's and docs' pictures).
 """
 
 from __future__ import annotations
@@ -12,9 +16,11 @@ import json
 import os
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import time
+import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -23,6 +29,8 @@ import pytest
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 CHROMEDRIVER = shutil.which("chromedriver")
+#: The page must answer a parameter change within a frame budget (median over the changes) [ms].
+LATENCY_TARGET_MS = 200.0
 
 
 def _missing(what: str) -> None:
@@ -41,7 +49,7 @@ try:
 except ImportError:  # pragma: no cover - depends on the environment
     webdriver = None
 
-TIMEOUT = 30.0
+TIMEOUT = 60.0
 
 
 def cli_json(*args: str) -> dict[str, Any]:
@@ -53,6 +61,16 @@ def cli_json(*args: str) -> dict[str, Any]:
     out = CliRunner().invoke(app, ["grasp", *args, "--json"])
     assert out.exit_code == 0, out.output
     return dict(json.loads(out.stdout))
+
+
+def shot(driver: Any, tmp_path: Path, name: str) -> Path:
+    """Save a screenshot in ``tmp_path`` (and in ``$UNDERACT_SCREENSHOTS`` when set)."""
+    path = tmp_path / name
+    driver.save_screenshot(str(path))
+    assert path.stat().st_size > 10_000
+    if os.environ.get("UNDERACT_SCREENSHOTS"):
+        shutil.copy(path, Path(os.environ["UNDERACT_SCREENSHOTS"]) / name)
+    return path
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +89,12 @@ def server() -> Iterator[tuple[str, subprocess.Popen[str]]]:
 
 
 @pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
+def downloads(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("downloads")
+
+
+@pytest.fixture(scope="module")
+def browser(downloads: Path) -> Iterator[Any]:
     if webdriver is None:
         _missing("selenium")
     if CHROMIUM is None or CHROMEDRIVER is None:
@@ -81,6 +104,8 @@ def browser() -> Iterator[Any]:
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                 "--window-size=1500,1000"):
         options.add_argument(arg)
+    options.add_experimental_option("prefs", {"download.default_directory": str(downloads),
+                                              "download.prompt_for_download": False})
     driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
     try:
         yield driver
@@ -88,9 +113,9 @@ def browser() -> Iterator[Any]:
         driver.quit()
 
 
-def wait_for(driver: Any, script: str, *args: Any, until: Any = bool) -> Any:
+def wait_for(driver: Any, script: str, *args: Any, until: Any = bool, timeout: float = TIMEOUT) -> Any:
     """Run ``script`` until ``until(result)`` holds; return the result."""
-    end = time.monotonic() + TIMEOUT
+    end = time.monotonic() + timeout
     while True:
         value = driver.execute_script(script, *args)
         if until(value):
@@ -101,10 +126,51 @@ def wait_for(driver: Any, script: str, *args: Any, until: Any = bool) -> Any:
 
 
 MODEL = "return Bokeh.documents[0].get_model_by_name(arguments[0])"
-TEXT = MODEL + ".text"
-INPUT = "return Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name(arguments[0])).shadow_el.querySelector('input')"
+#: A text of the page (the server's report, which the browser writes into the Div of that name).
+TEXT = "return Bokeh.documents[0].get_model_by_name('report').data[arguments[0]][0]"
+#: A data source's columns, typed arrays (numeric columns arrive binary) as lists.
+DATA = ("const d = Bokeh.documents[0].get_model_by_name(arguments[0]).data;"
+        "return Object.fromEntries(Object.entries(d).map(([k, v]) => [k, Array.from(v)]));")
+VIEW = "return Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name(arguments[0]))"
+INPUT = VIEW + ".shadow_el.querySelector('input')"
+SELECT = VIEW + ".shadow_el.querySelector('select')"
+CLASSES = "return [...Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name(arguments[0])).el.classList]"
 VALUE = MODEL + ".value"
 HISTORY_PEAK = "return Math.max(...Bokeh.documents[0].get_model_by_name('history').data.total)"
+READY = ("return !document.getElementById('underact-loading') && window.Bokeh && Bokeh.documents.length "
+         "&& Bokeh.documents[0].get_model_by_name('report').data.outcome[0]")
+SHOWN = VIEW + ".markup_el.innerHTML"
+
+#: Times each answer in the page: from the key press (Enter in a field, an arrow key in a select) or
+#: the click, to the frame after both grasp plots painted the new grasp (its frames arrived).
+LATENCY_JS = """
+if (window.LAT) return;
+const doc = Bokeh.documents[0];
+window.LAT = {t0: null, arrived: null, painted: {}, done: []};
+const start = (e) => { LAT.t0 = performance.now(); LAT.arrived = null; LAT.painted = {}; };
+document.addEventListener('keydown', e => { if (['Enter', 'ArrowDown', 'ArrowUp'].includes(e.key)) start(e); }, true);
+document.addEventListener('pointerdown', start, true);
+doc.get_model_by_name('frames').properties.data.change.connect(() => {
+  if (LAT.t0 !== null && LAT.arrived === null) LAT.arrived = performance.now();
+});
+for (const name of ['grasp_plot', 'history_plot']) {
+  const view = Bokeh.index.find_one(doc.get_model_by_name(name));
+  const paint = view.paint.bind(view);
+  view.paint = () => {
+    paint();
+    if (LAT.t0 === null || LAT.arrived === null || LAT.painted[name]) return;
+    LAT.painted[name] = true;
+    requestAnimationFrame(() => {
+      LAT.painted[name] = performance.now();
+      const p = Object.values(LAT.painted);
+      if (p.length == 2 && p.every(x => x !== true)) {
+        LAT.done.push({ms: Math.max(...p) - LAT.t0, arrived: LAT.arrived - LAT.t0});
+        LAT.t0 = null;
+      }
+    });
+  };
+}
+"""
 
 
 def outcome_text(driver: Any) -> str:
@@ -112,16 +178,17 @@ def outcome_text(driver: Any) -> str:
 
 
 def type_value(driver: Any, name: str, value: str) -> str:
-    """Type ``value`` into the numeric control ``name`` and press Enter; return the outcome text before."""
+    """Select the text of the numeric control ``name``, type ``value`` over it and press Enter
+    (as a user replaces a number); return the outcome text before."""
     before = driver.execute_script(TEXT, "outcome")
     field = driver.execute_script(INPUT, name)
-    field.send_keys(Keys.END, *[Keys.BACKSPACE] * len(field.get_attribute("value") or ""))
-    field.send_keys(value, Keys.ENTER)
+    # one call: a second would put the caret back at the end (ChromeDriver)
+    field.send_keys(Keys.END, Keys.SHIFT, Keys.HOME, Keys.NULL, value if value else Keys.BACKSPACE, Keys.ENTER)
     return before
 
 
 def page_force(driver: Any) -> float:
-    return float(re.search(r"max F_Ru l/k1 = ([0-9.]+)\s*$", outcome_text(driver)).group(1))
+    return float(re.search(r"max F_Ru l/k1 = ([0-9.]+) =", outcome_text(driver)).group(1))
 
 
 def check_matches_cli(driver: Any, args: list[str]) -> None:
@@ -134,13 +201,26 @@ def check_matches_cli(driver: Any, args: list[str]) -> None:
     assert driver.execute_script(HISTORY_PEAK) == pytest.approx(ref["max_force"], rel=1e-9)
 
 
+def answered(driver: Any, before: str) -> None:
+    """Wait until the server answered the last change (its status line changes with each answer)."""
+    wait_for(driver, TEXT, "status", until=lambda t: t and t != before)
+
+
 @pytest.fixture(scope="module")
 def page(server: tuple[str, subprocess.Popen[str]], browser: Any) -> Any:
     url, _ = server
     browser.get(url)
-    wait_for(browser, "return window.Bokeh && Bokeh.documents.length && "
-             "Bokeh.documents[0].get_model_by_name('outcome').text")
+    wait_for(browser, READY)
     return browser
+
+
+def test_page_shows_a_loading_note_until_the_explorer_is_drawn(server, page):
+    url, _ = server
+    with urllib.request.urlopen(url, timeout=TIMEOUT) as response:
+        first = response.read().decode()
+    assert 'id="underact-loading"' in first and "Loading the underact explorer" in first
+    assert page.execute_script("return document.getElementById('underact-loading')") is None
+    assert page.execute_script(SHOWN, "outcome").startswith("<p")  # the page shows the server's texts
 
 
 def test_serves_only_loopback(server):
@@ -160,54 +240,196 @@ def test_serves_only_loopback(server):
     assert listening == ["0100007F"]  # 127.0.0.1 only, no IPv6 or wildcard socket
 
 
-def test_torque_ratio_change_matches_the_cli(page, tmp_path):
-    check_matches_cli(page, ["--radius", "0.5", "--xc", "0.2", "--torque-ratio", "1.0"])
-    before = type_value(page, "torque_ratio", "2")
-    start = time.perf_counter()
-    wait_for(page, TEXT, "outcome", until=lambda t: t and t != before)
-    seconds = time.perf_counter() - start
-    print(f"\nbrowser: torque ratio typed -> outcome redrawn in {1e3 * seconds:.0f} ms; "
-          f"{page.execute_script(TEXT, 'timing')}")
-    assert page.execute_script(VALUE, "torque_ratio") == 2
-    check_matches_cli(page, ["--radius", "0.5", "--xc", "0.2", "--torque-ratio", "2"])
-    page.save_screenshot(str(tmp_path / "explorer.png"))
-    assert (tmp_path / "explorer.png").stat().st_size > 10_000
+def test_default_view_is_a_successful_grasp(page, tmp_path):
+    """The first view: the paper's hand on r/l 0.7 at x_c 0.1, τr/kr 2, which succeeds."""
+    assert outcome_text(page).startswith("Success:")
+    check_matches_cli(page, ["--radius", "0.7", "--xc", "0.1", "--torque-ratio", "2"])
+    cells = page.execute_script(DATA, "map_cells")
+    assert cells["image"], "the force map is drawn"
+    shot(page, tmp_path, "explorer.png")
 
 
-def test_bad_value_is_a_message_and_the_server_keeps_running(page, server):
+def test_answers_within_a_frame(page):
+    """>= 20 parameter changes, typed or keyed in the page: the median answer is <= 200 ms."""
+    page.execute_script(LATENCY_JS)
+    changes: list[tuple[str, str]] = [
+        *[("torque_ratio", v) for v in ("1.5", "1.8", "2.4", "2.8", "1.2", "0.9", "2")],
+        *[("offset", v) for v in ("0.05", "0.14", "0.2", "0.08", "0.1")],
+        *[("friction", v) for v in ("1.5", "2")], *[("stiffness_ratio", v) for v in ("1.2", "1")],
+        *[("rest_distal", v) for v in ("40", "45")],
+        ("scenario", "down"), ("scenario", "down"), ("scenario", "down"),
+        ("scenario", "up"), ("scenario", "up"), ("scenario", "up"),
+        ("mechanics", "down"), ("mechanics", "up"),
+    ]
+    ms: dict[str, list[float]] = {}
+    for name, value in changes:
+        before = page.execute_script(TEXT, "status")
+        count = page.execute_script("return LAT.done.length")
+        if value in ("down", "up"):
+            page.execute_script(SELECT, name).send_keys(Keys.ARROW_DOWN if value == "down" else Keys.ARROW_UP)
+        else:
+            type_value(page, name, value)
+        done = wait_for(page, "return LAT.done", until=lambda d, n=count: len(d) > n)
+        answered(page, before)
+        ms.setdefault(name, []).append(done[-1]["ms"])
+        time.sleep(0.15)
+    every = [x for v in ms.values() for x in v]
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"\nbrowser: {len(every)} changes, key/click to repaint: min {min(every):.0f} ms, median "
+          f"{statistics.median(every):.0f} ms, max {max(every):.0f} ms (load average {load:.1f}); by control: "
+          + ", ".join(f"{k} {statistics.median(v):.0f}" for k, v in ms.items()))
+    assert len(every) >= 20
+    assert page.execute_script(VALUE, "scenario") == "1" and page.execute_script(VALUE, "mechanics") == "contacts"
+    assert statistics.median(every) <= LATENCY_TARGET_MS
+
+
+def test_torque_ratio_change_matches_the_cli(page):
+    before = page.execute_script(TEXT, "status")
+    type_value(page, "torque_ratio", "2.5")
+    answered(page, before)
+    assert page.execute_script(VALUE, "torque_ratio") == 2.5
+    check_matches_cli(page, ["--radius", "0.7", "--xc", "0.1", "--torque-ratio", "2.5"])
+    assert "torque_ratio=2.5" in page.execute_script("return window.location.search")
+
+
+def test_bad_values_name_the_fields_grey_the_plots_and_keep_the_server(page, server, tmp_path):
     _, proc = server
+    before = page.execute_script(TEXT, "status")
+    page.execute_script(SELECT, "scenario").send_keys(Keys.ARROW_DOWN)  # 1 -> 1a
+    answered(page, before)
+    assert page.execute_script(VALUE, "scenario") == "1a"
+    assert page.execute_script(VALUE, "travel") == pytest.approx(0.09)  # the paper's travel
+    before = page.execute_script(TEXT, "status")
+    type_value(page, "travel", "")  # an emptied field
+    answered(page, before)
+    message = page.execute_script(TEXT, "message")
+    assert "travel" in message and "empty" in message and "[0, 2]" in message
+    assert "bad" in page.execute_script(CLASSES, "travel")
+    assert "stale" in page.execute_script(CLASSES, "grasp_plot")
+    before = page.execute_script(TEXT, "status")
+    type_value(page, "radius", "1.5")  # too big for the hand: two fields bad at once
+    answered(page, before)
+    message = page.execute_script(TEXT, "message")
+    assert "travel" in message and "object radius r/l (radius) = 1.5" in message
+    assert "bad" in page.execute_script(CLASSES, "radius") and "bad" in page.execute_script(CLASSES, "travel")
+    shot(page, tmp_path, "explorer-bad-input.png")
+    before = page.execute_script(TEXT, "status")
+    type_value(page, "travel", "0.09")
+    answered(page, before)
+    message = page.execute_script(TEXT, "message")
+    assert "object radius r/l (radius) = 1.5" in message and "half the fingertip gap" in message
+    assert "bad" in page.execute_script(CLASSES, "radius") and "bad" not in page.execute_script(CLASSES, "travel")
+    # the bounds of the field: a typed -1 becomes its lower bound, 0.001
+    before = page.execute_script(TEXT, "status")
     type_value(page, "torque_ratio", "-1")
-    message = wait_for(page, TEXT, "message", until=lambda t: "torque_ratio = -1 " in t)
-    assert "torque_ratio" in message and "invalid" in message and "[0.001, 1000]" in message
-    type_value(page, "torque_ratio", "1.5")
+    answered(page, before)
+    assert page.execute_script(VALUE, "torque_ratio") == pytest.approx(1e-3)
+    for name, value in (("radius", "0.7"), ("torque_ratio", "2")):
+        before = page.execute_script(TEXT, "status")
+        type_value(page, name, value)
+        answered(page, before)
     wait_for(page, TEXT, "message", until=lambda t: t == "")
-    type_value(page, "radius", "1.5")
-    message = wait_for(page, TEXT, "message", until=lambda t: "object_radius = 1.5" in t)
-    assert "half the fingertip gap" in message
-    type_value(page, "radius", "0.5")
-    wait_for(page, TEXT, "message", until=lambda t: t == "")
+    assert "stale" not in page.execute_script(CLASSES, "grasp_plot")
     assert proc.poll() is None
-    check_matches_cli(page, ["--radius", "0.5", "--xc", "0.2", "--torque-ratio", "1.5"])
+    check_matches_cli(page, ["--radius", "0.7", "--xc", "0.1", "--torque-ratio", "2", "--scenario", "1a",
+                             "--travel", "0.09"])
+    before = page.execute_script(TEXT, "status")
+    page.execute_script(SELECT, "scenario").send_keys(Keys.ARROW_UP)
+    answered(page, before)
 
 
-def test_map_click_selects_that_grasp(page, tmp_path):
+def test_slider_and_play_draw_between_the_engine_states(page, tmp_path):
+    """The slider is in τ/k1; play shows many more poses than the engine has states."""
+    frames = page.execute_script(DATA, "frames")
+    assert len(frames["progress"]) >= 100
+    end = page.execute_script(MODEL + ".end", "progress")
+    assert end == pytest.approx(frames["progress"][-1])
+    page.execute_script(MODEL + ".value = arguments[1]", "progress", end / 2)
+    fingers = page.execute_script(DATA, "fingers")
+    i = min(range(len(frames["progress"])), key=lambda k: abs(frames["progress"][k] - end / 2))
+    assert fingers["xs"][1] == pytest.approx([frames[f"p{k}x"][i] for k in (3, 4, 5)])
+    shot(page, tmp_path, "explorer-instant.png")
+    page.execute_script(MODEL + ".value = 0", "progress")
+    # count the poses drawn, in the page (each redraw of the fingers during play)
+    page.execute_script("window.POSES = new Set(); const f = Bokeh.documents[0].get_model_by_name('fingers');"
+                        "f.change.connect(() => POSES.add(f.data.xs[1].join(',')));")
+    page.execute_script(VIEW + ".shadow_el.querySelector('button').click()", "play")
+    wait_for(page, MODEL + ".label", "play", until=lambda t: t.startswith("❚❚"))
+    wait_for(page, MODEL + ".label", "play", until=lambda t: t.startswith("▶"))
+    assert page.execute_script(VALUE, "progress") == pytest.approx(end)
+    poses = page.execute_script("return POSES.size")
+    states = int(sum(frames["state"])) if "state" in frames else len(page.execute_script(DATA, "history")["s"])
+    print(f"\nbrowser: play drew {poses} poses of a grasp of {states} engine states")
+    assert poses >= 2 * states, f"play showed {poses} poses"
+
+
+def test_pin_compare_and_export(page, downloads, tmp_path):
+    page.execute_script(VIEW + ".shadow_el.querySelector('button').click()", "pin")
+    wait_for(page, TEXT, "compare", until=lambda t: "pinned" in t)
+    before = page.execute_script(TEXT, "status")
+    type_value(page, "torque_ratio", "1.2")
+    answered(page, before)
+    table = re.sub(r"<[^>]+>", " ", page.execute_script(TEXT, "compare"))
+    assert "torque ratio" in table and "2" in table and "1.2" in table
+    assert page.execute_script(DATA, "pinned_history")["s"]
+    shot(page, tmp_path, "explorer-compare.png")
+    command = re.sub(r"<[^>]+>", "", page.execute_script(TEXT, "command"))
+    assert "underact grasp --radius 0.7 --xc=0.1 --torque-ratio 1.2" in command
+    page.execute_script(VIEW + ".shadow_el.querySelector('button').click()", "export_json")
+    page.execute_script(VIEW + ".shadow_el.querySelector('button').click()", "export_mjcf")
+    end = time.monotonic() + TIMEOUT
+    while time.monotonic() < end and len([p for p in downloads.iterdir() if not p.name.endswith(".crdownload")]) < 2:
+        time.sleep(0.1)
+    files = {p.suffix: p for p in downloads.iterdir()}
+    design = json.loads(files[".json"].read_text())
+    ref = cli_json("--radius", "0.7", "--xc", "0.1", "--torque-ratio", "1.2")
+    assert design["max_force"] == pytest.approx(ref["max_force"], rel=1e-12)
+    assert design["command"] == command.strip().replace("&gt;", ">")
+    assert files[".xml"].read_text().lstrip().startswith("<mujoco")
+    page.execute_script(VIEW + ".shadow_el.querySelector('button').click()", "unpin")
+    wait_for(page, TEXT, "compare", until=lambda t: t == "")
+
+
+def test_address_restores_the_controls(server, browser):
+    url, _ = server
+    browser.get(url + "?radius=0.5&offset=0.12&torque_ratio=1.5&scenario=2&bogus=1")
+    wait_for(browser, READY)
+    assert browser.execute_script(VALUE, "radius") == 0.5
+    assert browser.execute_script(VALUE, "scenario") == "2"
+    assert "bogus" in browser.execute_script(TEXT, "notes")
+    check_matches_cli(browser, ["--radius", "0.5", "--xc", "0.12", "--torque-ratio", "1.5", "--scenario", "2"])
+
+
+def test_map_click_selects_that_grasp(server, browser, tmp_path):
     """Click the map cell of (torque ratio 2.5, x_c/l 0.1): the controls and the grasp follow."""
+    url, _ = server
+    browser.get(url)
+    page = browser
+    wait_for(page, READY)
     target = (2.5, 0.1)
     x, y = page.execute_script(
         "const v = Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name('map_plot'));"
         "const box = v.el.getBoundingClientRect();"
         "return [box.left + v.frame.x_scale.compute(arguments[0]),"
         "        box.top + v.frame.y_scale.compute(arguments[1])];", *target)
-    before = page.execute_script(TEXT, "outcome")
+    before = page.execute_script(TEXT, "status")
     ActionChains(page).move_by_offset(0, 0).perform()
     actions = ActionChains(page)
     actions.w3c_actions.pointer_action.move_to_location(int(round(x)), int(round(y)))
     actions.w3c_actions.pointer_action.click()
     actions.perform()
-    wait_for(page, TEXT, "outcome", until=lambda t: t != before)
+    answered(page, before)
     assert page.execute_script(VALUE, "torque_ratio") == pytest.approx(target[0])
     assert page.execute_script(VALUE, "offset") == pytest.approx(target[1])
-    marker = page.execute_script(MODEL + ".data", "map_marker")
+    marker = page.execute_script(DATA, "map_marker")
     assert marker["x"] == [pytest.approx(target[0])] and marker["y"] == [pytest.approx(target[1])]
-    check_matches_cli(page, ["--radius", "0.5", "--xc", "0.1", "--torque-ratio", "2.5"])
-    page.save_screenshot(str(tmp_path / "explorer-map-click.png"))
+    check_matches_cli(page, ["--radius", "0.7", "--xc", "0.1", "--torque-ratio", "2.5"])
+
+
+def test_overlapping_fingers_get_a_note(server, browser, tmp_path):
+    url, _ = server
+    browser.get(url + "?radius=0.3&offset=0.2&torque_ratio=1.6")
+    wait_for(browser, READY)
+    note = browser.execute_script(TEXT, "note")
+    assert "overlap" in note and "out of the plane" in note
+    shot(browser, tmp_path, "explorer-overlap.png")

@@ -19,7 +19,7 @@ import math
 import time
 from collections.abc import Callable, Mapping
 from concurrent.futures import Executor, Future
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
@@ -48,7 +48,7 @@ from .. import __version__
 from ..core.options import MECHANICS, SCENARIOS
 from ..core.outcomes import is_enveloped
 from ..errors import InvalidParameterError, UnderactError
-from ..figures.grasp import FINGER_COLOURS, FORCE_COLOUR, LINK_COLOURS, force_scale
+from ..figures.grasp import FINGER_COLOURS, FORCE_COLOUR, LINK_COLOURS, force_scale, last_event
 from ..simulate import GraspResult
 from ..validation import LIMITS
 from . import model
@@ -71,6 +71,9 @@ from .model import (
     run_grasp,
     to_query,
 )
+
+#: The per-frame arrays of :class:`~underact.explore.model.Frames`.
+FRAME_FIELDS = tuple(f.name for f in fields(model.Frames))
 
 SCENARIO_LABELS = {"1": "1: one actuator", "1a": "1a: one actuator, forward travel",
                    "2": "2: one actuator per finger", "2b": "2b: two actuators, alternative order"}
@@ -174,14 +177,23 @@ const v = slider.value;
 let lo = 0, hi = n - 1;
 while (hi - lo > 1) { const mid = (lo + hi) >> 1; if (d.progress[mid] <= v) lo = mid; else hi = mid; }
 const i = Math.abs(d.progress[hi] - v) < Math.abs(d.progress[lo] - v) ? hi : lo;
-fingers.data.xs = [d.f1x[i], d.f2x[i]]; fingers.data.ys = [d.f1y[i], d.f2y[i]]; fingers.change.emit();
-joints.data.x = d.jx[i]; joints.data.y = d.jy[i]; joints.change.emit();
-contacts.data.x0 = d.ax0[i]; contacts.data.y0 = d.ay0[i];
-contacts.data.x1 = d.ax1[i]; contacts.data.y1 = d.ay1[i]; contacts.change.emit();
-total.data.x0 = d.tx0[i]; total.data.y0 = d.ty0[i]; total.data.x1 = d.tx1[i]; total.data.y1 = d.ty1[i];
-total.change.emit();
+const px = [0, 1, 2, 3, 4, 5].map(k => d['p' + k + 'x'][i]), py = [0, 1, 2, 3, 4, 5].map(k => d['p' + k + 'y'][i]);
+fingers.data.xs = [px.slice(0, 3), px.slice(3)]; fingers.data.ys = [py.slice(0, 3), py.slice(3)];
+fingers.change.emit();
+joints.data.x = [px[0], px[1], px[3], px[4]]; joints.data.y = [py[0], py[1], py[3], py[4]]; joints.change.emit();
+const a = {x0: [], y0: [], x1: [], y1: []};
+for (let k = 0; k < 4; k++) {
+  const x = d['c' + k + 'x'][i];
+  if (Number.isFinite(x)) {
+    a.x0.push(x); a.y0.push(d['c' + k + 'y'][i]); a.x1.push(d['u' + k + 'x'][i]); a.y1.push(d['u' + k + 'y'][i]);
+  }
+}
+Object.assign(contacts.data, a); contacts.change.emit();
+const pushed = Number.isFinite(d.tx0[i]);
+total.data.x0 = pushed ? [d.tx0[i]] : []; total.data.y0 = pushed ? [d.ty0[i]] : [];
+total.data.x1 = pushed ? [d.tx1[i]] : []; total.data.y1 = pushed ? [d.ty1[i]] : []; total.change.emit();
 instant.data.text = [d.label[i]]; instant.change.emit();
-now.data.x = [d.progress[i], d.progress[i]]; now.change.emit();
+now.data.x = [d.progress[i], d.progress[i]]; now.data.y = [0, yrange.end]; now.change.emit();
 """
 #: Play: move the slider over the grasp in PLAY_SECONDS (in the browser).
 PLAY_JS = """
@@ -197,9 +209,18 @@ window[key] = setInterval(() => {
   } else { slider.value = v; }
 }, 30);
 """
-#: The busy state, set the moment a control changes (before the server answers).
+#: The busy state, set the moment a control changes (before the server answers). The plots stop
+#: painting until the server's report, its last change, arrives: the page then paints each plot
+#: once, not once for every one of the answer's changes (a safety timer resumes them).
 BUSY_JS = """
-for (const p of plots) { const v = Bokeh.index.find_one(p); if (v) v.el.style.opacity = '0.55'; }
+const key = '__underact_busy_' + busy.id;
+if (!window[key]) {
+  for (const p of plots) { const v = Bokeh.index.find_one(p); if (v) { v.pause(); v.el.style.opacity = '0.55'; } }
+  window[key] = setTimeout(() => {
+    for (const p of plots) { const v = Bokeh.index.find_one(p); if (v) { v.unpause(); v.el.style.opacity = ''; } }
+    window[key] = null;
+  }, 5000);
+}
 const b = Bokeh.index.find_one(busy); if (b) b.el.style.visibility = 'visible';
 """
 #: The server's report: texts into the Divs, the bad fields and stale plots marked, the address
@@ -213,9 +234,11 @@ keys.forEach((key, k) => {
 widgets.forEach((w, k) => {
   const v = Bokeh.index.find_one(w); if (v) v.el.classList.toggle('bad', d.bad[0].includes(names[k]));
 });
+const key = '__underact_busy_' + busy.id, paused = Boolean(window[key]);
+if (paused) { clearTimeout(window[key]); window[key] = null; }
 for (const p of plots) {
   const v = Bokeh.index.find_one(p);
-  if (v) { v.el.classList.toggle('stale', d.stale[0]); v.el.style.opacity = ''; }
+  if (v) { v.el.classList.toggle('stale', d.stale[0]); v.el.style.opacity = ''; if (paused) v.unpause(); }
 }
 const b = Bokeh.index.find_one(busy); if (b) b.el.style.visibility = 'hidden';
 if (url && d.query[0]) window.history.replaceState(null, '', '?' + d.query[0]);
@@ -266,6 +289,8 @@ class Explorer:
         self._query = ""
         self._stale_view = False
         self._shown = False
+        self.final: dict[str, list[Any]] = {}
+        self._pinned_drawn: Pinned | None = None
         self._build_controls()
         self._build_grasp_plot()
         self._build_history_plot()
@@ -274,6 +299,7 @@ class Explorer:
         self._say("notes", "<br>".join(html.escape(n) for n in notes))
         self.doc.title = "underact explore"
         self.doc.add_root(self._layout())
+        self.doc.add_root(self.report)  # referenced by no widget: a root of its own, so that it is synced
         self.update()
         self._shown = True
 
@@ -441,12 +467,13 @@ class Explorer:
         self.q_plot = q
 
     def _build_browser_side(self, url_state: bool) -> None:
-        self.frames = ColumnDataSource({k: [] for k in ("progress", "f1x", "f1y", "f2x", "f2y", "jx", "jy",
-                                                        "ax0", "ay0", "ax1", "ay1", "tx0", "ty0", "tx1",
-                                                        "ty1", "label")}, name="frames")
+        columns = ["progress", *[f"p{k}{c}" for k in range(6) for c in "xy"],
+                   *[f"{w}{k}{c}" for k in range(4) for w in "cu" for c in "xy"], "tx0", "ty0", "tx1", "ty1", "label"]
+        self.frames = ColumnDataSource({k: [] for k in columns}, name="frames")
         draw = CustomJS(args={"frames": self.frames, "slider": self.progress, "fingers": self.fingers,
                               "joints": self.joints, "contacts": self.contact_arrows,
-                              "total": self.total_arrow, "instant": self.instant, "now": self.now},
+                              "total": self.total_arrow, "instant": self.instant, "now": self.now,
+                              "yrange": self.history_y},
                         code=DRAW_INSTANT_JS)
         self.progress.js_on_change("value", draw)
         self.frames.js_on_change("data", draw)
@@ -516,8 +543,7 @@ class Explorer:
     def _on_pin(self) -> None:
         if self.result is None or self.errors:
             return
-        final = {k: v[-1] for k, v in self.frames.data.items()}
-        self.pinned = Pinned(self.controls, self.result, final)
+        self.pinned = Pinned(self.controls, self.result, {k: v[0] for k, v in self.final.items()})
         self.unpin_button.disabled = False
         self.update()
 
@@ -635,11 +661,8 @@ class Explorer:
         pinned = self.pinned
         if pinned is not None and pinned.result.trace.progress.size:
             pt = pinned.result.trace
-            self.pinned_history.data = {"s": pt.progress, "total": pt.force_magnitude}
             top = max(top, float(np.max(pt.force_magnitude)))
             x_end = max(x_end, float(pt.progress[-1]))
-        else:
-            self.pinned_history.data = {"s": [], "total": []}
         events = [(e.progress, e.name) for e in result.events]
         placed = label_rows(events, x_end * 1.02)
         rows = 1 + max((k for _, k, _ in placed), default=-1)
@@ -669,42 +692,51 @@ class Explorer:
         self._query = to_query(controls)
 
     def _draw_frames(self, result: GraspResult) -> None:
+        """Send every frame of the grasp as flat numeric columns (binary in the patch, NaN: nothing drawn)."""
         s = force_scale(result) if result.trace.progress.size else 1.0
-        cols = frame_scenes(result, frames(result), s)
+        fr = frames(result)
+        a = model.frame_arrays(result, fr, s)
         centre = np.array(result.object_center, dtype=float)
-        n = len(cols["progress"])
-        data = {
-            "progress": cols["progress"], "f1x": cols["f1x"], "f1y": cols["f1y"], "f2x": cols["f2x"],
-            "f2y": cols["f2y"],
-            "jx": [[a[0], a[1], b[0], b[1]] for a, b in zip(cols["f1x"], cols["f2x"], strict=True)],
-            "jy": [[a[0], a[1], b[0], b[1]] for a, b in zip(cols["f1y"], cols["f2y"], strict=True)],
-            "ax0": cols["cx"], "ay0": cols["cy"],
-            "ax1": cols["ux"], "ay1": cols["uy"],
-            "tx0": [], "ty0": [], "tx1": [], "ty1": [], "label": []}
-        for i in range(n):
-            fx, fy = cols["fx"][i], cols["fy"][i]
-            pushed = math.hypot(fx, fy) > 0 and bool(np.all(np.isfinite(centre)))
-            data["tx0"].append([float(centre[0])] if pushed else [])
-            data["ty0"].append([float(centre[1])] if pushed else [])
-            data["tx1"].append([float(centre[0] + s * fx)] if pushed else [])
-            data["ty1"].append([float(centre[1] + s * fy)] if pushed else [])
-            data["label"].append(f"τ/k1 = {cols['progress'][i]:.3f}, |F_Ru| l/k1 = {math.hypot(fx, fy):.3g}"
-                                 f"  {cols['event'][i]}")
+        points = np.concatenate([a["finger1"], a["finger2"]], axis=1)  # (frames, 6, xy)
+        data: dict[str, Any] = {"progress": fr.progress}
+        for k in range(6):
+            data[f"p{k}x"], data[f"p{k}y"] = points[:, k, 0], points[:, k, 1]
+        for k in range(4):
+            data[f"c{k}x"], data[f"c{k}y"] = a["contact"][:, k, 0], a["contact"][:, k, 1]
+            data[f"u{k}x"], data[f"u{k}y"] = a["tip"][:, k, 0], a["tip"][:, k, 1]
+        force = a["force"]
+        magnitude = np.hypot(force[:, 0], force[:, 1])
+        pushed = (magnitude > 0) & bool(np.all(np.isfinite(centre)))
+        data["tx0"] = np.where(pushed, centre[0], np.nan)
+        data["ty0"] = np.where(pushed, centre[1], np.nan)
+        data["tx1"] = np.where(pushed, centre[0] + s * force[:, 0], np.nan)
+        data["ty1"] = np.where(pushed, centre[1] + s * force[:, 1], np.nan)
+        events = [(e.progress, e.name) for e in result.events]
+        data["label"] = [f"τ/k1 = {p:.3f}, |F_Ru| l/k1 = {f:.3g}  {last_event(events, float(p))}"
+                         for p, f in zip(fr.progress, magnitude, strict=True)]
         self.frames.data = data
-        # the final state, as the browser draws it at the slider's end
-        last = {k: v[-1] for k, v in data.items()}
-        self.fingers.data = {"xs": [last["f1x"], last["f2x"]], "ys": [last["f1y"], last["f2y"]],
-                             "colour": list(FINGER_COLOURS)}
-        self.joints.data = {"x": last["jx"], "y": last["jy"],
-                            "colour": [FINGER_COLOURS[0]] * 2 + [FINGER_COLOURS[1]] * 2}
-        self.contact_arrows.data = {"x0": last["ax0"], "y0": last["ay0"], "x1": last["ax1"], "y1": last["ay1"]}
-        self.total_arrow.data = {"x0": last["tx0"], "y0": last["ty0"], "x1": last["tx1"], "y1": last["ty1"]}
-        self.instant.data = {"x": [-2.05], "y": [2.22], "text": [last["label"]]}
-        self.now.data = {"x": [last["progress"]] * 2, "y": [0.0, self.history_y.end]}
         shown = bool(np.all(np.isfinite(centre)))
         self.body.data = ({"x": [float(centre[0])], "y": [float(centre[1])], "r": [result.obj.radius]}
                           if shown else {"x": [], "y": [], "r": []})
-        crossing = fingers_overlap(cols)
+        # The final state, drawn by the browser at the slider's end; before the page is first shown
+        # the sources hold it, after that the browser draws every instant from the frames.
+        last = frame_scenes(result, replace(fr, **{k: getattr(fr, k)[-1:] for k in FRAME_FIELDS}), s)
+        self.final = last
+        if not self._shown:
+            self.fingers.data = {"xs": [last["f1x"][0], last["f2x"][0]], "ys": [last["f1y"][0], last["f2y"][0]],
+                                 "colour": list(FINGER_COLOURS)}
+            self.joints.data = {"x": [*last["f1x"][0][:2], *last["f2x"][0][:2]],
+                                "y": [*last["f1y"][0][:2], *last["f2y"][0][:2]],
+                                "colour": [FINGER_COLOURS[0]] * 2 + [FINGER_COLOURS[1]] * 2}
+            self.contact_arrows.data = {"x0": last["cx"][0], "y0": last["cy"][0], "x1": last["ux"][0],
+                                        "y1": last["uy"][0]}
+            self.total_arrow.data = {end: [float(data[f"t{end}"][-1])] if pushed[-1] else []
+                                     for end in ("x0", "y0", "x1", "y1")}
+            self.instant.data = {"x": [-2.05], "y": [2.22], "text": [data["label"][-1]]}
+            self.now.data = {"x": [float(fr.progress[-1])] * 2, "y": [0.0, self.history_y.end]}
+        crossing = fingers_overlap({"progress": fr.progress,
+                                    "f1x": a["finger1"][..., 0], "f1y": a["finger1"][..., 1],
+                                    "f2x": a["finger2"][..., 0], "f2y": a["finger2"][..., 1]})
         self._say("note", "" if crossing is None else
                           f"Note: from τ/k1 = {crossing:.3f} the fingers' links overlap in the drawing. "
                           "The paper's fingers are slightly offset out of the plane, so overlapping links "
@@ -712,22 +744,32 @@ class Explorer:
 
     def _draw_pinned(self) -> None:
         p = self.pinned
+        changed = p is not self._pinned_drawn
+        self._pinned_drawn = p
         if p is None:
-            self.pinned_fingers.data = {"xs": [], "ys": []}
-            self.pinned_body.data = {"x": [], "y": [], "r": []}
-            self.pinned_marker.data = {"x": [], "y": []}
+            if changed:
+                self.pinned_fingers.data = {"xs": [], "ys": []}
+                self.pinned_body.data = {"x": [], "y": [], "r": []}
+                self.pinned_marker.data = {"x": [], "y": []}
+                self.pinned_history.data = {"s": [], "total": []}
             self._say("compare", "")
             return
+        same_map = (p.controls.with_values(torque_ratio=0, offset=0, sigma=0)
+                    == self.controls.with_values(torque_ratio=0, offset=0, sigma=0))
+        marker = ({"x": [p.result.hand.torque_ratio], "y": [abs(p.result.obj.offset)]}
+                  if same_map else {"x": [], "y": []})
+        if marker != self.pinned_marker.data:
+            self.pinned_marker.data = marker
+        self._say("compare", self._comparison(p))
+        if not changed:
+            return
+        pt = p.result.trace
+        self.pinned_history.data = {"s": pt.progress, "total": pt.force_magnitude}
         f = p.final
         self.pinned_fingers.data = {"xs": [f["f1x"], f["f2x"]], "ys": [f["f1y"], f["f2y"]]}
         centre = p.result.object_center
         self.pinned_body.data = ({"x": [centre[0]], "y": [centre[1]], "r": [p.result.obj.radius]}
                                  if all(map(math.isfinite, centre)) else {"x": [], "y": [], "r": []})
-        same_map = (p.controls.with_values(torque_ratio=0, offset=0, sigma=0)
-                    == self.controls.with_values(torque_ratio=0, offset=0, sigma=0))
-        self.pinned_marker.data = ({"x": [p.result.hand.torque_ratio], "y": [abs(p.result.obj.offset)]}
-                                   if same_map else {"x": [], "y": []})
-        self._say("compare", self._comparison(p))
 
     def _comparison(self, p: Pinned) -> str:
         """A table: the fields that differ, the outcomes and the peak forces (k1/l and N)."""

@@ -428,17 +428,16 @@ def frames(result: GraspResult, n: int = FRAMES) -> Frames:
     return Frames(grid, state, _interp(grid, t.progress, t.angles), normal, tangential, force)
 
 
-def frame_scenes(result: GraspResult, fr: Frames, scale: float = 1.0) -> dict[str, list[Any]]:
-    """What to draw at each frame, as columns (one row per frame) for the browser.
+def frame_arrays(result: GraspResult, fr: Frames, scale: float = 1.0) -> dict[str, np.ndarray]:
+    """What to draw at each frame, as arrays over the frames (the browser's frame source).
 
-    ``f1x``, ``f1y``, ``f2x``, ``f2y``: the fingers' (base, joint, tip) [l];
-    ``cx``, ``cy``: contact points of the links that touch, ``ux``, ``uy``: the
-    tips of their force arrows, ``scale`` [l per k1/l] times the link's force
-    on the object; ``fx``, ``fy``: the unbalanced
-    force [k1/l]; ``event``: the latest event reached; ``progress`` [k1]. The
-    same construction as :func:`underact.figures.grasp.grasp_scene` (a contact
-    point is the object point nearest the link's centre line), for all frames
-    at once.
+    ``finger1``, ``finger2``: (frames, 3, 2) base, joint and tip [l];
+    ``contact``: (frames, 4, 2) the contact point of each link and ``tip``
+    the end of its force arrow, ``scale`` [l per k1/l] times the link's force
+    on the object, NaN where the link does not touch; ``force``: (frames, 2)
+    the unbalanced force [k1/l]. The construction of
+    :func:`underact.figures.grasp.grasp_scene` (a contact point is the object
+    point nearest the link's centre line), for all frames at once.
     """
     side = 1.0 if result.obj.offset >= 0 else -1.0
     f1 = forward(fr.angles[:, :2])
@@ -452,26 +451,42 @@ def frame_scenes(result: GraspResult, fr: Frames, scale: float = 1.0) -> dict[st
     along = np.clip(np.sum((centre - p0) * e, axis=-1, keepdims=True), 0.0, 1.0)
     towards = centre - (p0 + along * e)
     n = towards / np.maximum(np.linalg.norm(towards, axis=-1, keepdims=True), 1e-12)
-    point = centre - result.obj.radius * n
+    touching = (fr.normal > 0)[..., None]
+    point = np.where(touching, centre - result.obj.radius * n, np.nan)
     tip = point + scale * (fr.normal[..., None] * n - fr.tangential[..., None] * e)
-    touching = fr.normal > 0
+    return {"finger1": f1, "finger2": f2, "contact": point, "tip": tip, "force": fr.force}
+
+
+def frame_scenes(result: GraspResult, fr: Frames, scale: float = 1.0) -> dict[str, list[Any]]:
+    """:func:`frame_arrays` as columns of lists, one row per frame, and the events reached.
+
+    ``f1x``, ``f1y``, ``f2x``, ``f2y``: the fingers' (base, joint, tip) [l];
+    ``cx``, ``cy``: contact points of the links that touch, ``ux``, ``uy``: the
+    tips of their force arrows; ``fx``, ``fy``: the unbalanced force [k1/l];
+    ``event``: the latest event reached; ``progress`` [k1].
+    """
+    a = frame_arrays(result, fr, scale)
+    touching = np.isfinite(a["contact"][..., 0])
+    rows = range(fr.progress.size)
     events = [(e.progress, e.name) for e in result.events]
     return {
         "progress": fr.progress.tolist(),
-        "f1x": f1[..., 0].tolist(), "f1y": f1[..., 1].tolist(),
-        "f2x": f2[..., 0].tolist(), "f2y": f2[..., 1].tolist(),
-        "cx": [point[i, touching[i], 0].tolist() for i in range(fr.progress.size)],
-        "cy": [point[i, touching[i], 1].tolist() for i in range(fr.progress.size)],
-        "ux": [tip[i, touching[i], 0].tolist() for i in range(fr.progress.size)],
-        "uy": [tip[i, touching[i], 1].tolist() for i in range(fr.progress.size)],
-        "fx": fr.force[:, 0].tolist(), "fy": fr.force[:, 1].tolist(),
+        "f1x": a["finger1"][..., 0].tolist(), "f1y": a["finger1"][..., 1].tolist(),
+        "f2x": a["finger2"][..., 0].tolist(), "f2y": a["finger2"][..., 1].tolist(),
+        "cx": [a["contact"][i, touching[i], 0].tolist() for i in rows],
+        "cy": [a["contact"][i, touching[i], 1].tolist() for i in rows],
+        "ux": [a["tip"][i, touching[i], 0].tolist() for i in rows],
+        "uy": [a["tip"][i, touching[i], 1].tolist() for i in rows],
+        "fx": a["force"][:, 0].tolist(), "fy": a["force"][:, 1].tolist(),
         "event": [last_event(events, float(s)) for s in fr.progress],
     }
 
 
-def fingers_overlap(cols: Mapping[str, list[Any]]) -> float | None:
+def fingers_overlap(cols: Mapping[str, Any]) -> float | None:
     """The first ``τ/k1`` at which a link of finger 1 crosses a link of finger 2 (None: never).
 
+    ``cols``: ``progress`` and the fingers' points ``f1x``, ``f1y``, ``f2x``,
+    ``f2y`` (frames by base, joint, tip), as :func:`frame_scenes` gives them.
     Crossing is a proper intersection of the links' centre lines (touching
     ends do not count). The paper's fingers are slightly offset out of the
     plane (Section 2.3), so their links may overlap in the drawing without
