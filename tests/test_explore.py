@@ -261,6 +261,7 @@ def test_describe_names_the_failing_contact():
 # -- the page ------------------------------------------------------------------------------
 def test_page_redraws_in_one_patch_with_si_forces():
     p = page()
+    assert p.doc.get_model_by_name("report") is p.report  # in the document, so it reaches the browser
     first = p.result
     p.inputs["torque_ratio"].value = 2.5
     assert p.result is not first and p.result.hand.torque_ratio == 2.5
@@ -392,6 +393,28 @@ def test_notebook_app_builds_the_explorer():
     doc = app.create_document()
     assert doc.get_model_by_name("explorer") is not None
     assert "Success" in doc.get_model_by_name("outcome").text
+
+
+def test_the_map_worker_ends_with_the_server():
+    """``underact explore`` stopped by SIGTERM (it exits at once): its map worker process ends too."""
+    import os
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "underact", "explore", "--port", "0", "--no-browser"],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout is not None and "serving http://127.0.0.1:" in proc.stdout.readline()
+        children = [int(p) for p in subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True,
+                                                   text=True).stdout.split()]
+        assert len(children) == 1
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=30)
+    end = time.monotonic() + 10
+    while time.monotonic() < end and os.path.exists(f"/proc/{children[0]}"):
+        time.sleep(0.1)
+    assert not os.path.exists(f"/proc/{children[0]}")
 
 
 def test_server_binds_loopback_by_default():

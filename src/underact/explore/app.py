@@ -169,11 +169,10 @@ class Pinned:
     final: dict[str, Any]
 
 
-#: Draws the instant of the slider from the frames (in the browser, in place: nothing is sent back).
-DRAW_INSTANT_JS = """
+#: Draws the grasp at instant ``v`` [k1] from the frames (in the browser, in place: nothing is sent back).
+DRAW_BODY = """
 const d = frames.data, n = d.progress.length;
 if (n == 0) return;
-const v = slider.value;
 let lo = 0, hi = n - 1;
 while (hi - lo > 1) { const mid = (lo + hi) >> 1; if (d.progress[mid] <= v) lo = mid; else hi = mid; }
 const i = Math.abs(d.progress[hi] - v) < Math.abs(d.progress[lo] - v) ? hi : lo;
@@ -195,19 +194,28 @@ total.data.x1 = pushed ? [d.tx1[i]] : []; total.data.y1 = pushed ? [d.ty1[i]] : 
 instant.data.text = [d.label[i]]; instant.change.emit();
 now.data.x = [d.progress[i], d.progress[i]]; now.data.y = [0, yrange.end]; now.change.emit();
 """
-#: Play: move the slider over the grasp in PLAY_SECONDS (in the browser).
+#: The slider's instant.
+DRAW_INSTANT_JS = "const v = slider.value;\n" + DRAW_BODY
+#: Play: draw every frame of the grasp in PLAY_SECONDS in the browser's own frames, moving the
+#: slider four times a second (each slider move is a message to the server).
 PLAY_JS = """
 const key = '__underact_play_' + button.id;
-if (window[key]) { clearInterval(window[key]); window[key] = null; button.label = '▶ play'; return; }
+if (window[key]) { window[key] = null; return; }
 if (slider.value >= slider.end) slider.value = slider.start;
+const token = {}; window[key] = token;
 const t0 = performance.now(), v0 = slider.value, span = slider.end - slider.start;
+let last = t0, current = v0;
 button.label = '❚❚ pause';
-window[key] = setInterval(() => {
-  const v = v0 + span * (performance.now() - t0) / (1000 * seconds);
-  if (v >= slider.end) {
-    slider.value = slider.end; clearInterval(window[key]); window[key] = null; button.label = '▶ play';
-  } else { slider.value = v; }
-}, 30);
+const draw = (v) => {""" + DRAW_BODY + """};
+const tick = (t) => {
+  if (window[key] !== token) { slider.value = current; button.label = '▶ play'; return; }
+  const v = Math.min(Math.max(v0 + span * (t - t0) / (1000 * seconds), v0), slider.end);
+  draw(v); current = v;
+  if (v >= slider.end) { slider.value = v; window[key] = null; button.label = '▶ play'; return; }
+  if (t - last > 250) { slider.value = v; last = t; }
+  requestAnimationFrame(tick);
+};
+requestAnimationFrame(tick);
 """
 #: The busy state, set the moment a control changes (before the server answers). The plots stop
 #: painting until the server's report, its last change, arrives: the page then paints each plot
@@ -320,7 +328,7 @@ class Explorer:
             w.on_change("value", self._on_control)
         # Fixed sizes: the browser writes their texts without re-laying out the page (REPORT_JS).
         scroll = {"overflow-y": "auto"}
-        self.message = Div(name="message", width=310, height=70,
+        self.message = Div(name="message", width=310, height=110,
                            styles={**scroll, "color": "#b00020", "font-weight": "bold", "font-size": "12px"})
         self.outcome = Div(name="outcome", width=310, height=200, styles={**scroll, "font-size": "13px"})
         self.note = Div(name="note", width=310, height=60, styles={**scroll, "color": "#7a5200", "font-size": "12px"})
@@ -346,12 +354,6 @@ class Explorer:
                    title=self.grasp_title, x_axis_label="x / l", y_axis_label="y / l",
                    stylesheets=[STALE_CSS])
         p.quad(left=-2.2, right=2.2, bottom=-0.12, top=0.0, color="#e6e6e6")
-        self.pinned_fingers = ColumnDataSource({"xs": [], "ys": []}, name="pinned_fingers")
-        self.pinned_body = ColumnDataSource({"x": [], "y": [], "r": []}, name="pinned_object")
-        p.circle(x="x", y="y", radius="r", source=self.pinned_body, fill_color=None, line_color="#999",
-                 line_dash="dashed", line_width=1.5)
-        p.multi_line(xs="xs", ys="ys", line_color="#999", line_width=4, line_dash="dashed",
-                     source=self.pinned_fingers)
         self.fingers = ColumnDataSource({"xs": [[], []], "ys": [[], []], "colour": list(FINGER_COLOURS)},
                                         name="fingers")
         self.joints = ColumnDataSource({"x": [], "y": [], "colour": []}, name="joints")
@@ -369,6 +371,13 @@ class Explorer:
             p.add_layout(Arrow(source=src, x_start="x0", y_start="y0", x_end="x1", y_end="y1",  # type: ignore[call-arg]
                                line_color=colour, line_width=width,
                                end=NormalHead(size=10, fill_color=colour, line_color=colour)))
+        # the pinned design on top, thin and dashed, so that it shows where the fingers coincide
+        self.pinned_fingers = ColumnDataSource({"xs": [], "ys": []}, name="pinned_fingers")
+        self.pinned_body = ColumnDataSource({"x": [], "y": [], "r": []}, name="pinned_object")
+        p.circle(x="x", y="y", radius="r", source=self.pinned_body, fill_color=None, line_color="#555",
+                 line_dash="dashed", line_width=1.5)
+        p.multi_line(xs="xs", ys="ys", line_color="#333", line_width=2.5, line_dash="dashed",
+                     source=self.pinned_fingers)
         self.instant = ColumnDataSource({"x": [-2.05], "y": [2.22], "text": [""]}, name="instant")
         p.text(x="x", y="y", text="text", source=self.instant, text_font_size="11px", text_color="#444",
                text_baseline="top")
@@ -477,8 +486,8 @@ class Explorer:
                         code=DRAW_INSTANT_JS)
         self.progress.js_on_change("value", draw)
         self.frames.js_on_change("data", draw)
-        self.play.js_on_click(CustomJS(args={"button": self.play, "slider": self.progress,
-                                             "seconds": PLAY_SECONDS}, code=PLAY_JS))
+        self.play.js_on_click(CustomJS(args={**draw.args, "button": self.play, "seconds": PLAY_SECONDS},
+                                       code=PLAY_JS))
         plots = [self.grasp_plot, self.history_plot, self.map_plot, self.q_plot]
         busy = CustomJS(args={"plots": plots, "busy": self.busy}, code=BUSY_JS)
         for w in (*self.inputs.values(), *self.selects.values()):
@@ -786,7 +795,7 @@ class Explorer:
         body = "".join(f"<tr><td>{html.escape(str(n))}</td><td>{html.escape(_fmt(x))}</td>"
                        f"<td>{html.escape(_fmt(y))}</td></tr>" for n, x, y in rows)
         return ("<table name='comparison' style='border-collapse:collapse'><tr><th></th><th>pinned "
-                "(grey dashed)</th><th>current</th></tr>" + body + "</table>")
+                "(dashed)</th><th>current</th></tr>" + body + "</table>")
 
     # -- maps ---------------------------------------------------------------------------------
     def _request_maps(self, controls: Controls) -> None:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import ipaddress
 import multiprocessing
+import signal
 import socket
 from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor
@@ -22,6 +24,8 @@ from .app import make_document
 #: Address served by default: this machine only.
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 5006
+#: prctl option: the signal a process gets when its parent ends (linux/prctl.h).
+PR_SET_PDEATHSIG = 1
 
 #: The page around the explorer: a loading note until the explorer is drawn.
 PAGE = Template("""{% extends base %}
@@ -90,12 +94,26 @@ def _keep_result(kind: str, controls: model.Controls, future: Any) -> None:
         model.store(kind, controls, future.result())
 
 
+def _end_with_parent() -> None:
+    """Have the kernel end this worker when the server ends, however it ends (Linux).
+
+    The server may leave at once on a signal (:mod:`underact.cli._signals`),
+    with no time to stop its worker.
+    """
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):  # not Linux: the worker ends with its queue
+        pass
+
+
 def map_executor() -> ProcessPoolExecutor:
     """One worker process for the maps, so that computing one never holds the page's server.
 
     The worker is forked now, before the server starts its threads.
     """
-    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("fork"))
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("fork"),
+                               initializer=_end_with_parent)
     pool.submit(int).result()
     return pool
 
