@@ -354,11 +354,13 @@ def test_pin_compares_two_designs():
     assert p.text("compare") == "" and p.pinned_fingers.data["xs"] == []
 
 
-def test_mjcf_is_built_on_demand():
+def test_export_source_holds_the_design_files():
+    """The export buttons save what the page holds: the design's JSON and its MJCF (SI units)."""
     p = page()
-    assert p.export.data["mjcf"] == [""] and json.loads(p.export.data["json"][0])["outcome"] == "success"
-    p._on_mjcf()
-    assert p.export.data["mjcf"][0].lstrip().startswith("<mujoco")
+    assert json.loads(p.export.data["json"][0])["outcome"] == "success"
+    assert p.export.data["mjcf"][0] == design_mjcf(p.controls)
+    p.inputs["link_length_mm"].value = 100.0
+    assert p.export.data["mjcf"][0] == design_mjcf(p.controls.with_values(link_length_mm=100.0))
 
 
 def test_maps_come_from_the_executor_and_follow_the_grasp():

@@ -340,7 +340,6 @@ class Explorer:
         self.export = ColumnDataSource({"stem": [""], "json": [""], "mjcf": [""]}, name="export")
         self.json_button = Button(label="⬇ design JSON", name="export_json", width=100)
         self.mjcf_button = Button(label="⬇ MJCF", name="export_mjcf", width=100)
-        self.mjcf_button.on_click(self._on_mjcf)
         self.pin_button = Button(label="pin to compare", name="pin", width=150)
         self.unpin_button = Button(label="unpin", name="unpin", width=80, disabled=True)
         self.pin_button.on_click(self._on_pin)
@@ -418,7 +417,7 @@ class Explorer:
         self.limit = Span(location=1.0, dimension="width", line_dash="dashed", line_color=FORCE_COLOUR)
         h.add_layout(self.limit)
         self.now = ColumnDataSource({"x": [0.0, 0.0], "y": [0.0, 1.0]}, name="now")
-        h.line("x", "y", source=self.now, line_color="#2a9d8f", line_width=2)
+        h.line("x", "y", source=self.now, line_color="#2a9d8f", line_width=2, level="overlay")
         legend = Legend(items=items, orientation="horizontal", label_text_font_size="10px", spacing=6,
                         margin=2, glyph_width=16)
         h.add_layout(legend, "below")
@@ -440,10 +439,11 @@ class Explorer:
                 color_mapper=self.mapper)  # type: ignore[call-arg]
         self.marker = ColumnDataSource({"x": [], "y": []}, name="map_marker")
         self.pinned_marker = ColumnDataSource({"x": [], "y": []}, name="pinned_map_marker")
+        # Markers on the overlay layer: moving one repaints that layer only, not the map.
         m.scatter(x="x", y="y", source=self.pinned_marker, marker="square_x", size=14, fill_color="white",
-                  fill_alpha=0.3, line_color="#666", line_width=2)
+                  fill_alpha=0.3, line_color="#666", line_width=2, level="overlay")
         m.scatter(x="x", y="y", source=self.marker, marker="circle_x", size=16, fill_color="white",
-                  fill_alpha=0.3, line_color="#2a9d8f", line_width=3)
+                  fill_alpha=0.3, line_color="#2a9d8f", line_width=3, level="overlay")
         m.add_layout(ColorBar(color_mapper=self.mapper, title="F_Ru l/k1 (black: over the limit, "
                               "grey: not enveloped)", title_text_font_size="10px", width=12), "right")
         m.on_event(Tap, self._on_tap)
@@ -464,7 +464,7 @@ class Explorer:
                   line_color="black", legend_label="best τr/kr per size")
         self.q_marker = ColumnDataSource({"x": [], "y": []}, name="q_marker")
         q.scatter(x="x", y="y", source=self.q_marker, marker="circle_x", size=16, fill_color="white",
-                  fill_alpha=0.3, line_color="#e76f51", line_width=3)
+                  fill_alpha=0.3, line_color="#e76f51", line_width=3, level="overlay")
         q.legend.location = "top_left"
         q.legend.label_text_font_size = "10px"
         q.legend.background_fill_alpha = 0.0
@@ -504,9 +504,9 @@ class Explorer:
         self.json_button.js_on_click(CustomJS(args={"source": self.export, "column": "json",
                                                     "mime": "application/json", "suffix": ".json"},
                                               code=DOWNLOAD_JS))
-        self.export.js_on_change("data", CustomJS(args={"source": self.export, "column": "mjcf",
-                                                        "mime": "application/xml", "suffix": ".xml"},
-                                                  code=DOWNLOAD_JS))
+        self.mjcf_button.js_on_click(CustomJS(args={"source": self.export, "column": "mjcf",
+                                                    "mime": "application/xml", "suffix": ".xml"},
+                                              code=DOWNLOAD_JS))
 
     def _layout(self) -> Any:
         i = self.inputs
@@ -536,18 +536,6 @@ class Explorer:
             return
         tr, xc = self.fmap.nearest(float(event.x), float(event.y))
         self.set_controls(torque_ratio=tr, offset=xc)
-
-    def _on_mjcf(self) -> None:
-        """Build the MJCF of the design on demand (the browser saves it when it arrives)."""
-        if self.result is None or self.errors:
-            return
-        try:
-            text = model.design_mjcf(self.controls)
-        except UnderactError as exc:
-            self._say("message", html.escape(f"MJCF not written: {exc}"))
-            self._flush()
-            return
-        self.export.data = {**self.export.data, "mjcf": [text]}
 
     def _on_pin(self) -> None:
         if self.result is None or self.errors:
@@ -697,8 +685,15 @@ class Explorer:
                   f"{html.escape(cli_line(controls))}</code>")
         self.export.data = {"stem": [f"underact-r{float(controls.radius):g}-xc{float(controls.offset):g}-"
                                      f"tr{float(controls.torque_ratio):g}-s{controls.scenario}"],
-                            "json": [design_json(controls, result)], "mjcf": [""]}
+                            "json": [design_json(controls, result)], "mjcf": [self._mjcf(controls)]}
         self._query = to_query(controls)
+
+    def _mjcf(self, controls: Controls) -> str:
+        """The design's MJCF, or a comment saying why there is none."""
+        try:
+            return model.design_mjcf(controls)
+        except UnderactError as exc:
+            return f"<!-- no MJCF for this design: {html.escape(str(exc))} -->"
 
     def _draw_frames(self, result: GraspResult) -> None:
         """Send every frame of the grasp as flat numeric columns (binary in the patch, NaN: nothing drawn)."""

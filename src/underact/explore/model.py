@@ -123,7 +123,7 @@ class Controls:
     def hardware(self) -> HandHardware:
         """The physical scale of the hand (link length and stiffnesses in SI units)."""
         hand, _ = self.design()
-        return HandHardware.of_hand(hand, float(self.link_length_mm) / MM, float(self.proximal_stiffness))
+        return _hardware(hand, float(self.link_length_mm) / MM, float(self.proximal_stiffness))
 
     def with_values(self, **changes: Any) -> Controls:
         """A copy with some controls changed."""
@@ -132,6 +132,11 @@ class Controls:
     def values(self) -> dict[str, Any]:
         """Every control by field name."""
         return dataclasses.asdict(self)
+
+
+@functools.lru_cache(maxsize=64)
+def _hardware(hand: HandDesign, link_length: float, proximal_stiffness: float) -> HandHardware:
+    return HandHardware.of_hand(hand, link_length, proximal_stiffness)
 
 
 def _check_field(name: str, value: Any) -> None:
