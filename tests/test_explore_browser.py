@@ -104,8 +104,10 @@ def browser(downloads: Path) -> Iterator[Any]:
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                 "--window-size=1500,1250"):
         options.add_argument(arg)
+    # two saves in a row (JSON, then MJCF): Chromium asks before a second download unless allowed
     options.add_experimental_option("prefs", {"download.default_directory": str(downloads),
-                                              "download.prompt_for_download": False})
+                                              "download.prompt_for_download": False,
+                                              "profile.default_content_setting_values.automatic_downloads": 1})
     driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
     try:
         yield driver
@@ -374,11 +376,14 @@ def test_pin_compare_and_export(page, downloads, tmp_path):
     shot(page, tmp_path, "explorer-compare.png")
     command = re.sub(r"<[^>]+>", "", page.execute_script(TEXT, "command"))
     assert "underact grasp --radius 0.7 --xc=0.1 --torque-ratio 1.2" in command
-    page.execute_script(VIEW + ".shadow_el.querySelector('button').click()", "export_json")
-    page.execute_script(VIEW + ".shadow_el.querySelector('button').click()", "export_mjcf")
-    end = time.monotonic() + TIMEOUT
-    while time.monotonic() < end and len([p for p in downloads.iterdir() if not p.name.endswith(".crdownload")]) < 2:
-        time.sleep(0.1)
+    def saved(suffix: str) -> list[Path]:
+        return [p for p in downloads.iterdir() if p.suffix == suffix]
+
+    for button, suffix in (("export_json", ".json"), ("export_mjcf", ".xml")):  # one save at a time
+        page.execute_script(VIEW + ".shadow_el.querySelector('button').click()", button)
+        end = time.monotonic() + TIMEOUT
+        while time.monotonic() < end and not saved(suffix):
+            time.sleep(0.1)
     files = {p.suffix: p for p in downloads.iterdir()}
     design = json.loads(files[".json"].read_text())
     ref = cli_json("--radius", "0.7", "--xc", "0.1", "--torque-ratio", "1.2")

@@ -6,6 +6,7 @@ import ctypes
 import functools
 import ipaddress
 import multiprocessing
+import os
 import signal
 import socket
 from collections.abc import Callable
@@ -94,12 +95,15 @@ def _keep_result(kind: str, controls: model.Controls, future: Any) -> None:
         model.store(kind, controls, future.result())
 
 
-def _end_with_parent() -> None:
-    """Have the kernel end this worker when the server ends, however it ends (Linux).
+def _worker_start() -> None:
+    """Start the map worker: at the lowest priority, and ended with the server (Linux).
 
-    The server may leave at once on a signal (:mod:`underact.cli._signals`),
-    with no time to stop its worker.
+    A map takes up to a second of CPU; at low priority it leaves the cores to
+    the server and the browser answering the page. The server may leave at
+    once on a signal (:mod:`underact.cli._signals`), with no time to stop its
+    worker, so the kernel ends the worker when the server ends.
     """
+    os.nice(19)
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
@@ -113,7 +117,7 @@ def map_executor() -> ProcessPoolExecutor:
     The worker is forked now, before the server starts its threads.
     """
     pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("fork"),
-                               initializer=_end_with_parent)
+                               initializer=_worker_start)
     pool.submit(int).result()
     return pool
 
