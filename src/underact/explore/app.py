@@ -330,8 +330,8 @@ class Explorer:
         scroll = {"overflow-y": "auto"}
         self.message = Div(name="message", width=310, height=110,
                            styles={**scroll, "color": "#b00020", "font-weight": "bold", "font-size": "12px"})
-        self.outcome = Div(name="outcome", width=310, height=200, styles={**scroll, "font-size": "13px"})
-        self.note = Div(name="note", width=310, height=60, styles={**scroll, "color": "#7a5200", "font-size": "12px"})
+        self.outcome = Div(name="outcome", width=310, height=180, styles={**scroll, "font-size": "13px"})
+        self.note = Div(name="note", width=310, height=92, styles={**scroll, "color": "#7a5200", "font-size": "12px"})
         self.notes = Div(name="notes", width=310, height=30, styles={**scroll, "color": "#777", "font-size": "11px"})
         self.status = Div(name="status", width=200, height=30, styles={"color": "#777", "font-size": "11px"})
         self.busy = Div(name="busy", text="computing…", width=100,
