@@ -458,3 +458,21 @@ def test_cli_refuses_an_empty_or_padded_host(host, monkeypatch):
     result = CliRunner().invoke(app, ["explore", "--host", host, "--no-browser"])
     assert result.exit_code == 2
     assert result.stderr.startswith("underact: error: --host = ") and "0.0.0.0" in result.stderr
+
+
+def test_the_contact_law_is_a_control():
+    """The engine's contact law is a select: the issue's cell (0.8, 0.1725, 1.3) succeeds with
+    the sticking skin (its friction demand said) and fails under creep; the paper's chain
+    takes skin only (a field error naming it); the CLI line carries the law."""
+    from underact.explore import model
+
+    cell = model.Controls(radius=0.8, offset=0.1725, torque_ratio=1.3)
+    skin = model.run_grasp(cell)
+    assert skin.success and "friction demand 0.52" in model.describe(skin)
+    creep_controls = cell.with_values(contact_law="creep")
+    creep = model.run_grasp(creep_controls)
+    assert not creep.success and "creep" in model.describe(creep)
+    assert "--contact-law creep" in model.cli_line(creep_controls)
+    errors = model.field_errors(cell.with_values(mechanics="paper", contact_law="creep"))
+    assert set(errors) == {"contact_law"}
+    assert model.field_errors(cell.with_values(contact_law="glue"))["contact_law"].name == "contact_law"

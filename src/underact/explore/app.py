@@ -45,7 +45,7 @@ from bokeh.palettes import Viridis256, YlOrRd9
 from bokeh.plotting import figure
 
 from .. import __version__
-from ..core.options import MECHANICS, SCENARIOS
+from ..core.options import CONTACT_LAWS, MECHANICS, SCENARIOS
 from ..core.outcomes import is_enveloped
 from ..errors import InvalidParameterError, UnderactError
 from ..figures.grasp import FINGER_COLOURS, FORCE_COLOUR, LINK_COLOURS, force_scale, last_event
@@ -78,10 +78,13 @@ FRAME_FIELDS = tuple(f.name for f in fields(model.Frames))
 SCENARIO_LABELS = {"1": "1: one actuator", "1a": "1a: one actuator, forward travel",
                    "2": "2: one actuator per finger", "2b": "2b: two actuators, alternative order"}
 MECHANICS_LABELS = {"paper": "paper: closed-form event chain", "contacts": "contacts: contact engine"}
+CONTACT_LAW_LABELS = {"skin": "skin: elastic, sticks in its friction cone",
+                      "creep": "creep: no tangential force"}
 #: Selects: field, title, options (a new model option is one more row here and a field of Controls).
 SELECTS: tuple[tuple[str, str, dict[str, str]], ...] = (
     ("scenario", "scenario", {s: SCENARIO_LABELS.get(s, s) for s in SCENARIOS}),
     ("mechanics", "mechanics", {m: MECHANICS_LABELS.get(m, m) for m in MECHANICS}),
+    ("contact_law", "contact law", {law: CONTACT_LAW_LABELS.get(law, law) for law in CONTACT_LAWS}),
 )
 #: Spinner steps of the numeric controls.
 STEPS = {"radius": 0.05, "offset": 0.02, "torque_ratio": 0.05, "rest_proximal": 1.0, "rest_distal": 1.0,
@@ -639,7 +642,8 @@ class Explorer:
         t = result.trace
         force = "not simulated" if result.max_force is None else f"{result.max_force:.4g}"
         newtons = "" if result.max_force is None else f" = {hw.to_newtons(result.max_force):.3g} N"
-        self.grasp_title.text = (f"scenario {result.scenario}, {result.mechanics}: "
+        law = "" if result.mechanics == "paper" else f" ({result.contact_law} law)"
+        self.grasp_title.text = (f"scenario {result.scenario}, {result.mechanics}{law}: "
                                  f"{result.outcome.name.lower()}, max F_Ru l/k1 = {force}")
         self._say("outcome", f"<p name='outcome-text'>{html.escape(describe(result))}</p>"
                              f"<p>max F_Ru l/k1 = <b class='max-force'>{force}</b>{newtons} "

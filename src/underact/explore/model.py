@@ -24,7 +24,7 @@ import xarray as xr
 
 from ..core import batch
 from ..core.kinematics import forward
-from ..core.options import DEFAULT_MECHANICS, MECHANICS, SCENARIOS, check_option
+from ..core.options import CONTACT_LAWS, DEFAULT_MECHANICS, MECHANICS, SCENARIOS, check_option
 from ..core.outcomes import Outcome
 from ..design import GraspObject, HandDesign
 from ..errors import InvalidParameterError
@@ -64,7 +64,8 @@ NUMERIC_FIELDS: dict[str, tuple[str, str]] = {
     "sigma": ("sigma", "σ/l of the Q map"),
 }
 #: Choice controls and their allowed values (one more select: one more entry here and in Controls).
-CHOICE_FIELDS: dict[str, tuple[str, ...]] = {"scenario": SCENARIOS, "mechanics": MECHANICS}
+CHOICE_FIELDS: dict[str, tuple[str, ...]] = {"scenario": SCENARIOS, "mechanics": MECHANICS,
+                                             "contact_law": CONTACT_LAWS}
 #: Millimetres per metre: the explorer shows the link length in mm, the package takes metres.
 MM = 1e3
 
@@ -77,6 +78,8 @@ class Controls:
     [deg]; ``torque_ratio``, ``stiffness_ratio``, ``friction`` [-];
     ``scenario`` one of :data:`~underact.core.options.SCENARIOS`;
     ``mechanics`` one of :data:`~underact.core.options.MECHANICS`;
+    ``contact_law`` one of :data:`~underact.core.options.CONTACT_LAWS` (the engine's; the
+    paper's chain takes ``skin`` only);
     ``link_length_mm`` [mm] and ``proximal_stiffness`` [N m/rad] give the
     forces in newtons; ``sigma`` [l] is the Q map's spread of object
     position. Values are not checked here but by :func:`field_errors`.
@@ -93,6 +96,7 @@ class Controls:
     scenario: str = SCENARIOS[0]
     travel: Any = PAPER_TRAVEL
     mechanics: str = DEFAULT_MECHANICS
+    contact_law: str = CONTACT_LAWS[0]
     link_length_mm: Any = 1e3 * HandHardware.link_length
     proximal_stiffness: Any = HandHardware.proximal_stiffness
     sigma: Any = paper.SIGMAS[1]
@@ -181,6 +185,10 @@ def _field_errors(controls: Controls) -> dict[str, InvalidParameterError]:
             errors[name] = exc
         except (TypeError, ValueError):
             errors[name] = InvalidParameterError(name, value, f"one of {', '.join(allowed)}")
+    if "contact_law" not in errors and controls.mechanics == "paper" and controls.contact_law != "skin":
+        errors["contact_law"] = InvalidParameterError(
+            "contact_law", controls.contact_law, "skin with the paper's mechanics (its chain is built "
+            "on the elastic skin)")
     for name in NUMERIC_FIELDS:
         if name == "travel" and controls.scenario != "1a":
             continue
@@ -211,12 +219,15 @@ def _field_errors(controls: Controls) -> dict[str, InvalidParameterError]:
 def run_grasp(controls: Controls) -> GraspResult:
     """Simulate the grasp of ``controls`` (raises InvalidParameterError)."""
     hand, obj = controls.design()
-    return _grasp(controls.scenario, obj, hand, controls.used_travel, controls.mechanics)
+    return _grasp(controls.scenario, obj, hand, controls.used_travel, controls.mechanics,
+                  controls.contact_law)
 
 
 @functools.lru_cache(maxsize=256)
-def _grasp(scenario: str, obj: GraspObject, hand: HandDesign, travel: float, mechanics: str) -> GraspResult:
-    return simulate(hand, obj, scenario=scenario, travel=travel, samples=TRACE_SAMPLES, mechanics=mechanics)
+def _grasp(scenario: str, obj: GraspObject, hand: HandDesign, travel: float, mechanics: str,
+           contact_law: str) -> GraspResult:
+    return simulate(hand, obj, scenario=scenario, travel=travel, samples=TRACE_SAMPLES, mechanics=mechanics,
+                    contact_law=contact_law)
 
 
 @dataclass(frozen=True)
@@ -243,7 +254,7 @@ class ForceMap:
 def hand_key(controls: Controls) -> tuple[Any, ...]:
     hand, _ = controls.design()
     return (controls.scenario, hand.rest_angles, hand.stiffness_ratio, hand.friction,
-            controls.used_travel, controls.mechanics)
+            controls.used_travel, controls.mechanics, controls.contact_law)
 
 
 #: Force maps computed so far, by hand and object size (oldest dropped first).
@@ -256,11 +267,12 @@ def _map_key(controls: Controls) -> tuple[Any, ...]:
 
 
 def _compute_map(scenario: str, rest_angles: tuple[float, float], stiffness_ratio: float,
-                 friction: float, travel: float, mechanics: str, radius: float) -> ForceMap:
+                 friction: float, travel: float, mechanics: str, contact_law: str,
+                 radius: float) -> ForceMap:
     hand = HandDesign(rest_angles=rest_angles, stiffness_ratio=stiffness_ratio, friction=friction)
     xc, tr = np.meshgrid(MAP_OFFSETS, MAP_TORQUE_RATIOS, indexing="ij")
     res = batch.grasp_batch(scenario, radius, xc, tr, mechanics=mechanics, travel=travel,
-                            **hand.core_parameters())
+                            contact_law=contact_law, **hand.core_parameters())
     return ForceMap(MAP_TORQUE_RATIOS, MAP_OFFSETS, res.outcome, res.max_force, hand.force_limit)
 
 
@@ -314,12 +326,12 @@ _QUALITY: dict[tuple[Any, ...], QualityMap] = {}
 
 
 def _sizes_sweep(scenario: str, rest: tuple[float, float], kr: float, mu: float, travel: float,
-                 mechanics: str) -> xr.Dataset:
+                 mechanics: str, contact_law: str) -> xr.Dataset:
     hand = HandDesign(rest_angles=rest, stiffness_ratio=kr, friction=mu)
     radii = np.array([r for r in Q_RADII if r < hand.fingertip_half_gap])
     r, xc, tr = np.meshgrid(radii, MAP_OFFSETS, MAP_TORQUE_RATIOS, indexing="ij")
     res = batch.grasp_batch(scenario, r, xc, tr, mechanics=mechanics, travel=travel,
-                            **hand.core_parameters())
+                            contact_law=contact_law, **hand.core_parameters())
     dims = ("r", "x_c", "torque_ratio")
     return xr.Dataset(
         {"outcome": (dims, res.outcome), "max_force": (dims, res.max_force),
@@ -520,6 +532,8 @@ def cli_line(controls: Controls) -> str:
     args = ["underact", "grasp", "--radius", f"{float(c.radius):g}", f"--xc={float(c.offset):g}",
             "--torque-ratio", f"{float(c.torque_ratio):g}", "--scenario", c.scenario,
             "--mechanics", c.mechanics]
+    if c.contact_law != CONTACT_LAWS[0]:
+        args += ["--contact-law", c.contact_law]
     if c.scenario == "1a":
         args += ["--travel", f"{float(c.travel):g}"]
     if (float(c.rest_proximal), float(c.rest_distal)) != paper.REST_ANGLES_DEG:
@@ -634,4 +648,20 @@ def describe(result: GraspResult) -> str:
     if result.max_force is not None and math.isfinite(result.max_force):
         words += (f" Max F_Ru l/k1 = {result.max_force:.4g} (limit {result.hand.force_limit:g}); "
                   f"{_peak(result)}.")
-    return words
+    return words + _rests_on(result)
+
+
+def _rests_on(result: GraspResult) -> str:
+    """What the grasp's forces rest on: the contact law and the friction it needs."""
+    if result.mechanics == "paper":
+        return " Contact law: the paper's skin (friction demand not computed by the chain)."
+    if result.contact_law == "creep":
+        return " Contact law: creep (no tangential force): the grasp needs no friction."
+    d = result.friction_demand
+    if d is None or not math.isfinite(d):
+        return " Contact law: skin."
+    if d >= result.hand.friction * (1 - 1e-12):
+        return (f" Contact law: skin; a contact slid at μ = {result.hand.friction:g}, so the grasp "
+                "depends on the pad's friction.")
+    return (f" Contact law: skin; friction demand {d:.3g}: the same grasp for any pad friction "
+            f"μ ≥ {d:.3g}.")
