@@ -112,7 +112,7 @@ def test_unreachable_scheduler_is_one_line_at_once(tmp_path):
 
 
 def test_dask_address_needs_the_dask_backend():
-    with pytest.raises(InvalidParameterError, match="^dask_address = .*backend is dask"):
+    with pytest.raises(InvalidParameterError, match="^dask_address = .*backend='dask'"):
         check_engine("process", 2, "tcp://127.0.0.1:8786")
     result = CliRunner().invoke(app, ["sweep", "--out", "x.nc", "--dask-address", "tcp://h:1"])
     assert result.exit_code == 2 and "--dask-address" in result.stderr

@@ -156,7 +156,10 @@ def test_every_title_names_the_mechanics(small_sweep, small_quality):
     from underact.figures import model_name
 
     engine = small_sweep.assign_attrs(mechanics="contacts")
-    assert force_map(engine, title="Fig. 9").texts[0].get_text() == "Fig. 9 (contact engine)"
+    assert force_map(engine, title="Fig. 9").texts[0].get_text() == "Fig. 9 (contact engine, skin contact law)"
+    unnamed = engine.copy()
+    unnamed.attrs.pop("contact_law", None)
+    assert force_map(unnamed, title="Fig. 9").texts[0].get_text() == "Fig. 9 (contact engine)"
     chain = small_sweep.copy()
     chain.attrs.pop("mechanics", None)
     assert force_map(chain).texts[0].get_text() == "paper's chain"

@@ -187,7 +187,7 @@ def test_memory_stays_bounded_on_a_grid_too_large_to_hold(tmp_path):
         import underact.sweep as sw
         def stand_in(choices, values):
             n = max(np.size(v) for v in values.values())
-            return np.zeros(n, np.int8), np.ones(n)
+            return sw.Grasps(np.zeros(n, np.int8), np.ones(n), np.zeros(n, np.float32))
         sw.grasps = stand_in
         sw.sweep_to_file({str(tmp_path / 'w.zarr')!r}, [0.5], [0.0, 0.1], [1.0], backend="serial",
                          progress=False)

@@ -92,7 +92,7 @@ def export_mjcf(
                or len(rest_angles.split(",")) != 2)
     flags = dict(FLAGS) if obj is not None else {k: v for k, v in FLAGS.items() if v != "--object"}
     try:  # the positional argument, named as the help shows it
-        check_output(out, "OUT", (".xml",))
+        check_output(out, "OUT", ())  # the folder; the .xml suffix (any case) below
     except InvalidParameterError as exc:
         fail(str(exc))
     with cli_errors(flags if general else None):

@@ -106,7 +106,7 @@ def sweep_command(
         metavar="NAMES", help=f"Grasp mechanics: {', '.join(OPTIONS['mechanics'])}, or a comma list.")] = DEFAULT_MECHANICS,
     contact_law: Annotated[str, typer.Option(
         "--contact-law", metavar="NAMES",
-        help="Contact law(s) of the contact engine: skin, creep, or skin,creep for both (what "
+        help="Contact law(s) of the contact engine: skin, creep, or the list skin,creep (what "
              "--contact-law robust of quality and best reads).")] = "skin",
     radius: Annotated[str, number("object_radius", "GRID")] = DEFAULT_RADII,
     xc_step: Annotated[str, typer.Option(metavar="NUMBER", help="Step of the offsets x_c/l from 0 [l].")] = f"{dh.XC_STEP:g}",

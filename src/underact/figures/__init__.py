@@ -74,7 +74,7 @@ def model_name(attrs: Mapping[str, Any]) -> str:
     """
     mechanics = str(attrs.get("mechanics", "paper"))
     name = MECHANICS_NAMES.get(mechanics, mechanics)
-    law = attrs.get("contact_law")
+    law = attrs.get("contact_law") if mechanics != "paper" else None  # the chain has one law
     return f"{name}, {law} contact law" if law else name
 
 
