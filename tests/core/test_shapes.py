@@ -466,8 +466,12 @@ def test_first_touch_height_by_bisection(shape, seg, xc):
     assert shapes.segment_gap(kind, params, xc, y + 1e-6, *p0, *p1)[0] > 0.0
     if slope > 1e-3:
         assert y == pytest.approx(y_ref, abs=1e-11 / min(1.0, slope))
-    else:  # a graze: the gap is quadratic in y, the height known to about sqrt(1e-16)
-        assert y == pytest.approx(y_ref, abs=1e-6)
+    elif abs(y - y_ref) > 1e-6:
+        # a graze along a side (a circle tangent to a whole segment): the gap is zero to
+        # round-off between the two heights, so the reference's bisection stops anywhere
+        # in it; both are heights of contact, and y is the top one (asserted above)
+        between = np.linspace(min(y, y_ref), max(y, y_ref), 7)
+        assert max(abs(shapes.segment_gap(kind, params, xc, t, *p0, *p1)[0]) for t in between) <= 1e-12
 
 
 @HSET
