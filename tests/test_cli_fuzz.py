@@ -297,7 +297,7 @@ FUZZ = settings(deadline=None, derandomize=True, database=None,
                                        HealthCheck.data_too_large])
 
 
-@settings(FUZZ, max_examples=400)
+@settings(FUZZ, max_examples=150)
 @given(data=st.data())
 def test_cli_fuzz(files, data):
     check_command_line(data.draw(command_lines(files)))

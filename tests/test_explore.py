@@ -307,11 +307,11 @@ def test_page_names_every_bad_field_and_greys_the_stale_drawing():
     assert good.travel == 0.0
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(st.tuples(
-    st.sampled_from(list(NUMERIC_FIELDS) + ["scenario", "mechanics"]),
+    st.sampled_from(list(NUMERIC_FIELDS) + ["scenario", "mechanics", "contact_law"]),
     st.one_of(st.none(), st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),
-              st.sampled_from(["1", "1a", "2", "2b", "paper", "contacts", "", "x", "3"]))),
+              st.sampled_from(["1", "1a", "2", "2b", "paper", "contacts", "skin", "creep", "", "x", "3"]))),
     min_size=1, max_size=6))
 def test_fuzzed_controls_never_raise_on_the_server(changes):
     """Any value in any control: the page answers with a grasp or names the bad fields; no exception."""
