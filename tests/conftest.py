@@ -107,7 +107,9 @@ def check_stopped(run: Stopped) -> None:
         return
     assert run.code == 130, (run.code, run.stderr)
     assert run.seconds < STOP_WITHIN, run.seconds
-    lines = run.stderr.strip().splitlines()
+    # the one line of the stop, after the first run's compile notice if the kernels compiled
+    lines = [ln for ln in run.stderr.strip().splitlines()
+             if not ln.startswith("underact: compiling the kernels")]
     assert len(lines) == 1 and lines[0].startswith("underact: interrupted"), run.stderr
 
 

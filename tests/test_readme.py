@@ -144,6 +144,9 @@ def test_python_example_runs(body, tmp_path, monkeypatch):
     """The block runs without an error (the files it saves go to its own folder)."""
     import matplotlib
 
+    if "output_notebook" in body:
+        pytest.skip("a Jupyter example (IPython and a notebook); explorer_app's document is "
+                    "tested in tests/test_explore.py")
     matplotlib.use("Agg")
     monkeypatch.chdir(tmp_path)
     exec(compile(body, "README.md", "exec"), {"__name__": "readme"})
