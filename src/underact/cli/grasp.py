@@ -231,7 +231,7 @@ def _version() -> str:
     return __version__
 
 
-def _law(ctx: typer.Context, mechanics: str, contact_law: str) -> str:
+def _law(mechanics: str, contact_law: str) -> str:
     """``--contact-law``, which the paper's chain takes at its default only."""
     check_contact_law(contact_law)
     if mechanics == "paper" and contact_law != "skin":
@@ -323,7 +323,7 @@ def grasp(
         result = simulate(hand, obj, scenario=scenario, travel=check("travel", travel),
                           side_contact=side_contact, distal_force=distal_force,
                           mechanics=check_mechanics(mechanics),
-                          contact_law=_law(ctx, mechanics, contact_law))
+                          contact_law=_law(mechanics, contact_law))
     if as_json:
         data = result.to_dict(trace=False)
         if hardware is not None and result.max_force is not None:
@@ -410,7 +410,7 @@ def _grasp_any_hand(ctx: typer.Context, o: dict[str, Any]) -> None:
                                o["link_length"], o["proximal_stiffness"])
         check_outputs(out, plot, animate, o["frames"])
         result = hand_grasp(hand, shape, offset, scenario, travel=travel,
-                            contact_law=_law(ctx, "contacts", o["contact_law"]))
+                            contact_law=_law("contacts", o["contact_law"]))
     record = {**result.to_dict(), "travel": travel, "mechanics": "contacts", "success": result.success}
     if hardware is not None and record["max_unbalanced_force"] is not None:
         record["hardware"] = {"link_length_m": hardware.link_length,
