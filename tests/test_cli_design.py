@@ -62,6 +62,9 @@ def test_objects_and_weights():
     (["--slices", "1"], "--slices"),
     (["--link-length", "0.05"], "--force-budget"),
     (["--link-length", "50", "--force-budget", "20"], "--link-length"),
+    (["--backend", "cloud"], "--backend"),
+    (["--dask-address", "tcp://127.0.0.1:1"], "--dask-address"),
+    (["--jobs", "0"], "--jobs"),
 ])
 def test_bad_input_is_one_line_naming_the_flag(args, flag):
     result = runner.invoke(app, [*SMALL, *args])
@@ -116,3 +119,26 @@ def test_weights_of_huge_numbers_are_frequencies():
     assert result.exit_code == 0, result.stderr
     same = runner.invoke(app, [*args[:4], "1,1", *args[5:]])
     assert result.stdout.split("\n")[1:] == same.stdout.split("\n")[1:]
+
+
+def test_a_design_on_its_search_bound_is_said_in_one_line_and_recorded(tmp_path):
+    """r/l = 0.5, sigma/l = 0.05: Q rises with the torque ratio to the bound 1.5, so the output
+    has one line naming the flag and the bound, and design.json records it."""
+    out = tmp_path / "edge"
+    args = [*SMALL[:4], "0.05", "--torque-ratio", "0.5:1.5", *SMALL[7:], "--out", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.stdout + result.stderr
+    lines = [ln for ln in result.stdout.splitlines() if "search bound" in ln]
+    assert len(lines) == 1 and "tau_r/k_r" in lines[0] and "--torque-ratio 0.5:1.5" in lines[0]
+    d = json.loads((out / "design.json").read_text())
+    assert [b["variable"] for b in d["best"]["on_bounds"]] == ["torque_ratio"]
+    assert d["best"]["on_bounds"][0]["bound"] == 1.5 and len(d["warnings"]) == 1
+
+
+def test_processes_print_the_serial_design():
+    """--jobs 2 (local processes) prints the design of the serial search."""
+    serial = runner.invoke(app, SMALL)
+    par = runner.invoke(app, [*SMALL, "--jobs", "2", "--backend", "process"])
+    assert serial.exit_code == par.exit_code == 0, par.stdout + par.stderr
+    table = [ln for ln in serial.stdout.splitlines() if not ln.startswith("design search")]
+    assert table == [ln for ln in par.stdout.splitlines() if not ln.startswith("design search")]

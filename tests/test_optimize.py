@@ -272,3 +272,77 @@ def test_landscape_of_an_asymmetric_search():
     assert "finger 2" in panel.get_ylabel()
     assert tuple(panel.collections[-1].get_offsets()[0]) == (1.0, 1.0)  # the paper's design
     plt.close("all")
+
+
+def test_designs_sharing_a_hand_share_its_runs():
+    """Only the target free: every design is the same hand, so its runs (one per object) are
+    simulated once and read by every other design; the values are those of searches without
+    sharing (the same search with a fresh dict of runs per design gives them)."""
+    space = DesignSpace(torque_ratio=1.0, **PAPER_FINGER, target=(-0.2, 0.2))
+    objects = ObjectSet([0.4, 0.7])
+    res = optimise(space, objects, 0.3, coarse=8, refine=0)
+    one_hand = sum(o.grasps for o in res.paper.per_object)
+    assert res.simulated == one_hand and res.grasps == len(res.evaluations) * one_hand
+    for e in res.evaluations:
+        alone = set_quality(Hand(), objects, 0.3, x_t=e.design["target"])
+        assert e.value == alone.value
+
+
+def test_searches_sharing_runs_give_the_values_of_separate_searches(search):
+    """A dict of runs passed to two searches of other errors: the second simulates only the
+    hands the first did not (its coarse sample is the same), and its result is bit for bit
+    that of a search of its own."""
+    space, _ = search
+    objects = ObjectSet([0.4, 0.7], [1, 2])
+    runs: dict = {}
+    first = optimise(space, objects, 0.3, seed=3, coarse=16, refine=0, runs=runs)
+    second = optimise(space, objects, 0.1, seed=3, coarse=16, refine=0, runs=runs)
+    alone = optimise(space, objects, 0.1, seed=3, coarse=16, refine=0)
+    assert first.simulated == first.grasps and second.simulated == 0
+    assert [(e.design, e.value) for e in second.evaluations] == \
+        [(e.design, e.value) for e in alone.evaluations]
+
+
+def test_a_best_design_on_a_bound_is_said_and_recorded():
+    """sigma/l = 0.05, r/l = 0.5: Q rises with the torque ratio to the upper bound 1.5
+    (test_boundary_optimum_with_good_sensing), so the result names the variable and that bound
+    in one line of its summary and in its record; an interior optimum has none."""
+    res = optimise(DesignSpace(torque_ratio=(0.5, 1.5), **PAPER_FINGER), [0.5], 0.05, coarse=8,
+                   refine=16)
+    (b,) = res.on_bounds
+    assert (b.name, b.side, b.bound) == ("torque_ratio", "upper", 1.5)
+    lines = [ln for ln in res.summary().splitlines() if "search bound" in ln]
+    assert lines == [b.line()] and "tau_r/k_r" in lines[0] and "torque_ratio 0.5:1.5" in lines[0]
+    assert "--torque-ratio 0.5:1.5" in res.summary({"torque_ratio": "--torque-ratio"})
+    d = json.loads(json.dumps(res.to_dict()))
+    assert d["best"]["on_bounds"] == [{"variable": "torque_ratio", "symbol": "tau_r/k_r",
+                                       "value": res.design["torque_ratio"], "side": "upper",
+                                       "bound": 1.5, "bounds": [0.5, 1.5]}]
+    assert d["warnings"] == lines
+    inner = optimise(DesignSpace(torque_ratio=(0.6, 1.2), **PAPER_FINGER), [0.5], 0.3, coarse=16,
+                     refine=24)
+    lo, hi = inner.space.bounds["torque_ratio"]
+    if lo + 1e-3 * (hi - lo) < inner.design["torque_ratio"] < hi - 1e-3 * (hi - lo):
+        assert inner.on_bounds == () and "search bound" not in inner.summary()
+
+
+def test_on_bounds_reads_only_free_variables_within_the_tolerance():
+    """A fixed variable is never on a bound; a free one is within 1e-3 of its span of a bound,
+    on the side it is near."""
+    from underact.optimize import on_bounds
+
+    space = DesignSpace(torque_ratio=(1.0, 2.0), rest_proximal=(10.0, 60.0), **{
+        k: v for k, v in PAPER_FINGER.items() if k != "rest_proximal"})
+    design = {**space.design([0.5, 0.5]), "torque_ratio": 1.0005, "rest_proximal": 59.9}
+    (b,) = on_bounds(space, design)
+    assert (b.name, b.side, b.bound) == ("torque_ratio", "lower", 1.0)
+    assert on_bounds(space, {**design, "rest_proximal": 59.96})[1].side == "upper"
+
+
+def test_dask_gives_the_serial_result(search):
+    """The local Dask cluster of two workers evaluates the same designs to the same values."""
+    pytest.importorskip("dask.distributed")
+    space, res = search
+    par = optimise(space, ObjectSet([0.4, 0.7], [1, 2]), 0.3, seed=3, coarse=16, refine=16,
+                   jobs=2, backend="dask")
+    assert [(e.design, e.value) for e in par.evaluations] == [(e.design, e.value) for e in res.evaluations]

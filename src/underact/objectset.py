@@ -47,7 +47,7 @@ the set, their mean weighted by the frequencies.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, MutableMapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -402,45 +402,117 @@ def _blend(q_range: Array, q_force: Array, range_weight: float | None) -> float:
     return float(np.asarray(q).reshape(-1)[0])
 
 
-def _symmetric_object(hand: Hand, shape: Shape, weight: float, sigma: float, x_t: float,
-                      scenario: str, step: float, range_weight: float | None,
-                      rule: str, law: str) -> ObjectQuality:
-    """The paper's measures from the run from the centre (``x_c >= 0``)."""
-    x, force, ok = _side(hand, shape, scenario, step, 1.0, 0, rule, law)
-    n_run = cq.run_length(ok)
-    x_cmax = float(cq.largest_contiguous_range(ok, x))
-    q_force = cq.force_quality(force, n_run, x, x_t, sigma)
-    q_range = cq.range_quality(x_cmax, x_t, sigma)
-    return ObjectQuality(shape.label, weight, -x_cmax, x_cmax, float(q_range.reshape(-1)[0]),
-                         float(q_force.reshape(-1)[0]), _blend(q_range, q_force, range_weight),
-                         int(x.size), bool(ok.all()), True)
+@dataclass(frozen=True)
+class ObjectRun:
+    """The grasps of one object on one hand that its range measures read (:func:`object_run`).
+
+    The offsets in increasing order, with each grasp's largest force and
+    acceptance; the first ``negative`` grasps are those of the side
+    ``x_c < 0`` (none for a one-sided run).
+    """
+
+    x: Array  #: offsets x_c/l [l]
+    force: Array  #: largest unbalanced force of each grasp [k1/l]
+    ok: NDArray[np.bool_]  #: accepted by the range rule
+    negative: int  #: grasps at x_c < 0, the first ones
+    one_sided: bool  #: the paper's run from the centre, x_c >= 0 only
 
 
-def _general_object(hand: Hand, shape: Shape, weight: float, sigma: float, x_t: float,
-                    scenario: str, step: float, range_weight: float | None,
-                    rule: str, law: str) -> ObjectQuality:
-    """The run containing the centre, each end found on its own side."""
+#: What a run depends on: (hand, shape, scenario, x_c_step [l], range rule, contact law,
+#: one-sided); not the position error or the target, so designs that differ only there,
+#: and searches of other errors, share it.
+RunKey = tuple[Hand, Shape, str, float, str, str, bool]
+
+
+def object_run(key: RunKey) -> ObjectRun:
+    """Simulate the run of one object on one hand (a pure, picklable task).
+
+    One-sided: the grasps at ``x_c = 0, step, ...`` up to the first rejected
+    one. Both sides: that, and when the centre is accepted the same towards
+    ``-x_c`` from ``-step``.
+    """
+    hand, shape, scenario, step, rule, law, one_sided = key
     xp, fp, okp = _side(hand, shape, scenario, step, 1.0, 0, rule, law)
-    if okp.size and okp[0]:
-        xn, fn, okn = _side(hand, shape, scenario, step, -1.0, 1, rule, law)
-    else:
-        xn, fn, okn = np.empty(0), np.empty(0), np.empty(0, dtype=bool)
-    x = np.concatenate([xn[::-1], xp])
-    force = np.concatenate([fn[::-1], fp])
-    ok = np.concatenate([okn[::-1], okp])
-    start, stop = cq.contiguous_run(ok, xn.size)
+    if one_sided or not (okp.size and okp[0]):
+        return ObjectRun(xp, fp, okp, 0, one_sided)
+    xn, fn, okn = _side(hand, shape, scenario, step, -1.0, 1, rule, law)
+    return ObjectRun(np.concatenate([xn[::-1], xp]), np.concatenate([fn[::-1], fp]),
+                     np.concatenate([okn[::-1], okp]), int(xn.size), False)
+
+
+def _object_quality(run: ObjectRun, label: str, weight: float, sigma: float, x_t: float,
+                    range_weight: float | None) -> ObjectQuality:
+    """The measures of one object from its run: the paper's from the centre (one-sided),
+    else those of the run of accepted grasps that contains the centre."""
+    x, force, ok = run.x, run.force, run.ok
+    if run.one_sided:
+        n_run = cq.run_length(ok)
+        x_cmax = float(cq.largest_contiguous_range(ok, x))
+        q_force = cq.force_quality(force, n_run, x, x_t, sigma)
+        q_range = cq.range_quality(x_cmax, x_t, sigma)
+        return ObjectQuality(label, weight, -x_cmax, x_cmax, float(q_range.reshape(-1)[0]),
+                             float(q_force.reshape(-1)[0]), _blend(q_range, q_force, range_weight),
+                             int(x.size), bool(ok.all()), True)
+    start, stop = cq.contiguous_run(ok, run.negative)
     x_lo, x_hi = (float(x[start]), float(x[stop - 1])) if stop > start else (math.nan, math.nan)
     q_range = cq.interval_range_quality(x_lo, x_hi, x_t, sigma)
     q_force = cq.interval_force_quality(force, x, start, stop, x_t, sigma)
+    okn, okp = ok[:run.negative], ok[run.negative:]
     truncated = bool(stop > start and ((okp.size and okp.all()) or (okn.size and okn.all())))
-    return ObjectQuality(shape.label, weight, x_lo, x_hi, float(q_range), float(q_force),
+    return ObjectQuality(label, weight, x_lo, x_hi, float(q_range), float(q_force),
                          _blend(q_range, q_force, range_weight), int(x.size), truncated, False)
+
+
+def _as_set(object_set: ObjectSet | Sequence[Shape | float] | Shape | float) -> ObjectSet:
+    if isinstance(object_set, ObjectSet):
+        return object_set
+    if isinstance(object_set, Sequence) and not isinstance(object_set, str):
+        return ObjectSet(tuple(_shape(o) for o in object_set))
+    return ObjectSet.single(object_set)
+
+
+def run_keys(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Shape | float, *,
+             scenario: str = "1", x_c_step: float = 0.02, range_rule: str = "envelope",
+             symmetric: bool | None = None, contact_law: str = "skin") -> list[RunKey]:
+    """The runs :func:`set_quality` reads, one per object (arguments as there, checked).
+
+    Raises
+    ------
+    InvalidParameterError
+        For a parameter outside its range (naming it).
+    """
+    object_set = _as_set(object_set)
+    check_option("scenario", scenario)
+    step = check("x_c_step", x_c_step)
+    if range_rule not in RANGE_RULES:
+        raise InvalidParameterError("range_rule", range_rule, f"one of {', '.join(RANGE_RULES)}")
+    if contact_law not in SET_LAWS:
+        raise InvalidParameterError("contact_law", contact_law, f"one of {', '.join(SET_LAWS)}")
+    sides = [hand.symmetric_hand and mirror_symmetric(o) for o in object_set.objects]
+    if symmetric is not None:
+        if symmetric and not all(sides):
+            raise InvalidParameterError("symmetric", symmetric, "False or None for a hand whose "
+                                        "fingers differ or an object that is not its mirror image")
+        sides = [bool(symmetric)] * len(sides)
+    return [(hand, shape, scenario, step, range_rule, contact_law, one)
+            for shape, one in zip(object_set.objects, sides, strict=True)]
+
+
+def cached_run(key: RunKey, runs: MutableMapping[RunKey, ObjectRun] | None) -> ObjectRun:
+    """The run of ``key`` from ``runs``, simulated and stored there when missing."""
+    if runs is None:
+        return object_run(key)
+    run = runs.get(key)
+    if run is None:
+        run = runs[key] = object_run(key)
+    return run
 
 
 def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Shape | float,
                 sigma: float, *, x_t: float = 0.0, scenario: str = "1", x_c_step: float = 0.02,
                 range_weight: float | None = None, range_rule: str = "envelope",
-                symmetric: bool | None = None, contact_law: str = "skin") -> SetQuality:
+                symmetric: bool | None = None, contact_law: str = "skin",
+                runs: MutableMapping[RunKey, ObjectRun] | None = None) -> SetQuality:
     """Quality of ``hand`` on a set of objects under a Gaussian position error (Section 3.1.1).
 
     Parameters
@@ -473,6 +545,10 @@ def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Sh
     contact_law : {"skin", "creep", "robust"}
         The engine's tangential contact law, or ``robust``: a grasp counts only
         if it succeeds under both (friction-robust success, twice the grasps).
+    runs : mutable mapping, optional
+        Runs already simulated (:func:`run_keys` to :class:`ObjectRun`), e.g. a
+        dict shared by the designs of a search: a run found there is not
+        simulated again, a new one is stored. The values are those without it.
 
     Returns
     -------
@@ -485,35 +561,21 @@ def set_quality(hand: Hand, object_set: ObjectSet | Sequence[Shape | float] | Sh
     InvalidParameterError
         For a parameter outside its range (naming it).
     """
-    if not isinstance(object_set, ObjectSet):
-        if isinstance(object_set, Sequence) and not isinstance(object_set, str):
-            object_set = ObjectSet(tuple(_shape(o) for o in object_set))
-        else:
-            object_set = ObjectSet.single(object_set)
+    object_set = _as_set(object_set)
     sigma = check("sigma", sigma)
     x_t = float(check_targets(x_t, hand.reach, "x_t")[0])
-    check_option("scenario", scenario)
-    step = check("x_c_step", x_c_step)
     weight = None if range_weight is None else check("range_weight", range_weight)
-    if range_rule not in RANGE_RULES:
-        raise InvalidParameterError("range_rule", range_rule, f"one of {', '.join(RANGE_RULES)}")
-    if contact_law not in SET_LAWS:
-        raise InvalidParameterError("contact_law", contact_law, f"one of {', '.join(SET_LAWS)}")
-    sides = [hand.symmetric_hand and mirror_symmetric(o) for o in object_set.objects]
-    if symmetric is not None:
-        if symmetric and not all(sides):
-            raise InvalidParameterError("symmetric", symmetric, "False or None for a hand whose "
-                                        "fingers differ or an object that is not its mirror image")
-        sides = [bool(symmetric)] * len(sides)
-    per_object = tuple((_symmetric_object if one else _general_object)(
-        hand, shape, w, sigma, x_t, scenario, step, weight, range_rule, contact_law)
-        for shape, w, one in zip(object_set.objects, object_set.weights, sides, strict=True))
+    keys = run_keys(hand, object_set, scenario=scenario, x_c_step=x_c_step, range_rule=range_rule,
+                    symmetric=symmetric, contact_law=contact_law)
+    per_object = tuple(_object_quality(cached_run(key, runs), shape.label, w, sigma, x_t, weight)
+                       for key, shape, w in zip(keys, object_set.objects, object_set.weights,
+                                                strict=True))
     w = np.array(object_set.weights)
     value = float(w @ np.array([o.q for o in per_object]))
     q_range = float(w @ np.array([o.q_range for o in per_object]))
-    return SetQuality(hand, object_set, sigma, x_t, scenario, step, weight, range_rule, all(sides),
-                      per_object, value, q_range, contact_law)
+    return SetQuality(hand, object_set, sigma, x_t, scenario, check("x_c_step", x_c_step), weight,
+                      range_rule, all(key[6] for key in keys), per_object, value, q_range, contact_law)
 
 
-__all__ = ["BLOCK", "ObjectQuality", "ObjectSet", "SetQuality", "mirror_symmetric", "parse_objects",
-           "set_quality"]
+__all__ = ["BLOCK", "ObjectQuality", "ObjectRun", "ObjectSet", "RunKey", "SetQuality", "cached_run",
+           "mirror_symmetric", "object_run", "parse_objects", "run_keys", "set_quality"]

@@ -42,10 +42,11 @@ off the hand have quality 0 and are recorded as infeasible.
 from __future__ import annotations
 
 import math
-import sys
 import time
 import warnings
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, MutableMapping, Sequence
+from concurrent.futures import wait
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import closing
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -54,17 +55,35 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize
 from scipy.stats import qmc
-from tqdm.auto import tqdm
 
 from . import __version__
-from .backends import check_stop, run_tasks
+from .backends import (
+    JOIN_TIMEOUT,
+    POLL,
+    check_stop,
+    process_pool,
+    run_tasks,
+    terminate_pool,
+)
+from .backends import _dask_client as dask_client
+from .backends import _quiet_dask as quiet_dask
 from .core.options import check_option
 from .design import Finger, Hand
-from .errors import InvalidParameterError
-from .objectset import SET_LAWS, ObjectSet, SetQuality, set_quality
+from .errors import InvalidParameterError, UnderactError
+from .objectset import (
+    SET_LAWS,
+    ObjectRun,
+    ObjectSet,
+    RunKey,
+    SetQuality,
+    object_run,
+    run_keys,
+    set_quality,
+)
 from .parameters import dollar_howe_2011 as paper
+from .progress import progress_bar
 from .quality import RANGE_RULES
-from .validation import LIMITS, check, check_jobs
+from .validation import LIMITS, check, check_engine, check_targets
 
 Array = NDArray[np.float64]
 
@@ -305,10 +324,17 @@ class Problem:
     range_rule: str = "envelope"
     contact_law: str = "skin"  #: the engine's contact law, or "robust" (success under both)
 
-    def quality(self, hand: Hand, x_t: float) -> SetQuality:
+    def quality(self, hand: Hand, x_t: float,
+                runs: MutableMapping[RunKey, ObjectRun] | None = None) -> SetQuality:
         return set_quality(hand, self.object_set, self.sigma, x_t=x_t, scenario=self.scenario,
                            x_c_step=self.x_c_step, range_weight=self.range_weight,
-                           range_rule=self.range_rule, contact_law=self.contact_law)
+                           range_rule=self.range_rule, contact_law=self.contact_law, runs=runs)
+
+    def keys(self, hand: Hand, x_t: float) -> list[RunKey]:
+        """The runs of :meth:`quality`; InvalidParameterError for a target off the hand."""
+        check_targets(x_t, hand.reach, "x_t")
+        return run_keys(hand, self.object_set, scenario=self.scenario, x_c_step=self.x_c_step,
+                        range_rule=self.range_rule, contact_law=self.contact_law)
 
 
 @dataclass(frozen=True)
@@ -341,17 +367,187 @@ class _Task:
     hand: Hand | None = None  #: evaluate this hand instead of the space's (the paper's)
 
 
-def evaluate(task: _Task) -> tuple[Evaluation, SetQuality | None]:
-    """The set quality of one design (a pure, picklable task of :func:`underact.backends.run_tasks`)."""
+#: Tasks per worker a batch of runs is cut into: enough to balance the load, few enough
+#: that each task's start-up is small beside its grasps.
+CHUNKS_PER_WORKER = 4
+
+#: Fewest runs a batch sends to the workers; a smaller one (a refinement step: one design,
+#: a run per object, some 20 ms of grasps) is simulated here, as its round trips cost more
+#: than they save (measured: 124 refinement steps of five runs 2.7 s serial, 4.3 s on two
+#: local processes, on the loaded two-core machine of benchmarks/bench_design.py).
+MIN_PARALLEL_RUNS = 16
+
+#: Names of the errors that make a design infeasible rather than the search wrong.
+INFEASIBLE = ("fingers", "rest_angles", "x_t")
+
+
+def _prepare(task: _Task) -> tuple[Hand, list[RunKey]] | Evaluation:
+    """The hand of a design and the runs it needs, or its infeasible evaluation."""
     try:
         hand = task.space.hand(task.design) if task.hand is None else task.hand
-        q = task.problem.quality(hand, task.design["target"])
+        return hand, task.problem.keys(hand, task.design["target"])
     except InvalidParameterError as exc:
-        if exc.name not in ("fingers", "rest_angles", "x_t"):
+        if exc.name not in INFEASIBLE:
             raise
-        return Evaluation(task.index, task.stage, task.design, 0.0, 0.0, False, 0, str(exc)), None
+        return Evaluation(task.index, task.stage, task.design, 0.0, 0.0, False, 0, str(exc))
+
+
+def _judge(task: _Task, hand: Hand,
+           runs: MutableMapping[RunKey, ObjectRun] | None) -> tuple[Evaluation, SetQuality]:
+    q = task.problem.quality(hand, task.design["target"], runs)
     value = q.value if not math.isnan(q.value) else 0.0
     return Evaluation(task.index, task.stage, task.design, value, q.q_range, True, q.grasps), q
+
+
+def evaluate(task: _Task) -> tuple[Evaluation, SetQuality | None]:
+    """The set quality of one design (a pure, picklable task of :func:`underact.backends.run_tasks`)."""
+    prepared = _prepare(task)
+    if isinstance(prepared, Evaluation):
+        return prepared, None
+    return _judge(task, prepared[0], None)
+
+
+def _runs(keys: Sequence[RunKey]) -> list[ObjectRun]:
+    """The runs of ``keys`` (one task of :class:`_Workers`)."""
+    return [object_run(key) for key in keys]
+
+
+class _Workers:
+    """Where a search simulates its runs: this process, local processes or Dask, started at
+    the first batch that needs them and kept for the whole search (one start-up).
+
+    :meth:`map` returns the results in the order of the tasks. A stop request
+    (:func:`underact.backends.check_stop`) or any exception ends the workers at once.
+    """
+
+    def __init__(self, backend: str, jobs: int, address: str | None = None) -> None:
+        self.backend, self.jobs, self.address = backend, jobs, address
+        self.pool: Any = None
+        self.client: Any = None
+        self.cluster: Any = None
+
+    @property
+    def parallel(self) -> bool:
+        return self.backend == "dask" or (self.backend == "process" and self.jobs > 1)
+
+    def _submit(self, keys: Sequence[RunKey]) -> Any:
+        if self.backend == "process":
+            if self.pool is None:
+                self.pool = process_pool(self.jobs)
+            return self.pool.submit(_runs, keys)
+        if self.client is None:
+            self.client, self.cluster = dask_client(self.address, self.jobs)
+        return self.client.submit(_runs, keys, pure=False)
+
+    def _result(self, future: Any) -> list[ObjectRun]:
+        if self.backend == "process":
+            while not wait([future], timeout=POLL).done:
+                check_stop()
+            try:
+                return list(future.result())
+            except BrokenProcessPool:
+                raise UnderactError("a worker process died (killed or out of memory)") from None
+        from dask.distributed import wait as dask_wait
+
+        while True:
+            try:
+                dask_wait([future], timeout=POLL)
+                break
+            except TimeoutError:
+                check_stop()
+        return list(future.result())
+
+    def map(self, keys: Sequence[RunKey]) -> Iterator[tuple[RunKey, ObjectRun]]:
+        """Simulate the runs of ``keys``; each key with its run, in order."""
+        if not self.parallel or len(keys) < MIN_PARALLEL_RUNS:
+            for key in keys:
+                check_stop()
+                yield key, object_run(key)
+            return
+        workers = self.jobs if self.backend == "process" else max(1, self._dask_workers())
+        size = max(1, math.ceil(len(keys) / (CHUNKS_PER_WORKER * workers)))
+        chunks = [keys[i:i + size] for i in range(0, len(keys), size)]
+        futures = [self._submit(chunk) for chunk in chunks]
+        for chunk, future in zip(chunks, futures, strict=True):
+            yield from zip(chunk, self._result(future), strict=True)
+
+    def _dask_workers(self) -> int:
+        if self.client is None:
+            self.client, self.cluster = dask_client(self.address, self.jobs)
+        return len(self.client.scheduler_info(n_workers=-1).get("workers", {})) or self.jobs
+
+    def close(self, finished: bool = True) -> None:
+        """End the workers: wait for a pool that finished, terminate one that did not."""
+        if self.pool is not None:
+            if finished:
+                self.pool.shutdown(wait=True)
+            else:
+                terminate_pool(self.pool)
+            self.pool = None
+        if self.client is not None:
+            if not finished:
+                quiet_dask()
+            try:
+                self.client.close(timeout=JOIN_TIMEOUT)
+            except Exception:  # a client that does not close in time goes with its cluster
+                pass
+            self.client = None
+        if self.cluster is not None:
+            self.cluster.close()
+            self.cluster = None
+
+    def __enter__(self) -> _Workers:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, *exc: object) -> None:
+        self.close(finished=kind is None)
+
+
+#: How close to a bound [share of the bounds' span] a variable of the best design counts as on
+#: it: the local search's resolution in the unit cube (its ``xatol``/``xtol``).
+ON_BOUND = 1e-3
+
+
+@dataclass(frozen=True)
+class OnBound:
+    """A variable of a search's best design on a bound of its search box."""
+
+    name: str  #: the variable (:data:`VARIABLES`, :data:`FINGER2_VARIABLES`)
+    value: float  #: its value in the best design
+    side: str  #: "lower" or "upper"
+    bounds: Bounds  #: the search box's bounds of it
+
+    @property
+    def bound(self) -> float:
+        """The bound it is on."""
+        return self.bounds[0] if self.side == "lower" else self.bounds[1]
+
+    def line(self, names: Mapping[str, str] | None = None) -> str:
+        """One line naming the variable (its ``names`` entry, e.g. a flag, else its API name)
+        and the bound."""
+        v = _ALL[self.name]
+        name = (names or {}).get(self.name, self.name)
+        lo, hi = self.bounds
+        beyond = "below" if self.side == "lower" else "above"
+        return (f"warning: the best design's {v.symbol} = {self.value:.4g} is on its {self.side} "
+                f"search bound {self.bound:g} ({name} {lo:g}:{hi:g}); the optimum may lie "
+                f"{beyond} it: widen the bound to search there")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"variable": self.name, "symbol": _ALL[self.name].symbol, "value": self.value,
+                "side": self.side, "bound": self.bound, "bounds": list(self.bounds)}
+
+
+def on_bounds(space: DesignSpace, design: Mapping[str, float]) -> tuple[OnBound, ...]:
+    """The free variables of ``design`` within :data:`ON_BOUND` of a bound of ``space``."""
+    found = []
+    for name in space.free:
+        lo, hi = space.bounds[name]
+        tol = ON_BOUND * (hi - lo)
+        value = float(design[name])
+        if value <= lo + tol or value >= hi - tol:
+            found.append(OnBound(name, value, "lower" if value <= lo + tol else "upper", (lo, hi)))
+    return tuple(found)
 
 
 @dataclass(frozen=True)
@@ -371,6 +567,9 @@ class DesignResult:
     #: with ``contact_law="robust"``: the same search under the skin law alone, to say
     #: what robustness costs
     skin_search: DesignResult | None = None
+    #: grasps simulated by this search; the rest of :attr:`grasps` were runs of the same
+    #: hands already simulated (by earlier designs or searches sharing ``runs``)
+    simulated: int | None = None
 
     @property
     def robustness_cost(self) -> float | None:
@@ -391,6 +590,12 @@ class DesignResult:
         return self.quality.hand
 
     @property
+    def on_bounds(self) -> tuple[OnBound, ...]:
+        """The best design's free variables that lie on a bound of the search box: there
+        the best design evaluated need not be the best design (:func:`on_bounds`)."""
+        return on_bounds(self.space, self.best.design)
+
+    @property
     def improvement(self) -> float:
         """Best set quality over the paper design's; inf when the paper's is 0."""
         return self.quality.value / self.paper.value if self.paper.value > 0 else math.inf
@@ -400,8 +605,10 @@ class DesignResult:
         """Grasps simulated in the whole search."""
         return sum(e.grasps for e in self.evaluations)
 
-    def summary(self) -> str:
-        """The design and its quality next to the paper design's, as text."""
+    def summary(self, names: Mapping[str, str] | None = None) -> str:
+        """The design and its quality next to the paper design's, as text, with a warning
+        line for each variable on a search bound (named by ``names``, e.g. the flags, else
+        by its API name)."""
         free = self.space.free
         rows = [("variable", "best", "paper", "bounds")]
         for name, (lo, hi) in self.space.bounds.items():
@@ -419,22 +626,28 @@ class DesignResult:
         if p.range_rule != "envelope":
             weight += f", {p.range_rule} range rule"
         weight += f", contact law {p.contact_law}"
+        shared = "" if self.simulated is None or self.simulated == self.grasps else \
+            f" ({self.simulated:,} simulated, the others shared)"
         head = (f"design search: {len(p.object_set)} objects, sigma/l = {p.sigma:g}, scenario "
                 f"{p.scenario}, {weight}; {len(self.evaluations)} designs, "
-                f"{self.grasps:,} grasps in {self.seconds:.1f} s (seed {self.seed})")
-        return "\n".join([head, *lines, *self.notes, *self._robustness_lines()])
+                f"{self.grasps:,} grasps{shared} in {self.seconds:.1f} s (seed {self.seed})")
+        bound_lines = [b.line(names) for b in self.on_bounds]
+        return "\n".join([head, *lines, *self.notes, *bound_lines, *self._robustness_lines(names)])
 
-    def _robustness_lines(self) -> list[str]:
+    def _robustness_lines(self, names: Mapping[str, str] | None = None) -> list[str]:
         """What friction-robust success costs, against the same search under the skin law."""
         skin = self.skin_search
         if skin is None:
             return []
+        bounds = [b.line(names).replace("the best design's", "the skin law's optimum's")
+                  for b in skin.on_bounds]
         cost = self.robustness_cost
         design = ", ".join(f"{_ALL[k].symbol} {v:.4g}" for k, v in skin.design.items() if k in skin.space.free)
         return ["friction-robust success costs "
                 + ("nothing measurable" if cost is None else f"{cost:.1%} of the set quality")
                 + f": the skin law's optimum has Q = {skin.quality.value:.4g} ({design or 'fixed design'}), "
-                  f"which rests on friction holding; this design's robust Q = {self.quality.value:.4g}"]
+                  f"which rests on friction holding; this design's robust Q = {self.quality.value:.4g}",
+                *bounds]
 
     def to_dict(self) -> dict[str, Any]:
         """Parameters, best and paper designs, every evaluation, the version (JSON-ready)."""
@@ -445,14 +658,18 @@ class DesignResult:
                                "range_weight": p.range_weight, "range_rule": p.range_rule,
                                "contact_law": p.contact_law,
                                "seed": self.seed, "method": self.method},
-                "best": {"design": self.design, "quality": self.quality.to_dict()},
+                "best": {"design": self.design, "quality": self.quality.to_dict(),
+                         "on_bounds": [b.to_dict() for b in self.on_bounds]},
                 "paper": {"design": dict(PAPER_DESIGN), "quality": self.paper.to_dict()},
                 "improvement": self.improvement if math.isfinite(self.improvement) else None,
                 "evaluations": [e.to_dict() for e in self.evaluations],
-                "grasps": self.grasps, "seconds": self.seconds, "notes": list(self.notes),
+                "grasps": self.grasps, "simulated": self.simulated, "seconds": self.seconds,
+                "notes": list(self.notes),
+                "warnings": [b.line() for b in self.on_bounds],
                 **({} if self.skin_search is None else {
                     "skin_search": {"design": self.skin_search.design,
-                                    "quality": self.skin_search.quality.to_dict()},
+                                    "quality": self.skin_search.quality.to_dict(),
+                                    "on_bounds": [b.to_dict() for b in self.skin_search.on_bounds]},
                     "robustness_cost": self.robustness_cost})}
 
 
@@ -474,13 +691,16 @@ def _sobol(d: int, n: int, seed: int) -> Array:
 
 
 class _Search:
-    """Evaluations in order, cached by point, with a progress bar."""
+    """Evaluations in order, cached by point, their runs shared by hand, with a progress bar."""
 
-    def __init__(self, space: DesignSpace, problem: Problem, bar: tqdm) -> None:
+    def __init__(self, space: DesignSpace, problem: Problem, bar: Any, workers: _Workers,
+                 runs: MutableMapping[RunKey, ObjectRun]) -> None:
         self.space, self.problem, self.bar = space, problem, bar
+        self.workers, self.runs = workers, runs
         self.evaluations: list[Evaluation] = []
         self.qualities: dict[int, SetQuality] = {}
         self.cache: dict[tuple[float, ...], float] = {}
+        self.simulated = 0  #: grasps simulated (the others read from runs already there)
 
     def record(self, e: Evaluation, q: SetQuality | None) -> None:
         self.evaluations.append(e)
@@ -493,17 +713,34 @@ class _Search:
     def task(self, stage: str, design: dict[str, float], hand: Hand | None = None) -> _Task:
         return _Task(len(self.evaluations), stage, self.space, self.problem, design, hand)
 
-    def run(self, tasks: list[_Task], backend: str, jobs: int) -> None:
+    def run(self, tasks: Sequence[_Task]) -> None:
+        """Evaluate ``tasks`` in order: the runs no earlier design simulated on the workers
+        (each once), every design recorded as soon as its runs are in."""
         base = len(self.evaluations)
-        done: dict[int, tuple[Evaluation, SetQuality | None]] = {}
-        # indices follow the task list, whatever order the workers finish in
         tasks = [_Task(base + i, t.stage, t.space, t.problem, t.design, t.hand)
                  for i, t in enumerate(tasks)]
-        with closing(run_tasks(evaluate, tasks, backend=backend, jobs=jobs)) as results:
-            for e, q in results:
-                done[e.index] = (e, q)
-        for i in range(base, base + len(tasks)):
-            self.record(*done[i])
+        prepared = [_prepare(t) for t in tasks]
+        needed = [keys for p in prepared if not isinstance(p, Evaluation) for keys in p[1]]
+        missing = [k for k in dict.fromkeys(needed) if k not in self.runs]
+        pending = list(zip(tasks, prepared, strict=True))
+
+        def ready() -> None:
+            while pending:
+                task, p = pending[0]
+                if isinstance(p, Evaluation):
+                    self.record(p, None)
+                elif all(k in self.runs for k in p[1]):
+                    self.record(*_judge(task, p[0], self.runs))
+                else:
+                    return
+                pending.pop(0)
+
+        ready()
+        for key, run in self.workers.map(missing):
+            self.runs[key] = run
+            self.simulated += run.x.size
+            ready()
+        ready()
 
     def objective(self, budget: list[int]) -> Callable[[Array], float]:
         def f(u: Array) -> float:
@@ -514,9 +751,8 @@ class _Search:
             if budget[0] <= 0:
                 return math.inf  # the budget is spent: no new point can win
             budget[0] -= 1
-            e, q = evaluate(self.task("refine", self.space.design(np.clip(u, 0.0, 1.0))))
-            self.record(e, q)
-            return -e.value
+            self.run([self.task("refine", self.space.design(np.clip(u, 0.0, 1.0)))])
+            return -self.evaluations[-1].value
         return f
 
 
@@ -570,7 +806,9 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
              starts: int = 2, x_c_step: float = 0.02, range_weight: float | None = None,
              range_rule: str = "envelope", method: str = "Nelder-Mead", jobs: int = 1,
              backend: str = "serial", progress: bool | None = None,
-             initial: Sequence[Mapping[str, float]] = (), contact_law: str = "skin") -> DesignResult:
+             initial: Sequence[Mapping[str, float]] = (), contact_law: str = "skin",
+             dask_address: str | None = None,
+             runs: MutableMapping[RunKey, ObjectRun] | None = None) -> DesignResult:
     """The design of ``space`` with the best set quality on ``object_set`` (Section 3.1.1).
 
     Parameters
@@ -600,12 +838,18 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
     method : {"Nelder-Mead", "Powell"}
         Local method (derivative-free, within the bounds).
     jobs : int
-        Worker processes for the coarse points (``backend="process"``).
-    backend : {"serial", "process"}
-        Where the coarse points run (:func:`underact.backends.run_tasks`); the
-        refinement is sequential.
+        Workers of ``backend="process"`` (or of a local Dask cluster).
+    backend : {"serial", "process", "dask"}
+        Where the grasps run: this process, ``jobs`` local processes, or Dask
+        (the scheduler at ``dask_address``, or a local cluster of ``jobs``
+        workers), started once for the search. The coarse sample's runs are
+        spread over the workers; each refinement step is one design, its
+        objects' runs spread over them (the local method is sequential). The
+        result does not depend on the backend.
     progress : bool, optional
-        A progress bar on stderr; default only when stderr is a terminal.
+        True a progress bar on stderr, False none; None (the default) a bar on
+        a terminal and a plain line every few seconds elsewhere
+        (:func:`underact.progress.progress_bar`).
     initial : sequence of designs, optional
         Designs evaluated before the coarse sample (stage ``"initial"``), in
         addition to the ``coarse`` and ``refine`` budgets, e.g. the optimum of
@@ -620,6 +864,16 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
         robust search also runs the same search under ``skin`` alone
         (:attr:`DesignResult.skin_search`) to say what robustness costs: about
         three times the grasps of one search.
+    dask_address : str, optional
+        Address of a Dask scheduler, with ``backend="dask"``.
+    runs : mutable mapping, optional
+        Runs already simulated, shared with other searches (e.g. a dict
+        passed to each search of a study): a run depends on the hand, the
+        object, the scenario, the offset step, the range rule and the contact
+        law (:func:`underact.objectset.run_keys`), not on ``sigma`` or the
+        target, so searches of other errors or targets reuse it. By default
+        the search's own: designs that share a hand (e.g. the paper's,
+        or designs that differ only in their target) simulate its grasps once.
 
     Returns
     -------
@@ -651,9 +905,8 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
     coarse, refine, starts = _count("coarse", coarse, 1), _count("refine", refine, 0), _count("starts", starts, 1)
     if method not in METHODS:
         raise InvalidParameterError("method", method, f"one of {', '.join(METHODS)}")
-    if backend not in ("serial", "process"):
-        raise InvalidParameterError("backend", backend, "serial or process")
-    workers, _ = check_jobs(_count("jobs", jobs, 1))
+    n_workers, _ = check_engine(None if dask_address is not None else _count("jobs", jobs, 1),
+                                backend, dask_address)
     if isinstance(initial, Mapping) or not isinstance(initial, Sequence):
         raise InvalidParameterError("initial", initial, "a sequence of designs (mappings)")
     try:
@@ -663,25 +916,22 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
                                     f"designs of the space's variables ({exc})") from None
     if not all(space.contains(d) for d in first):
         raise InvalidParameterError("initial", initial, "designs inside the space's bounds")
-    show = sys.stderr.isatty() if progress is None else bool(progress)
+    if runs is None:
+        runs = {}
     start = time.perf_counter()
     free = space.free
     notes: list[str] = []
-    with tqdm(total=1 + len(first) + (coarse if free else 1) + (refine if free else 0), unit="design",
-              file=sys.stderr, disable=not show, desc="design") as bar:
-        search = _Search(space, problem, bar)
+    total = 1 + len(first) + (coarse if free else 1) + (refine if free else 0)
+    with progress_bar(total, "design", "design", progress) as bar, \
+            _Workers(backend, n_workers, dask_address) as workers:
+        search = _Search(space, problem, bar, workers, runs)
         paper_in_space = space.contains(PAPER_DESIGN)
-        search.record(*evaluate(search.task("paper", dict(PAPER_DESIGN), Hand(
-            skin_stiffness=space.skin_stiffness, friction=space.friction,
-            force_limit=space.force_limit))))
-        for design in first:
-            search.record(*evaluate(search.task("initial", design)))
-        if not free:
-            points = np.zeros((1, 0))
-        else:
-            points = _sobol(len(free), coarse, seed)
-        tasks = [search.task("coarse", space.design(u)) for u in points]
-        search.run(tasks, backend if workers > 1 else "serial", workers)
+        paper_hand = Hand(skin_stiffness=space.skin_stiffness, friction=space.friction,
+                          force_limit=space.force_limit)
+        search.run([search.task("paper", dict(PAPER_DESIGN), paper_hand),
+                    *(search.task("initial", design) for design in first)])
+        points = _sobol(len(free), coarse, seed) if free else np.zeros((1, 0))
+        search.run([search.task("coarse", space.design(u)) for u in points])
         pool = [e for e in search.evaluations if e.stage in ("initial", "coarse")]
         if free and refine:
             begin = _starts(pool, space, starts)
@@ -711,9 +961,10 @@ def optimise(space: DesignSpace, object_set: ObjectSet | Sequence[Any], sigma: f
         skin = optimise(space, object_set, sigma, scenario=scenario, seed=seed, coarse=coarse,
                         refine=refine, starts=starts, x_c_step=x_c_step, range_weight=range_weight,
                         range_rule=range_rule, method=method, jobs=jobs, backend=backend,
-                        progress=progress, initial=initial, contact_law="skin")
+                        progress=progress, initial=initial, contact_law="skin",
+                        dask_address=dask_address, runs=runs)
     return DesignResult(space, problem, seed, method, best, quality, paper_quality, evaluations,
-                        time.perf_counter() - start, tuple(notes), skin)
+                        time.perf_counter() - start, tuple(notes), skin, search.simulated)
 
 
 def _bounds_text(space: DesignSpace) -> str:
@@ -770,5 +1021,5 @@ def pairs(space: DesignSpace, most: int = 6) -> list[tuple[str, str]]:
 
 
 __all__ = ["FINGER2_VARIABLES", "METHODS", "PAPER_DESIGN", "TIED", "VARIABLES", "DesignResult",
-           "DesignSpace", "Evaluation", "Problem", "Variable", "evaluate", "landscape_slice",
-           "optimise", "pairs", "paper_value"]
+           "DesignSpace", "Evaluation", "OnBound", "Problem", "Variable", "evaluate", "landscape_slice",
+           "on_bounds", "optimise", "pairs", "paper_value"]

@@ -48,9 +48,9 @@ from . import __version__
 from .design import Finger, Hand
 from .errors import InvalidParameterError
 from .objects import Circle, Ellipse, Polygon, Shape, regular_polygon
-from .objectset import ObjectSet, set_quality
+from .objectset import ObjectRun, ObjectSet, RunKey, set_quality
 from .optimize import DesignResult, DesignSpace, optimise
-from .validation import check
+from .validation import BACKENDS, check
 
 Array = NDArray[np.float64]
 
@@ -228,7 +228,8 @@ def asymmetry_study(radii: Sequence[float] = ASYMMETRY_RADII,
                     targets: Sequence[float] = ASYMMETRY_TARGETS, *, seed: int = 0,
                     coarse: int = 128, refine: int = 128, x_c_step: float = 0.02,
                     scenario: str = "1", finger2: Sequence[str] = FINGER2,
-                    threshold: float = 0.02) -> AsymmetryStudy:
+                    threshold: float = 0.02, jobs: int = 1, backend: str = "serial",
+                    progress: bool | None = False) -> AsymmetryStudy:
     """Is an asymmetric hand better for off-centre approaches? (Section 4)
 
     For each position error ``sigma`` and target ``x_t`` (the mean of the
@@ -260,6 +261,12 @@ def asymmetry_study(radii: Sequence[float] = ASYMMETRY_RADII,
     finger2 : finger-1 variables given their own finger-2 twin in the
         asymmetric search; ``()`` makes it the symmetric search again.
     threshold : relative gain counted as better [-], >= 0.
+    jobs, backend : where each search's grasps run (:func:`underact.optimize.optimise`).
+    progress : a progress bar of each search (as :func:`underact.optimize.optimise`).
+
+    The searches share their runs (:func:`underact.objectset.run_keys`): a run
+    does not depend on ``sigma`` or the target, and the searches of every row
+    start from the same coarse sample, so each hand's grasps are simulated once.
 
     Returns
     -------
@@ -274,11 +281,13 @@ def asymmetry_study(radii: Sequence[float] = ASYMMETRY_RADII,
         raise InvalidParameterError("threshold", threshold, "a number >= 0")
     finger2 = tuple(finger2)
     objects = ObjectSet.from_sizes(radii)
+    runs: dict[RunKey, ObjectRun] = {}
 
     def search(space: DesignSpace, sigma: float,
                initial: Sequence[Mapping[str, float]] = ()) -> DesignResult:
         return optimise(space, objects, sigma, scenario=scenario, seed=seed, coarse=coarse,
-                        refine=refine, x_c_step=x_c_step, initial=initial)
+                        refine=refine, x_c_step=x_c_step, initial=initial, jobs=jobs,
+                        backend=backend, progress=progress, runs=runs)
 
     start = time.perf_counter()
     rows = []
@@ -289,7 +298,7 @@ def asymmetry_study(radii: Sequence[float] = ASYMMETRY_RADII,
             again = search(sym_space, sigma, [sym.design])
             asym = search(asym_space, sigma, [sym.design])
             paper = set_quality(Hand(), objects, sigma, x_t=x_t, scenario=scenario,
-                                x_c_step=x_c_step).value
+                                x_c_step=x_c_step, runs=runs).value
             rows.append(AsymmetryRow(sigma, x_t, paper, Found.of(sym), Found.of(again),
                                      Found.of(asym)))
     parameters = {"radii": list(radii), "sigmas": list(sigmas), "targets": list(targets),
@@ -556,10 +565,12 @@ def shape_study(radii: Sequence[float] = SHAPE_RADII, sigmas: Sequence[float] = 
         for k, r in enumerate(radii):
             shape = family.shape(r)
             for j, hand in enumerate(hands):
+                runs: dict[RunKey, ObjectRun] = {}  # the grasps do not depend on sigma
                 for s, sigma in enumerate(sigmas):
-                    result = set_quality(hand, shape, sigma, scenario=scenario, x_c_step=x_c_step)
+                    result = set_quality(hand, shape, sigma, scenario=scenario, x_c_step=x_c_step,
+                                         runs=runs)
                     q[f, s, k, j] = result.value
-                    grasps += result.grasps
+                grasps += sum(run.x.size for run in runs.values())
     return ShapeStudy(families, radii, sigmas, ratios, q,
                       {"x_c_step": x_c_step, "scenario": scenario, "x_t": 0.0,
                        "hand": "paper (25/45 deg, k_r = 1)"}, time.perf_counter() - start, grasps)
@@ -584,8 +595,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="a small run of seconds")
     parser.add_argument("--json", metavar="FILE", help="also write the record (parameters, "
                                                        "results, version) as JSON")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N",
+                        help="asymmetry: workers of each search's grasps (default 1)")
+    parser.add_argument("--backend", choices=BACKENDS, default=None,
+                        help="asymmetry: where the grasps run (default: process with --jobs "
+                             "above 1, else serial)")
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs = {args.jobs} is invalid: an integer >= 1")
     kwargs = dict(QUICK[args.study]) if args.quick else {}
+    if args.study == "asymmetry":
+        kwargs.update(jobs=args.jobs, progress=None,
+                      backend=args.backend or ("process" if args.jobs > 1 else "serial"))
     result: AsymmetryStudy | ShapeStudy = (asymmetry_study(**kwargs) if args.study == "asymmetry"
                                            else shape_study(**kwargs))
     print(result.to_markdown())

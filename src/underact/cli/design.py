@@ -21,7 +21,7 @@ from ..objects import Shape
 from ..objectset import ObjectSet, parse_objects
 from ..optimize import METHODS, VARIABLES, DesignResult, DesignSpace
 from ..quality import RANGE_RULES
-from ..validation import LIMITS, check, parse_grid, to_float
+from ..validation import BACKENDS, LIMITS, check, parse_grid, to_float
 from ._app import Quiet, Scenario, app, check_contact_law, cli_errors, jobs_option, stoppable
 
 #: Flags of the API names (the design variables and the search's arguments).
@@ -31,7 +31,8 @@ FLAGS = {"torque_ratio": "--torque-ratio", "rest_proximal": "--rest-proximal",
          "x_t": "--target", "sigma": "--sigma", "x_c_step": "--xc-step", "coarse": "--coarse",
          "refine": "--budget", "seed": "--seed", "weights": "--weights", "objects": "--objects",
          "range_weight": "--range-weight", "range_rule": "--range-rule", "method": "--method",
-         "jobs": "--jobs", "contact_law": "--contact-law",
+         "jobs": "--jobs", "contact_law": "--contact-law", "backend": "--backend",
+         "dask_address": "--dask-address",
          "link_length": "--link-length", "force_budget": "--force-budget", "n": "--slices",
          "a": "--objects", "b": "--objects", "angle": "--objects", "vertices": "--objects",
          "radius": "--objects", "sides": "--objects", "corner_radius": "--objects",
@@ -180,7 +181,14 @@ def design_command(
              "force) or robust (a grasp counts only if it succeeds under both; the search is "
              "also run under skin to say what robustness costs).")] = "skin",
     jobs: Annotated[str, typer.Option("--jobs", "-j", metavar="N",
-                                      help="Worker processes for the coarse sample.")] = "1",
+                                      help="Workers of the search's grasps (local processes, or "
+                                           "the local Dask cluster of --backend dask).")] = "1",
+    backend: Annotated[str, typer.Option(
+        "--backend", metavar="NAME", help=f"Where the grasps run: {', '.join(BACKENDS)} "
+                                          "[default: process with --jobs above 1, else serial].")] = "",
+    dask_address: Annotated[str | None, typer.Option(
+        "--dask-address", metavar="ADDRESS",
+        help="Dask scheduler address, with --backend dask (its workers replace --jobs).")] = None,
     slices: Annotated[str, typer.Option("--slices", metavar="N",
                                         help="With --out: draw slices of N x N designs through the "
                                              "optimum under the points (0: none).")] = "0",
@@ -216,6 +224,13 @@ def design_command(
         n_coarse = _count(coarse, "coarse", 1)
         total = _count(budget, "budget", n_coarse)
         n_jobs = jobs_option(_count(jobs, "jobs", 1)) or 1
+        engine = backend or ("process" if n_jobs > 1 else "serial")
+        if engine not in BACKENDS:
+            raise InvalidParameterError("--backend", backend, f"one of {', '.join(BACKENDS)}")
+        if dask_address is not None and engine != "dask":
+            raise InvalidParameterError("--dask-address", dask_address,
+                                        "given only with --backend dask (the address of a Dask "
+                                        "scheduler, whose workers run the search's grasps)")
         n_slices = _count(slices, "n", 0)
         if n_slices == 1:
             raise InvalidParameterError("--slices", slices, "0 (none) or an integer >= 2")
@@ -236,12 +251,13 @@ def design_command(
         with stoppable():
             result = optimise_command(space, objs, sigma, scenario, seed, n_coarse, total - n_coarse,
                                       method, xc_step, weight, range_rule, n_jobs, quiet,
-                                      check_contact_law(contact_law, robust=True))
+                                      check_contact_law(contact_law, robust=True), engine,
+                                      dask_address)
         sheet = None if sheet_args is None else spec_sheet(result.hand, list(objs.objects), **sheet_args)
         written = [] if out is None else write_outputs(result, out, n_slices, n_jobs)
         if sheet is not None and out is not None:
             sheet.write(out)
-    typer.echo(result.summary())
+    typer.echo(result.summary(FLAGS))
     typer.echo("\nbest design, per object:\n" + result.quality.table())
     typer.echo("\npaper design (25/45 deg, tau_r/k_r = 1, x_t = 0), per object:\n" + result.paper.table())
     if sheet is not None:
@@ -255,13 +271,13 @@ def design_command(
 def optimise_command(space: DesignSpace, objs: ObjectSet, sigma: str, scenario: str, seed: str,
                      coarse: int, refine: int, method: str, xc_step: str, weight: float | None,
                      range_rule: str, jobs: int, quiet: bool,
-                     contact_law: str = "skin") -> DesignResult:
+                     contact_law: str = "skin", backend: str = "serial",
+                     dask_address: str | None = None) -> DesignResult:
     """:func:`underact.optimize.optimise` with the command's texts checked."""
     from ..optimize import optimise
 
     return optimise(space, objs, check("sigma", sigma), scenario=scenario,
                     seed=_count(seed, "seed", 0), coarse=coarse, refine=refine, method=method,
                     x_c_step=check("x_c_step", xc_step), range_weight=weight,
-                    range_rule=range_rule, jobs=jobs,
-                    backend="process" if jobs > 1 else "serial",
+                    range_rule=range_rule, jobs=jobs, backend=backend, dask_address=dask_address,
                     progress=False if quiet else None, contact_law=contact_law)
