@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -41,6 +42,8 @@ COMMANDS: list[tuple[str, list[str]]] = [
                                  "-o", "small-paper.nc"]),
     ("quality", ["quality", "small.nc", "--sigma", "1.5,0.1", "-o", "small-q.nc"]),
     ("best", ["best", "small.nc", "--sigma", "1.5"]),
+    ("design", ["design", "--radius", "0.4:0.8:0.1", "--sigma", "0.3", "--link-length", "0.05",
+                "--force-budget", "2", "--out", "my-hand", "-q"]),
     ("reproduce --quick", ["reproduce", "--quick", "-q", "-o", "quick-results"]),
 ]
 
@@ -65,6 +68,15 @@ def run(args: list[str], cache: Path, cwd: Path) -> tuple[float, float, str]:
     return seconds, cpu, done.stderr
 
 
+#: Folders a command writes that must not exist when it runs again.
+OUTPUT_FOLDERS = ("my-hand",)
+
+
+def _clear_outputs(work: Path) -> None:
+    for name in OUTPUT_FOLDERS:
+        shutil.rmtree(work / name, ignore_errors=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--only", help="Comma-separated command names of the table (default: all).")
@@ -83,6 +95,7 @@ def main() -> None:
                 continue
             cache = work / f"cache-{len(list(work.glob('cache-*')))}"
             cold, cold_cpu, err = run(command, cache, work)
+            _clear_outputs(work)
             warm, warm_cpu, _ = run(command, cache, work)
             if wanted is not None and name not in wanted:
                 continue  # run only for the file a later command reads
