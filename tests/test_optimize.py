@@ -346,3 +346,19 @@ def test_dask_gives_the_serial_result(search):
     par = optimise(space, ObjectSet([0.4, 0.7], [1, 2]), 0.3, seed=3, coarse=16, refine=16,
                    jobs=2, backend="dask")
     assert [(e.design, e.value) for e in par.evaluations] == [(e.design, e.value) for e in res.evaluations]
+
+
+def test_progress_off_a_terminal_is_plain_lines(capsys, monkeypatch):
+    """With stderr not a terminal the search's progress is plain lines (no bar redrawn with
+    carriage returns), one per design here with the interval set to 0, ending with "done";
+    progress=False writes nothing."""
+    from underact import progress
+
+    monkeypatch.setattr(progress, "INTERVAL", 0.0)
+    space = DesignSpace(torque_ratio=(0.6, 1.2), **PAPER_FINGER)
+    optimise(space, [0.5], 0.3, coarse=4, refine=0, progress=None)
+    lines = capsys.readouterr().err.splitlines()
+    assert lines and all(ln.startswith("underact: design ") and "\r" not in ln for ln in lines)
+    assert "5/5 designs" in lines[-1] and "done" in lines[-1]
+    optimise(space, [0.5], 0.3, coarse=4, refine=0, progress=False)
+    assert capsys.readouterr().err == ""
