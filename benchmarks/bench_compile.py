@@ -47,8 +47,9 @@ COMMANDS: list[tuple[str, list[str]]] = [
     ("reproduce --quick", ["reproduce", "--quick", "-q", "-o", "quick-results"]),
 ]
 
-#: Commands whose files the others read, run whatever ``--only`` says.
-NEEDED = {"sweep"}
+#: Commands whose files others read, with the commands that read them: run when a reader is
+#: measured, whatever ``--only`` says.
+NEEDED = {"sweep": {"quality", "best"}}
 
 
 def run(args: list[str], cache: Path, cwd: Path) -> tuple[float, float, str]:
@@ -91,7 +92,7 @@ def main() -> None:
         work = Path(tmp)
         table.header()
         for name, command in COMMANDS:
-            if wanted is not None and name not in wanted and name not in NEEDED:
+            if wanted is not None and name not in wanted and not (wanted & NEEDED.get(name, set())):
                 continue
             cache = work / f"cache-{len(list(work.glob('cache-*')))}"
             cold, cold_cpu, err = run(command, cache, work)
