@@ -33,7 +33,16 @@ infinitesimal one, so its first steps cross plateaus, (c) starting from
 several coarse points, and (d) keeping the best point seen rather than the
 local method's last one. A local method that finds only equal values stops
 there; a finer ``x_c_step`` makes the steps smaller at the cost of more
-grasps. Evaluations are cached, so a repeated point costs nothing.
+grasps. Evaluations are cached, so a repeated point costs nothing, and so are
+the grasps of each hand and object (:class:`underact.objectset.ObjectRun`),
+which do not depend on the target or ``sigma``: designs that differ only in
+their target, and searches that pass the same ``runs``, simulate them once.
+
+**Where the grasps run.** A batch of runs (the initial designs, the coarse
+sample) is cut into a few tasks per worker of the sweep backends (this
+process, local processes, Dask), started once per search; a refinement step,
+one design's few runs, is simulated in this process (:data:`MIN_PARALLEL_RUNS`).
+The values do not depend on where they ran.
 
 Designs that are not hands (fingers that cross at rest) or whose target is
 off the hand have quality 0 and are recorded as infeasible.
