@@ -90,6 +90,9 @@ def test_asymmetry_tables_and_record(asymmetry):
     assert d["underact_version"] and d["parameters"]["seed"] == 0
     assert d["parameters"]["finger2"] == ["torque_ratio", "rest_proximal", "rest_distal"]
     assert d["rows"][1]["asymmetric"]["value"] == asymmetry.rows[1].asymmetric.value
+    for row, found in zip(d["rows"], asymmetry.rows, strict=True):  # bound warnings recorded
+        assert row["symmetric"]["on_bounds"] == list(found.symmetric.on_bounds)
+        assert all("search bound" in line for line in found.symmetric.on_bounds)
 
 
 def _brute_normalised(family, radii, sigma, ratios):

@@ -116,13 +116,17 @@ class Found:
     value: float  #: set quality Q [l/k1]
     q_range: float  #: P(in range): the weighted mean Q_xcmax [-]
     designs: int  #: designs evaluated (the paper's reference design included)
-    grasps: int  #: grasps simulated
+    grasps: int  #: grasps read (those of hands other searches simulated included)
     seconds: float
+    #: the warning lines of the variables of the design on a search bound
+    #: (:attr:`underact.optimize.DesignResult.on_bounds`)
+    on_bounds: tuple[str, ...] = ()
 
     @classmethod
     def of(cls, result: DesignResult) -> Found:
         return cls(result.design, result.quality.value, result.quality.q_range,
-                   len(result.evaluations), result.grasps, result.seconds)
+                   len(result.evaluations), result.grasps, result.seconds,
+                   tuple(b.line() for b in result.on_bounds))
 
     def finger(self, suffix: str = "") -> str:
         """``tau_r/k_r, phi1/phi2`` of finger 1 (``""``) or 2 (``"2"``, finger 1's where tied)."""
