@@ -2,7 +2,7 @@
 
 :func:`reproduce` runs the sweeps the figures need (reusing NetCDF caches
 made with the same parameters and underact version), computes the quality
-measures under both range rules (OPEN-QUESTIONS 7), checks every claim of
+measures under both range rules (docs/model.md, OQ 7), checks every claim of
 :mod:`underact.paper.claims`, draws the figures and writes ``report.md`` and
 ``report.html``. Each step is a function returning objects or paths.
 """
@@ -32,6 +32,13 @@ from ..design import GraspObject, HandDesign
 from ..errors import UnderactError
 from ..io import SWEEP_VARIABLES, read_dataset, write_dataset
 from ..parameters import dollar_howe_2011 as dh
+from ..parameters.dollar_howe_2011 import (
+    FIG10_RADIUS,
+    FIG10_SIGMA,
+    FIG11_RADII,
+    FIG12_RADII,
+    FIG12_SIGMA,
+)
 from ..progress import LogLines, progress_bar
 from ..quality import RANGE_RULES, RangeRule, quality, robust
 from ..simulate import GraspResult, simulate
@@ -39,6 +46,8 @@ from ..store import model_fingerprint
 from ..sweep import sweep
 from . import DEFAULT_OUT
 from .claims import ClaimResult, check_all
+from .report import write_report
+from .results import GALLERY_OUTCOMES, GalleryCase, Results, pick_cases
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -47,21 +56,11 @@ if TYPE_CHECKING:
 #: Quick mode: object-offset step [l] and every n-th paper torque ratio.
 QUICK_XC_STEP = 0.01
 QUICK_TORQUE_STRIDE = 2
-#: Figs. 10 and 13: the largest object under the poorest sensing; Fig. 11 rows and
-#: Fig. 12 curves: the smallest, middle and largest object; Fig. 12: the best
-#: sensing (Section 3.1) [l].
-FIG10_RADIUS = float(dh.FIGURE_RADII[-1])
-FIG10_SIGMA = max(dh.SIGMAS)
-FIG11_RADII = tuple(float(r) for r in dh.FIGURE_RADII[::2])
-FIG12_SIGMA = min(dh.SIGMAS)
-FIG12_RADII = FIG11_RADII
-#: Gallery outcomes, in order: a success, early contacts of finger 2, a force-limit case.
-GALLERY_OUTCOMES = (Outcome.SUCCESS, Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, Outcome.FORCE_LIMIT)
 #: Model options whose alternative readings move results (docs/model.md): every
 #: claim is checked again under each, envelope rule, and the report compares them.
 VARIANTS: dict[str, dict[str, str]] = {
-    "wrap": {"side_contact": "wrap"},  # OPEN-QUESTIONS 4
-    "paper-two-link": {"distal_force": "paper"},  # OPEN-QUESTIONS 9
+    "wrap": {"side_contact": "wrap"},  # docs/model.md, OQ 4
+    "paper-two-link": {"distal_force": "paper"},  # docs/model.md, OQ 9
     # the contact engine (docs/model.md) under each tangential contact law
     "contacts": {"mechanics": "contacts", "contact_law": "skin"},
     "contacts-creep": {"mechanics": "contacts", "contact_law": "creep"},
@@ -219,43 +218,6 @@ def split_scenarios(ds: xr.Dataset) -> dict[str, xr.Dataset]:
             for s in ds["scenario"].values}
 
 
-@dataclass(frozen=True)
-class GalleryCase:
-    """One grasp of a sweep: its grid point and its outcome there."""
-
-    outcome: Outcome
-    r: float  #: object radius [l]
-    x_c: float  #: object offset [l]
-    torque_ratio: float  #: tau_r/k_r [-]
-
-
-def pick_cases(ds: xr.Dataset, outcomes: Sequence[Outcome] = GALLERY_OUTCOMES) -> list[GalleryCase]:
-    """One representative grid point per outcome present in a sweep.
-
-    The representative is the median point (in C order over ``r``, ``x_c``,
-    ``torque_ratio``) among those with that outcome, so the pick is
-    deterministic and away from the edges of the region.
-
-    Parameters
-    ----------
-    ds : sweep Dataset of one scenario, dims ``r``, ``x_c``, ``torque_ratio``.
-    outcomes : outcomes wanted; those absent from ``ds`` are skipped.
-
-    Returns
-    -------
-    list of GalleryCase
-    """
-    code = ds["outcome"].transpose("r", "x_c", "torque_ratio")
-    cases = []
-    for outcome in outcomes:
-        hits = np.argwhere(code.values == outcome)
-        if hits.size:
-            i, j, k = hits[len(hits) // 2]
-            cases.append(GalleryCase(Outcome(outcome), float(code["r"][i]), float(code["x_c"][j]),
-                                     float(code["torque_ratio"][k])))
-    return cases
-
-
 def simulate_case(case: GalleryCase, ds: xr.Dataset,
                   options: Mapping[str, Any] | None = None) -> GraspResult:
     """Re-simulate a gallery case with the fixed parameters of the sweep it came from.
@@ -270,24 +232,6 @@ def simulate_case(case: GalleryCase, ds: xr.Dataset,
                       force_limit=a["force_limit"])
     return simulate(hand, GraspObject(case.r, case.x_c), scenario=str(a["scenario"]),
                     travel=float(a["travel"]), **dict(options or {}))
-
-
-@dataclass
-class Results:
-    """Everything the figures and the report are drawn from."""
-
-    sweeps: dict[str, xr.Dataset]  #: scenario name -> sweep
-    quality: dict[str, dict[str, xr.Dataset]]  #: range rule -> scenario -> quality
-    claims: dict[str, list[ClaimResult]]  #: range rule -> claim verdicts
-    reused: dict[str, bool]  #: cache name -> reused
-    quick: bool
-    options: dict[str, Any]
-    #: variant name -> claim verdicts (envelope rule) with that model option
-    variants: dict[str, list[ClaimResult]] = field(default_factory=dict)
-    #: variant name -> its sweeps, for the variants of :data:`VARIANT_FIGURES`
-    variant_sweeps: dict[str, dict[str, xr.Dataset]] = field(default_factory=dict)
-    #: variant name -> scenario -> quality (envelope rule), for the same variants
-    variant_quality: dict[str, dict[str, xr.Dataset]] = field(default_factory=dict)
 
 
 def analyse(sweeps: Mapping[str, xr.Dataset], rules: Sequence[str] = RANGE_RULES,
@@ -558,8 +502,6 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
 def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool | None,
                options: Mapping[str, Any]) -> ReproduceOutput:
     """:func:`reproduce`'s run."""
-    from .report import write_report
-
     start = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -22,18 +22,17 @@ from .. import __version__
 from ..core.outcomes import Outcome, is_enveloped
 from ..io import write_text
 from ..parameters import dollar_howe_2011 as dh
-from ..quality import best, figure12_curves
-from .claims import AVERAGE_GOOD_ABOVE, FAILS, HOLDS, UNDEFINED, ClaimResult
-from .claims import _num as _n
-from .pipeline import (
+from ..parameters.dollar_howe_2011 import (
     FIG10_RADIUS,
     FIG10_SIGMA,
     FIG11_RADII,
     FIG12_RADII,
     FIG12_SIGMA,
-    Results,
-    pick_cases,
 )
+from ..quality import best, figure12_curves
+from .claims import AVERAGE_GOOD_ABOVE, FAILS, HOLDS, UNDEFINED, ClaimResult
+from .claims import _num as _n
+from .results import Results, pick_cases
 
 
 @dataclass(frozen=True)

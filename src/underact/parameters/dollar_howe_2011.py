@@ -4,7 +4,7 @@ unstructured environments*, Int. J. Robotics Research 30(9):1157-1169.
 The hand, the object grids and the quality-measure settings of the paper, in
 its non-dimensional units (lengths in l, torques in k1, forces in k1/l).
 Section numbers refer to the paper. Grid choices the paper leaves open are
-marked (OPEN-QUESTIONS 11) and justified in ``docs/model.md``.
+marked (OQ 11) and justified in ``docs/model.md``.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ SKIN_STIFFNESS = 1000.0
 FRICTION = 2.0
 #: Limit on the unbalanced object force F_Ru l/k1 (Section 2.1).
 FORCE_LIMIT = 1.0
-#: Stiffness ratio k_r = k2/k1: never given in the paper (OPEN-QUESTIONS 8).
+#: Stiffness ratio k_r = k2/k1: never given in the paper (docs/model.md, OQ 8).
 #: Only scenario 2 (two-link contact) depends on it; 1 is the neutral choice.
 STIFFNESS_RATIO = 1.0
 #: Forward travel of scenario 1a, Figure 13 [l].
@@ -34,10 +34,10 @@ TRAVEL_FIG13 = 0.09
 RADII = np.round(np.arange(1, 10) * 0.1, 10)
 FIGURE_RADII = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
 #: Object offsets x_c/l: step 0.0025 from the centre (Section 2.3) to past
-#: the largest proximal-link reach (OPEN-QUESTIONS 11).
+#: the largest proximal-link reach (docs/model.md, OQ 11).
 XC_STEP = 0.0025
 XC_STOP = 1.0
-#: Torque ratios tau_r/k_r: range and step are not given (OPEN-QUESTIONS 11);
+#: Torque ratios tau_r/k_r: range and step are not given (docs/model.md, OQ 11);
 #: Figures 9-14 span about 0-3.
 TORQUE_RATIOS = np.round(np.arange(0.1, 3.0 + 1e-9, 0.05), 10)
 
@@ -45,6 +45,15 @@ TORQUE_RATIOS = np.round(np.arange(0.1, 3.0 + 1e-9, 0.05), 10)
 SIGMAS = (1.5, 0.5, 0.1)
 #: Target positions x_t/l (Section 3.1.1).
 TARGETS = np.round(np.arange(0.0, 0.85 + 1e-9, 0.05), 10)
+
+#: Figs. 10 and 13: the largest object under the poorest sensing [l].
+FIG10_RADIUS = float(FIGURE_RADII[-1])
+FIG10_SIGMA = max(SIGMAS)
+#: Fig. 11 rows and Fig. 12 curves: the smallest, middle and largest object [l].
+FIG11_RADII = tuple(float(r) for r in FIGURE_RADII[::2])
+FIG12_RADII = FIG11_RADII
+#: Fig. 12: the best sensing (Section 3.1) [l].
+FIG12_SIGMA = min(SIGMAS)
 
 
 def offsets(step: float = XC_STEP, stop: float = XC_STOP) -> np.ndarray:
