@@ -8,6 +8,7 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+import xarray as xr
 from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from PIL import Image
@@ -227,3 +228,63 @@ def test_optimum_star_is_not_clipped(small_quality):
     """The star at the optimum is drawn whole even on the axes' edge."""
     ax = qfig.quality_panel(small_quality["Q"].sel(r=0.1, sigma=1.5))
     assert ax.collections[-1].get_clip_on() is False
+
+
+def _peaked(at: float) -> xr.DataArray:
+    """A quality field over torque ratio 0.5..3 and target 0..0.4 peaking at ``at``, x_t = 0."""
+    tr = np.round(np.arange(1, 7) * 0.5, 10)
+    xt = np.array([0.0, 0.2, 0.4])
+    z = np.exp(-((tr[:, None] - at) ** 2)) * np.exp(-xt[None, :])
+    return xr.DataArray(z, dims=("torque_ratio", "x_t"), coords={"torque_ratio": tr, "x_t": xt})
+
+
+def _texts(ax) -> str:
+    return " ".join(t.get_text() for t in ax.texts)
+
+
+def test_an_optimum_on_the_grid_bound_is_noted_in_its_panel():
+    """A maximum at the largest (or smallest) torque ratio gets a note naming the bound; one
+    inside the grid, or at the centre target x_t = 0 (the design space's own edge), does not."""
+    ax = qfig.quality_panel(_peaked(5.0))
+    assert "optimum on the grid's bound" in _texts(ax) and "= 3" in _texts(ax)
+    ax = qfig.quality_panel(_peaked(0.0))
+    assert "optimum on the grid's bound" in _texts(ax) and "= 0.5" in _texts(ax)
+    assert _texts(qfig.quality_panel(_peaked(1.5))) == ""
+    plt.close("all")
+
+
+def test_figure12_marks_the_curves_that_peak_on_the_bound():
+    """A size whose normalised curve peaks at the last torque ratio is labelled so, and a
+    note beside the legend says the optimum may lie beyond; interior peaks are not."""
+    tr = np.round(np.arange(1, 7) * 0.5, 10)
+    curve = np.stack([np.exp(-((tr - 1.5) ** 2)), tr / tr[-1]])
+    curves = xr.Dataset({"normalised": (("r", "torque_ratio"), curve / curve.max(axis=1, keepdims=True)),
+                         "mean": ("torque_ratio", curve.mean(axis=0)),
+                         "minimum": ("torque_ratio", curve.min(axis=0))},
+                        coords={"r": [0.1, 0.9], "torque_ratio": tr}, attrs={"sigma": 0.1})
+    ax = qfig.figure12(curves, radii=[0.1, 0.9])
+    labels = ax.get_legend_handles_labels()[1]
+    assert labels[0] == "r/l = 0.1" and labels[1] == "r/l = 0.9 (max on bound)"
+    assert "3" in _texts(ax) and "may lie beyond" in _texts(ax)
+    plt.close("all")
+
+
+def test_outcome_row_colours_every_cell_by_its_outcome(small_sweep):
+    """``outcomes=True`` adds one panel per radius whose cells hold the outcome codes, in the
+    colour of :data:`OUTCOME_COLOURS`, and a legend naming exactly the outcomes present."""
+    from underact.figures.maps import OUTCOME_COLOURS, outcome_label
+
+    fig = force_map(small_sweep, outcomes=True, sharey=False)
+    radii = small_sweep["r"].values
+    panels = fig.axes[len(radii):2 * len(radii)]
+    for ax, r in zip(panels, radii, strict=True):
+        mesh = ax.collections[0]
+        code = small_sweep["outcome"].sel(r=r).transpose("x_c", "torque_ratio").values
+        shown = np.asarray(mesh.get_array()).reshape(-1, code.shape[1])
+        assert np.array_equal(shown, code[:shown.shape[0]])
+        for value in np.unique(shown):
+            assert np.allclose(mesh.cmap(mesh.norm(value)), to_rgba(OUTCOME_COLOURS[Outcome(int(value))]))
+    present = {outcome_label(Outcome(int(c))) for c in np.unique(small_sweep["outcome"].values)}
+    legend = next(lg for lg in fig.legends if lg.get_title().get_text().startswith("outcome"))
+    assert {t.get_text() for t in legend.get_texts()} == present
+    plt.close(fig)

@@ -254,3 +254,34 @@ def test_an_optimum_on_the_grid_bound_says_so():
     q = xr.Dataset(coords={"torque_ratio": [0.1, 0.5, 1.0, 3.0]})
     assert _edge(3.0, q) == ", on the grid's bound" and _edge(0.1, q) == ", on the grid's bound"
     assert _edge(1.0, q) == "" and _edge(None, q) == ""
+
+
+def test_trend_claims_are_judged_over_the_papers_torque_ratios():
+    """On a grid past the paper's 3 (the contact engine's), claims 1, 2, 6c, 8 and 9 see only
+    tau_r/k_r <= 3: a force and a range that rise beyond 3 do not change their verdicts, and
+    their tolerance says so; the optimum claims see the whole grid."""
+    ratios = np.round(np.arange(1, 51) * 0.1, 10)  # 0.1 .. 5
+    reach = np.broadcast_to(np.where(ratios <= 3, 0.5 / (1 + ratios), 0.5), (RADII.size, ratios.size))
+    force = np.broadcast_to(np.where(ratios <= 3, 0.5 - 0.1 * ratios, 0.2 + ratios)[None, None, :],
+                            (RADII.size, X_C.size, ratios.size))
+    xc = X_C[None, :, None]
+    code = np.where(xc <= reach[:, None, :], Outcome.SUCCESS, Outcome.TIP_CONTACT).astype(np.int8)
+    dims = ("r", "x_c", "torque_ratio")
+    env = code == Outcome.SUCCESS
+    ds = xr.Dataset({"outcome": (dims, code), "max_force": (dims, force), "success": (dims, env)},
+                    coords={"r": RADII, "x_c": X_C, "torque_ratio": ratios},
+                    attrs={"force_limit": 10.0, "scenario": "1"})
+    ds = ds.assign(x_cmax=(("r", "torque_ratio"), largest_contiguous_range(env, X_C, axis=1)))
+    ds["x_cmax_strict"] = ds["x_cmax"]
+    # rising beyond 3: over the whole grid claims 1 and 2 would fail
+    assert not claims.force_falls_with_torque_ratio(ds).holds
+    assert not claims.range_falls_with_torque_ratio(ds).holds
+    q = quality_ds(lambda r, s: 1.0)
+    data = {"sweep_1": ds, "sweep_2": ds, "quality_1": q, "quality_2": q, "quality_1a": q}
+    by_id = {c.id: c for c in claims.check_all(data)}
+    assert by_id["1"].holds and by_id["2"].holds
+    assert "tau_r/k_r=0.1->3" in by_id["2"].measured
+    for cid in ("1", "2", "6c", "8", "9"):
+        assert "judged over tau_r/k_r <= 3" in by_id[cid].details["tolerance"], cid
+    assert "judged over" not in by_id["4a"].details["tolerance"]
+    assert claims.paper_span(q) is q  # the paper's grid is left whole

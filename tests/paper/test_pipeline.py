@@ -302,3 +302,28 @@ def test_a_killed_reproduce_leaves_no_worker(tmp_path):
     finally:
         for pid in session_processes(proc.pid):
             os.kill(pid, signal.SIGKILL)
+
+
+def test_the_engine_grid_continues_past_the_papers_torque_ratios():
+    """The paper's chain keeps the paper's torque ratios (to 3); the contact engine's sweeps
+    continue with the same step to 5, in full and quick mode alike."""
+    for quick in (False, True):
+        paper, engine = grids(quick)["torque_ratio"], grids(quick, "contacts")["torque_ratio"]
+        assert paper[-1] == pytest.approx(3.0) and engine[-1] == pytest.approx(5.0)
+        assert np.allclose(engine[:paper.size], paper)
+        reqs = requests(quick, {"mechanics": "contacts"})
+        assert all(r.torque_ratio[-1] == pytest.approx(5.0) for r in reqs)
+        assert requests(quick)[0].torque_ratio[-1] == pytest.approx(3.0)
+
+
+def test_report_warns_of_optima_on_the_bound_and_traces_the_engine_maps(quick_run):
+    """The report has its bound table (a row per mechanics, the grid each used) right after
+    the claims, and under every engine map a paragraph naming each feature's outcome."""
+    md = quick_run.report_md.read_text()
+    claims_at = md.index("## Claims of Section 3")
+    bound_at = md.index("### Optima on the grid's bound")
+    assert claims_at < bound_at < md.index("## Figures")
+    assert "| paper's chain | 0.1..3 |" in md and "| contact engine, skin law | 0.1..5 |" in md
+    assert md.count("What the features of Fig.") == 4
+    head = (quick_run.out / "headline.json").read_text()
+    assert '"torque_ratio_grid"' in head

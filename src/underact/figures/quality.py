@@ -6,7 +6,10 @@ target position ``x_t/l`` on the vertical axis and mark their optimum with a sta
 scale (Fig. 13's scenarios); panels of different measures or sizes have their own
 (Figs. 10 and 11, as in the paper), the force quality of Fig. 10 on a logarithmic
 one, so that its few large values near the range's end do not flatten the rest.
-Every title names the mechanics that computed the data.
+Every title names the mechanics that computed the data. An optimum on the
+grid's bound (the first or last torque ratio, or the largest target; the centre
+``x_t = 0`` is the design space's own edge) is said so in its panel: the true
+optimum may lie beyond the grid.
 """
 
 from __future__ import annotations
@@ -43,6 +46,19 @@ def _log_levels(values: np.ndarray) -> np.ndarray | None:
     if not positive.size or positive.max() <= positive.min():
         return None
     return np.geomspace(float(positive.min()), float(positive.max()), LEVELS + 1)
+
+
+def on_bound(index: int, size: int) -> bool:
+    """Whether grid index ``index`` of an axis of ``size`` points is its first or last."""
+    return size > 1 and index in (0, size - 1)
+
+
+def bound_note(ax: Axes, text: str) -> None:
+    """Write a warning that an optimum lies on the grid's bound in the corner of ``ax``."""
+    ax.text(0.03, 0.97, text, transform=ax.transAxes, ha="left", va="top", fontsize=7,
+            color="#b30000", zorder=4,
+            bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "#b30000",
+                  "linewidth": 0.6, "alpha": 0.9})
 
 
 def levels(values: np.ndarray, *, log: bool = False) -> np.ndarray:
@@ -92,7 +108,8 @@ def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
     Returns
     -------
     Axes
-        The axes; its first collection is the filled contour set.
+        The axes; its first collection is the filled contour set. An optimum on the
+        torque-ratio bound or the largest target carries a note (:func:`bound_note`).
     """
     if ax is None:
         _, ax = plt.subplots()
@@ -121,6 +138,10 @@ def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
         pick = np.nanargmax if optimum == "max" else np.nanargmin
         i, j = np.unravel_index(int(pick(z)), z.shape)
         ax.scatter([tr[j]], [xt[i]], **_STAR)
+        where = ([f"τᵣ/kᵣ = {tr[j]:g}"] if on_bound(int(j), tr.size) else []) + (
+            [f"xₜ/l = {xt[i]:g}"] if xt.size > 1 and i == xt.size - 1 else [])
+        if where:
+            bound_note(ax, "optimum on the grid's bound\n" + ", ".join(where))
     # Few ticks: creating tick artists is most of the cost of drawing many panels.
     ax.xaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 5, 10]))
     ax.yaxis.set_major_locator(MaxNLocator(5))
@@ -223,16 +244,35 @@ def figure12(curves: xr.Dataset, *, radii: Sequence[float], ax: Axes | None = No
     -------
     Axes
         Solid lines for ``radii``, then the mean (dotted) and minimum (dashed); the
-        legend outside the axes, on their right.
+        legend outside the axes, on their right. A curve that peaks at the grid's
+        bound says so in its label, and a note below the legend explains it.
     """
     with plt.rc_context(STYLE):
         if ax is None:  # room on the right for the legend, which then hides no curve
-            ax = panel_figure(1, 1, (4.8, 3.0), margins=(0.7, 1.75, 0.55, 0.4))[1][0, 0]
+            ax = panel_figure(1, 1, (4.8, 3.0), margins=(0.7, 2.3, 0.55, 0.4))[1][0, 0]
         tr = curves["torque_ratio"].values
+
+        hit: set[float] = set()  # the bounds at which a curve peaks
+
+        def label(name: str, values: np.ndarray) -> str:
+            k = int(np.nanargmax(values)) if np.isfinite(values).any() else -1
+            if k < 0 or not on_bound(k, tr.size):
+                return name
+            hit.add(float(tr[k]))
+            return f"{name} (max on bound)"
+
         for r in radii:
-            ax.plot(tr, curves["normalised"].sel(r=r).values, "-", label=f"r/l = {r:g}")
-        ax.plot(tr, curves["mean"].values, ":", color="black", linewidth=1.6, label="mean over sizes")
-        ax.plot(tr, curves["minimum"].values, "--", color="black", label="minimum over sizes")
+            values = curves["normalised"].sel(r=r).values
+            ax.plot(tr, values, "-", label=label(f"r/l = {r:g}", values))
+        for key, style, name in (("mean", {"linestyle": ":", "linewidth": 1.6}, "mean over sizes"),
+                                 ("minimum", {"linestyle": "--"}, "minimum over sizes")):
+            values = curves[key].values
+            ax.plot(tr, values, color="black", label=label(name, values), **style)
+        if hit:  # beside the legend, outside the axes, where it hides no curve
+            where = " and ".join(f"{v:g}" for v in sorted(hit))
+            ax.text(1.02, 0.0, f"max on bound: the curve\npeaks at the grid's bound\n"
+                               f"τᵣ/kᵣ = {where}; its optimum\nmay lie beyond the grid",
+                    transform=ax.transAxes, ha="left", va="bottom", fontsize=7, color="#b30000")
         ax.set_xlim(tr[0], tr[-1])
         ax.set_ylim(0.0, 1.05)
         ax.set_xlabel(LABELS["torque_ratio"])

@@ -15,7 +15,7 @@ numbers. A claim whose numbers cannot be computed from the data (a ratio
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -523,7 +523,8 @@ def travel_lowers_quality(q_travel: xr.Dataset, q_none: xr.Dataset) -> ClaimResu
                       "not vary much with forward travel after contact",
         measured=f"max Q {_num(with_travel.quality, '.3g')} with travel vs "
                  f"{_num(without.quality, '.3g')} without; optimum tau_r/k_r "
-                 f"{_num(with_travel.torque_ratio)} vs {_num(without.torque_ratio)}",
+                 f"{_num(with_travel.torque_ratio)}{_edge(with_travel.torque_ratio, q_travel)} vs "
+                 f"{_num(without.torque_ratio)}{_edge(without.torque_ratio, q_none)}",
         holds=bool(lower and close), defined=defined,
         details={"max_q_travel": with_travel.quality, "max_q_none": without.quality,
                  "optimum_travel": with_travel.torque_ratio, "optimum_none": without.torque_ratio,
@@ -695,10 +696,26 @@ CHECKS: tuple[tuple[Callable[..., ClaimResult], tuple[str, ...], bool], ...] = (
     (two_actuator_forces, ("sweep_1", "sweep_2"), False),
     (one_actuator_enough, ("quality_1", "quality_2"), False),
 )
+#: Claims about trends over the paper's figures (Figs. 9, 12, 14), judged over their
+#: torque ratios (up to :data:`~underact.parameters.dollar_howe_2011.PAPER_TORQUE_RATIO_MAX`)
+#: on any grid; the claims about optima are judged over the whole grid, whose bound the
+#: text then names where an optimum lies on it.
+OVER_PAPER_SPAN = frozenset({force_falls_with_torque_ratio, range_falls_with_torque_ratio,
+                             average_good_above, two_actuator_range, two_actuator_forces})
+
+
+def paper_span(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` at the torque ratios of the paper's figures (all of them on the paper's grid)."""
+    ratios = ds["torque_ratio"].values
+    keep = ratios <= dh.PAPER_TORQUE_RATIO_MAX * (1 + 1e-9)
+    return ds if keep.all() else ds.isel(torque_ratio=np.flatnonzero(keep))
 
 
 def check_all(data: Mapping[str, xr.Dataset], range_rule: RangeRule = "envelope") -> list[ClaimResult]:
     """Run every check of :data:`CHECKS`.
+
+    The checks of :data:`OVER_PAPER_SPAN` see the data over the paper's torque ratios
+    only (:func:`paper_span`), and their tolerance says so.
 
     Parameters
     ----------
@@ -717,5 +734,13 @@ def check_all(data: Mapping[str, xr.Dataset], range_rule: RangeRule = "envelope"
     results = []
     for check, keys, takes_rule in CHECKS:
         kwargs = {"range_rule": range_rule} if takes_rule else {}
-        results.append(check(*(data[k] for k in keys), **kwargs))
+        if check in OVER_PAPER_SPAN:
+            claim = check(*(paper_span(data[k]) for k in keys), **kwargs)
+            span = (f"; judged over tau_r/k_r <= {dh.PAPER_TORQUE_RATIO_MAX:g}, the span of the "
+                    "paper's figures")
+            claim = replace(claim, details={**claim.details,
+                                            "tolerance": f"{claim.details['tolerance']}{span}"})
+        else:
+            claim = check(*(data[k] for k in keys), **kwargs)
+        results.append(claim)
     return results

@@ -67,8 +67,8 @@ VARIANTS: dict[str, dict[str, str]] = {
 }
 #: The paper's figures are drawn with the paper's mechanics; these figures are
 #: drawn again from a variant's sweeps, beside them.
-VARIANT_FIGURES: dict[str, tuple[str, ...]] = {"contacts": ("fig09", "fig14"),
-                                               "contacts-creep": ("fig09", "fig14")}
+VARIANT_FIGURES: dict[str, tuple[str, ...]] = {"contacts": ("fig09", "fig14", "fig12", "fig13"),
+                                               "contacts-creep": ("fig09", "fig14", "fig12", "fig13")}
 #: A variant judged from two others' sweeps: friction-robust success, a grasp that
 #: succeeds under both contact laws (:func:`underact.quality.robust`).
 ROBUST_VARIANT = "contacts-robust"
@@ -114,28 +114,39 @@ class SweepRequest:
         return json.dumps(asdict(self), sort_keys=True)
 
 
-def grids(quick: bool = False) -> dict[str, np.ndarray]:
+def grids(quick: bool = False, mechanics: str = "paper") -> dict[str, np.ndarray]:
     """The sweep grids: the paper's (Section 2.3) or coarse ones for ``quick``.
+
+    Parameters
+    ----------
+    quick : every :data:`QUICK_TORQUE_STRIDE`-th torque ratio and an x_c step of
+        :data:`QUICK_XC_STEP`.
+    mechanics : ``"paper"`` keeps the paper's torque ratios (0.1..3); the contact
+        engine's grid continues to 5 (:data:`~underact.parameters.dollar_howe_2011.ENGINE_TORQUE_RATIOS`),
+        where its quality optima lie beyond the paper's 3.
 
     Returns
     -------
     dict
         ``r`` (the five figure radii) [l], ``x_c`` [l] and ``torque_ratio`` [-].
     """
+    ratios = dh.TORQUE_RATIOS if mechanics == "paper" else dh.ENGINE_TORQUE_RATIOS
     if quick:
         return {"r": dh.FIGURE_RADII, "x_c": dh.offsets(QUICK_XC_STEP),
-                "torque_ratio": dh.TORQUE_RATIOS[::QUICK_TORQUE_STRIDE]}
-    return {"r": dh.FIGURE_RADII, "x_c": dh.offsets(), "torque_ratio": dh.TORQUE_RATIOS}
+                "torque_ratio": ratios[::QUICK_TORQUE_STRIDE]}
+    return {"r": dh.FIGURE_RADII, "x_c": dh.offsets(), "torque_ratio": ratios}
 
 
 def requests(quick: bool = False, options: Mapping[str, Any] | None = None,
              suffix: str = "") -> list[SweepRequest]:
     """The sweeps behind the figures: scenarios 1 and 2 at every size, 1a for Fig. 13.
 
-    ``suffix`` names the cache files of a model-option variant.
+    ``suffix`` names the cache files of a model-option variant. The torque ratios
+    follow the mechanics of ``options`` (:func:`grids`).
     """
-    g = {k: tuple(float(v) for v in a) for k, a in grids(quick).items()}
     opts = dict(options or {})
+    g = {k: tuple(float(v) for v in a)
+         for k, a in grids(quick, str(opts.get("mechanics", "paper"))).items()}
     return [
         SweepRequest(f"sweep-1-2{suffix}", ("1", "2"), g["r"], g["x_c"], g["torque_ratio"],
                      options=opts),
@@ -291,10 +302,15 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
 
     s1, s2 = inputs.sweeps["1"], inputs.sweeps["2"]
     stem, _, variant = stem.partition("-")
+    # the engine's maps carry a row of outcomes: its pockets, islands and stripes are
+    # not the paper's, and each is read off the outcome of its grasps
+    outcomes = inputs.options.get("mechanics", "paper") != "paper"
     if stem == "fig09":
-        return force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)")
+        return force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)",
+                         outcomes=outcomes)
     if stem == "fig14":
-        return force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)")
+        return force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)",
+                         outcomes=outcomes)
     if stem == "gallery":
         grasps = inputs.grasps
         if grasps is None:
@@ -554,7 +570,7 @@ def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool | None,
                     variant_sweeps[name] = varied
                     variant_quality[name] = varied_quality["envelope"]
                 queue.submit([f"{stem}-{name}" for stem in VARIANT_FIGURES.get(name, ())],
-                             FigureInputs(varied, None, varied_options))
+                             FigureInputs(varied, varied_quality["envelope"], varied_options))
             if all(name in variant_sweeps for name in ROBUST_OF.values()):
                 with _step(bar, f"claims, {ROBUST_VARIANT}"):
                     both = robust_sweeps({law: variant_sweeps[name] for law, name in ROBUST_OF.items()})

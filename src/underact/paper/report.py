@@ -32,6 +32,7 @@ from ..parameters.dollar_howe_2011 import (
 from ..quality import best, figure12_curves
 from .claims import AVERAGE_GOOD_ABOVE, FAILS, HOLDS, UNDEFINED, ClaimResult
 from .claims import _num as _n
+from .features import STRIPE_CELLS, map_features
 from .results import Results, pick_cases
 
 
@@ -120,6 +121,60 @@ def describe_force_map(ds: xr.Dataset, figure: str) -> str:
             f"tau_r/k_r = {tr[0]:g} to {tr[-1]:g}: {ranges}.")
 
 
+def _counts(outcomes: Mapping[str, int], most: int = 3) -> str:
+    """``"no envelope (368), fold (72), not converged (8)"``: the most frequent outcomes and their counts."""
+    items = list(outcomes.items())
+    text = ", ".join(f"{name} ({n})" for name, n in items[:most])
+    rest = sum(n for _, n in items[most:])
+    return text + (f", other ({rest})" if rest else "")
+
+
+def _span(lo: float, hi: float) -> str:
+    return f"{lo:g}" if lo == hi else f"{lo:g} to {hi:g}"
+
+
+def describe_features(ds: xr.Dataset, figure: str) -> str:
+    """Each feature of a force map traced to its outcomes (:func:`underact.paper.features.map_features`):
+    pockets, islands and stripes, with their numbers."""
+    pocket, island, stripe = map_features(ds)
+    limit = float(ds.attrs["force_limit"])
+    radii = lambda f: ", ".join(f"{r:g}" for r in f.radii)  # noqa: E731
+    parts = [f"What the features of {figure} are (lower row: the outcome of every grasp)."]
+    g = pocket.largest
+    if g is None:
+        parts.append("No pocket: the range never lies below the range of a larger torque ratio.")
+    else:
+        force = (f"their median maximum force {g.median_force:.3g} is {'over' if g.median_force > limit else 'within'} "
+                 f"the limit {limit:g}, without envelopment" if np.isfinite(g.median_force) else "no force")
+        dip = (f"; x_cmax falls there to {g.range_low:.3g}, from {g.range_after:.3g} at the next torque ratio"
+               if np.isfinite(g.range_low) and np.isfinite(g.range_after) else "")
+        parts.append(
+            f"Pockets (hatched cells below the range a larger torque ratio still reaches, into which "
+            f"the range line dives): {pocket.cells} grid points at r/l = {radii(pocket)}, ending as "
+            f"{_counts(pocket.outcomes)}. The largest, at r/l = {g.r:g}, tau_r/k_r = "
+            f"{_span(*g.torque_ratio)}, x_c/l = {_span(*g.x_c)} ({g.cells} points), ends as "
+            f"{_counts(g.outcomes)}: {force}{dip}.")
+    g = island.largest
+    if g is None:
+        parts.append("No island: no grasp envelops above the boundary.")
+    else:
+        parts.append(
+            f"Islands (enveloping grasps above the boundary, cut off from the range): {island.cells} grid "
+            f"points at r/l = {radii(island)}, {_counts(island.outcomes)} (black where force limit). "
+            f"The largest, at r/l = {g.r:g}, tau_r/k_r = {_span(*g.torque_ratio)}, x_c/l = "
+            f"{_span(*g.x_c)} ({g.cells} points, {_counts(g.outcomes)}, median maximum force "
+            f"{g.median_force:.3g}), is cut off from the range by grasps that end as {_counts(g.gap_outcomes)}.")
+    if stripe.cells:
+        parts.append(
+            f"Stripes (islands at most {STRIPE_CELLS} x_c steps thick): {stripe.runs} runs, "
+            f"{stripe.cells} grid points at r/l = {radii(stripe)} ({_counts(stripe.outcomes)}), "
+            f"alternating along x_c with {_counts(stripe.neighbours)}: neighbouring object positions "
+            "end differently.")
+    else:
+        parts.append("No stripes.")
+    return " ".join(parts)
+
+
 def describe_fig10(q: xr.Dataset) -> str:
     """Paragraph for Fig. 10: where force and range quality are best."""
     sel = {"r": FIG10_RADIUS, "sigma": FIG10_SIGMA}
@@ -185,6 +240,101 @@ def describe_gallery(ds: xr.Dataset) -> str:
             "the object, the black arrow the unbalanced force.")
 
 
+def _bounds(q: xr.Dataset) -> tuple[float, float]:
+    ratios = q["torque_ratio"].values
+    return float(ratios.min()), float(ratios.max())
+
+
+def _at_bound(value: float | None, q: xr.Dataset) -> bool:
+    lo, hi = _bounds(q)
+    return value is not None and bool(np.isfinite(value)) and q["torque_ratio"].size > 1 and bool(
+        np.isclose(value, lo) or np.isclose(value, hi))
+
+
+def bound_optima(quality: Mapping[str, xr.Dataset]) -> tuple[int, int, list[str]]:
+    """The optimum torque ratios of one mechanics that lie on its grid's bound.
+
+    Over scenarios 1, 2 and 1a and every sigma: the normalised average's optimum
+    (Fig. 11 (d)), the mean and minimum curves' optima (Fig. 12) and each size's.
+
+    Returns
+    -------
+    (int, int, list of str)
+        How many optima lie on a bound, how many there are, and per scenario and
+        sigma the ones on a bound in words.
+    """
+    on, total, words = 0, 0, []
+    for scenario in ("1", "2", "1a"):
+        if scenario not in quality:
+            continue
+        q = quality[scenario]
+        for sigma in (float(v) for v in q["sigma"].values):
+            rec = best(q, sigma)
+            named = [("normalised average", rec.fixed_target_torque_ratio),
+                     ("mean curve", rec.average_torque_ratio),
+                     ("best worst case", rec.worst_case_torque_ratio)] if scenario != "1a" else []
+            named += [(f"r/l = {c.r:g}", c.torque_ratio) for c in rec.per_size]
+            defined = [(name, v) for name, v in named if v is not None]
+            hits = [f"{name} at {v:g}" for name, v in defined if _at_bound(v, q)]
+            on, total = on + len(hits), total + len(defined)
+            if hits:
+                words.append(f"scenario {scenario}, sigma/l = {sigma:g}: " + ", ".join(hits))
+    return on, total, words
+
+
+def rising_at_bound(q: xr.Dataset) -> str:
+    """For the sizes whose optimum lies on the largest torque ratio of a grid that extends
+    past the paper's figures: how much their best Q at that bound exceeds the best at the
+    paper's largest torque ratio (poor sensing, scenario 1)."""
+    lo, hi = _bounds(q)
+    paper = dh.PAPER_TORQUE_RATIO_MAX
+    if hi <= paper * (1 + 1e-9):
+        return ""
+    peak = q["Q"].sel(sigma=max(dh.SIGMAS)).max("x_t")
+    parts = []
+    for c in best(q, max(dh.SIGMAS)).per_size:
+        if c.torque_ratio is not None and np.isclose(c.torque_ratio, hi):
+            at_paper = float(peak.sel(r=c.r).sel(torque_ratio=paper, method="nearest"))
+            ratio = float(peak.sel(r=c.r).sel(torque_ratio=hi)) / at_paper if at_paper > 0 else np.inf
+            parts.append(f"{ratio:.2f} times that at {paper:g} for r/l = {c.r:g}" if np.isfinite(ratio)
+                         else f"positive for r/l = {c.r:g}, which has no Q at {paper:g}")
+    if not parts:
+        return ""
+    average = best(q, max(dh.SIGMAS)).fixed_target_torque_ratio
+    return (f" In scenario 1 at sigma/l = {max(dh.SIGMAS):g} the best Q at tau_r/k_r = {hi:g} is "
+            + ", ".join(parts) + ": Q still rises at the grid's end, so the normalised average, "
+            "which divides each size by its own maximum, and its optimum (here "
+            f"{_n(average)}) move with where the grid ends.")
+
+
+def bound_blocks(results: Results) -> list[Block]:
+    """Which optima lie on the grid's bound, under each mechanics: the warning of the report."""
+    named = {"paper's chain": results.quality["envelope"]}
+    for law, name in LAW_VARIANTS.items():
+        if name in results.variant_quality:
+            named[f"contact engine, {law} law" if law != "robust" else
+                  "contact engine, friction-robust success"] = results.variant_quality[name]
+    rows, notes = [], []
+    for label, quality in named.items():
+        on, total, words = bound_optima(quality)
+        lo, hi = _bounds(quality["1"])
+        rows.append((label, f"{lo:g}..{hi:g}", f"{on} of {total}", "; ".join(words) or "none"))
+        note = rising_at_bound(quality["1"])
+        if note:
+            notes.append(f"{label}:{note}")
+    on_any = sum(int(row[2].split()[0]) for row in rows)
+    lead = ("Warning: some optima lie on the bound of their torque-ratio grid, where the true "
+            "optimum may lie beyond it; the claims' numbers say \"on the grid's bound\" there and "
+            "the figures mark them. " if on_any else "No optimum lies on the bound of its grid. ")
+    return [Heading("Optima on the grid's bound", 3),
+            Paragraph(lead + "The paper's chain keeps the paper's torque ratios (to "
+                      f"{dh.PAPER_TORQUE_RATIO_MAX:g}); the contact engine's grid continues past them, "
+                      "because its optima lay on that bound. Claims about trends over the paper's "
+                      f"figures (1, 2, 6c, 8, 9) are judged over tau_r/k_r <= {dh.PAPER_TORQUE_RATIO_MAX:g} "
+                      "under every grid." + (" " + " ".join(notes) if notes else "")),
+            Table(("mechanics", "tau_r/k_r grid", "optima on a bound", "which"), tuple(rows))]
+
+
 def claims_table(claims: Sequence[ClaimResult]) -> Table:
     """The claims table: id, the paper's words, our numbers, verdict."""
     return Table(("claim", "paper's wording", "our number(s)", "verdict"),
@@ -233,7 +383,10 @@ LAW_VARIANTS = {"skin": "contacts", "creep": "contacts-creep", "robust": "contac
 
 
 def outcome_transitions(paper: xr.Dataset, engine: xr.Dataset) -> Table:
-    """How the contact engine ends each grasp, by the paper chain's outcome (counts)."""
+    """How the contact engine ends each grasp, by the paper chain's outcome (counts at the
+    paper chain's grid points)."""
+    # the engine's grid continues past the paper's torque ratios: compare where both are
+    engine = engine.sel(torque_ratio=paper["torque_ratio"].values, method="nearest")
     a = paper["outcome"].transpose(*engine["outcome"].dims).values.ravel()
     b = engine["outcome"].values.ravel()
     present = [o for o in Outcome if np.any(b == o)]
@@ -268,13 +421,23 @@ def engine_blocks(results: Results) -> list[Block]:
         if not sweeps:
             continue
         for scenario, fig, stem in (("1", "Fig. 9", "fig09"), ("2", "Fig. 14", "fig14")):
-            what = f"{fig} under the contact engine, {law} law (scenario {scenario})"
+            what = (f"{fig} under the contact engine, {law} law (scenario {scenario}); lower row: "
+                    "the outcome of every grasp")
+            label = f"{fig} (contact engine, {law} law)"
             out += [Image(f"{stem}-{name}", what),
-                    Paragraph(describe_force_map(sweeps[scenario], f"{fig} (contact engine, {law} law)")
+                    Paragraph(describe_force_map(sweeps[scenario], label)
                               + " " + describe_friction(sweeps[scenario], law)),
+                    Paragraph(describe_features(sweeps[scenario], label)),
                     Paragraph(f"Scenario {scenario}, {law} law: how the engine ends the grasps, by "
-                              "the paper chain's outcome (grid points of the sweep)."),
+                              "the paper chain's outcome (grid points of the paper chain's sweep)."),
                     outcome_transitions(results.sweeps[scenario], sweeps[scenario])]
+        quality = results.variant_quality.get(name)
+        if quality:
+            out += [Image(f"fig12-{name}", f"Fig. 12 under the contact engine, {law} law"),
+                    Paragraph(describe_fig12(quality["1"]).replace("Fig. 12", f"Fig. 12 ({law} law)", 1)),
+                    Image(f"fig13-{name}", f"Fig. 13 under the contact engine, {law} law"),
+                    Paragraph(describe_fig13(quality["1a"], quality["1"]).replace(
+                        "Fig. 13", f"Fig. 13 ({law} law)", 1))]
     return out
 
 
@@ -373,6 +536,7 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]],
                   "cannot test it: a ratio 0/0, no grasp to compare, or no size with a "
                   "successful grasp to recommend from."),
         claims_table(claims),
+        *bound_blocks(results),
         *law_blocks(results),
         Heading("Tolerances", 3),
         Table(("claim", "what the verdict requires"),
@@ -517,11 +681,16 @@ def _mechanics_headline(claims: Sequence[ClaimResult], sweeps: Mapping[str, xr.D
     largest = float(sweeps["1"]["r"].values[-1])
     x_cmax = sweeps["1"]["x_cmax"].sel(r=largest).values
     recs = {f"{s:g}": best(quality["1"], s) for s in dh.SIGMAS}
+    on, total, _ = bound_optima(quality)
     return {
         "claims": {c.id: c.verdict for c in claims},
         "claims_hold": sum(c.verdict == "holds" for c in claims),
         f"x_cmax_r{largest:g}": [None if not np.isfinite(v) else round(float(v), 4) for v in x_cmax],
         "best_torque_ratio": {s: r.fixed_target_torque_ratio for s, r in recs.items()},
+        "best_torque_ratio_on_bound": {s: _at_bound(r.fixed_target_torque_ratio, quality["1"])
+                                       for s, r in recs.items()},
+        "torque_ratio_grid": list(_bounds(quality["1"])),
+        "optima_on_bound": f"{on} of {total}",
         # the headline claims' numbers: the optimum for poor sensing, the best worst case,
         # one actuator against two
         "measured": {c.id: c.measured for c in claims if c.id in HEADLINE_CLAIMS},

@@ -40,6 +40,15 @@ XC_STOP = 1.0
 #: Torque ratios tau_r/k_r: range and step are not given (docs/model.md, OQ 11);
 #: Figures 9-14 span about 0-3.
 TORQUE_RATIOS = np.round(np.arange(0.1, 3.0 + 1e-9, 0.05), 10)
+#: The largest torque ratio of the paper's figures: claims about trends over the
+#: figures (force and range falling with torque ratio, Fig. 12's average, the two
+#: scenarios compared) are judged up to it under every grid.
+PAPER_TORQUE_RATIO_MAX = float(TORQUE_RATIOS[-1])
+#: Torque ratios of the contact engine's sweeps: the paper's, continued with its step
+#: to 5. Under the engine the quality of the larger objects still rises at the paper's
+#: 3, so its optima sat on that bound; past it most of them stay on the new bound
+#: (docs/model.md, Grids), which the figures and the report say.
+ENGINE_TORQUE_RATIOS = np.round(np.arange(0.1, 5.0 + 1e-9, 0.05), 10)
 
 #: Standard deviations sigma/l of object position (Section 3.1.1).
 SIGMAS = (1.5, 0.5, 0.1)
