@@ -288,3 +288,13 @@ def test_outcome_row_colours_every_cell_by_its_outcome(small_sweep):
     legend = next(lg for lg in fig.legends if lg.get_title().get_text().startswith("outcome"))
     assert {t.get_text() for t in legend.get_texts()} == present
     plt.close(fig)
+
+
+def test_a_flat_field_has_no_optimum_star_and_no_bound_note():
+    """Q = 0 everywhere (no grasp range at any torque ratio) has no optimum: no star at the
+    first grid point, no bound note, and the panel says there is none."""
+    flat = _peaked(1.5) * 0.0
+    ax = qfig.quality_panel(flat)
+    assert len(ax.collections) == 1  # the contour set only, no star
+    assert "no optimum" in _texts(ax) and "bound" not in _texts(ax)
+    plt.close("all")

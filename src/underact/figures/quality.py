@@ -109,7 +109,8 @@ def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
     -------
     Axes
         The axes; its first collection is the filled contour set. An optimum on the
-        torque-ratio bound or the largest target carries a note (:func:`bound_note`).
+        torque-ratio bound or the largest target carries a note (:func:`bound_note`); a
+        field with one value everywhere has no star and says so.
     """
     if ax is None:
         _, ax = plt.subplots()
@@ -134,7 +135,13 @@ def quality_panel(q: xr.DataArray, ax: Axes | None = None, *, title: str = "",
         bar.ax.yaxis.set_major_locator(MaxNLocator(4))
     bar.ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
     bar.ax.tick_params(labelsize=7)
-    if optimum is not None and np.isfinite(z).any():
+    flat = not np.isfinite(z).any() or np.nanmax(z) <= np.nanmin(z)
+    if optimum is not None and flat:
+        # every value alike (Q = 0 where no grasp range exists): there is no optimum to mark
+        ax.text(0.5, 0.5, "no optimum: the same value everywhere" if np.isfinite(z).any()
+                else "no value", transform=ax.transAxes, ha="center", va="center", fontsize=8,
+                color="0.3")
+    elif optimum is not None:
         pick = np.nanargmax if optimum == "max" else np.nanargmin
         i, j = np.unravel_index(int(pick(z)), z.shape)
         ax.scatter([tr[j]], [xt[i]], **_STAR)

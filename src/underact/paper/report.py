@@ -30,7 +30,7 @@ from ..parameters.dollar_howe_2011 import (
     FIG12_SIGMA,
 )
 from ..quality import best, figure12_curves
-from .claims import AVERAGE_GOOD_ABOVE, FAILS, HOLDS, UNDEFINED, ClaimResult
+from .claims import AVERAGE_GOOD_ABOVE, FAILS, HOLDS, UNDEFINED, ClaimResult, _edge
 from .claims import _num as _n
 from .features import STRIPE_CELLS, map_features
 from .results import Results, pick_cases
@@ -223,9 +223,13 @@ def describe_fig13(q_travel: xr.Dataset, q_none: xr.Dataset) -> str:
     """Paragraph for Fig. 13: maximum Q and its location with and without travel."""
     parts = []
     for name, qd in (("with travel", q_travel), ("without travel", q_none)):
-        m = _argmax(qd["Q"].sel(r=FIG10_RADIUS, sigma=FIG10_SIGMA).transpose("torque_ratio", "x_t"))
+        field = qd["Q"].sel(r=FIG10_RADIUS, sigma=FIG10_SIGMA).transpose("torque_ratio", "x_t")
+        m = _argmax(field)
+        if not m["value"] > 0:
+            parts.append(f"{name} Q is 0 everywhere (no grasp range from the centre at any torque ratio)")
+            continue
         parts.append(f"{name} the maximum Q is {m['value']:.3g} at tau_r/k_r = "
-                     f"{m['torque_ratio']:g}, x_t/l = {m['x_t']:g}")
+                     f"{m['torque_ratio']:g}{_edge(m['torque_ratio'], qd)}, x_t/l = {m['x_t']:g}")
     return (f"Fig. 13 compares Q for r/l = {FIG10_RADIUS:g}, sigma/l = {FIG10_SIGMA:g} with a "
             f"forward travel y/l = {q_travel.attrs['travel']:g} after contact (scenario 1a) and "
             f"without (scenario 1): " + "; ".join(parts) + ".")
