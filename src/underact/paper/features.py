@@ -30,6 +30,8 @@ from ..core.outcomes import Outcome, is_enveloped
 
 #: Largest thickness along x_c of an island counted as a stripe [grid steps].
 STRIPE_CELLS = 2
+#: Connectivity of a run along x_c (the first axis) only.
+_ALONG_XC = np.array([[0, 1, 0], [0, 1, 0], [0, 1, 0]], dtype=bool)
 
 
 @dataclass(frozen=True)
@@ -81,14 +83,11 @@ def _masks(ds_r: xr.Dataset, range_var: str) -> tuple[np.ndarray, np.ndarray, np
     inside = xc[:, None] <= ceiling[None, :]
     pocket = ~env & beyond & inside
     island = env & ~inside
-    stripe = np.zeros_like(island)
-    for k in range(island.shape[1]):
-        labels, n = ndimage.label(island[:, k])
-        for run in range(1, n + 1):
-            cells = labels == run
-            if cells.sum() <= STRIPE_CELLS:
-                stripe[cells, k] = True
-    return pocket, island, stripe, ceiling
+    # runs of island cells along x_c, each column apart
+    runs, _ = ndimage.label(island, structure=_ALONG_XC)
+    thin = np.bincount(runs.ravel()) <= STRIPE_CELLS
+    thin[0] = False
+    return pocket, island, thin[runs], ceiling
 
 
 def _region(ds_r: xr.Dataset, mask: np.ndarray, kind: str, range_var: str,
@@ -155,7 +154,7 @@ def map_features(ds: xr.Dataset, range_var: str = "x_cmax") -> list[Feature]:
             region = _region(ds_r, mask, kind, range_var, ceiling)
             if region is not None:
                 regions[kind].append(region)
-        runs += sum(ndimage.label(stripe[:, k])[1] for k in range(stripe.shape[1]))
+        runs += ndimage.label(stripe, structure=_ALONG_XC)[1]
         next_to = np.zeros_like(stripe)
         next_to[1:] |= stripe[:-1]
         next_to[:-1] |= stripe[1:]
