@@ -50,7 +50,9 @@ def tasks(cache: Path, out: Path) -> list[tuple[str, Callable[[], object]]]:
         (stem, partial(P.render_figure, stem, inputs, out)) for stem in P.FIGURES]
     for name, stems in P.VARIANT_FIGURES.items():
         varied = {**options, **P.VARIANTS[name]}
-        variant = P.FigureInputs(load(varied, f"-{name}"), None, varied)
+        varied_sweeps = load(varied, f"-{name}")
+        varied_quality = P.analyse(varied_sweeps, rules=("envelope",))[0]["envelope"]
+        variant = P.FigureInputs(varied_sweeps, varied_quality, varied)
         found += [(f"{stem}-{name}", partial(P.render_figure, f"{stem}-{name}", variant, out))
                   for stem in stems]
     found += [(P.animation_file(out, case.outcome).stem, partial(P.render_animation, case, grasp, out))
