@@ -333,7 +333,8 @@ def bound_blocks(results: Results) -> list[Block]:
     return [Heading("Optima on the grid's bound", 3),
             Paragraph(lead + "The paper's chain keeps the paper's torque ratios (to "
                       f"{dh.PAPER_TORQUE_RATIO_MAX:g}); the contact engine's grid continues past them, "
-                      "because its optima lay on that bound. Claims about trends over the paper's "
+                      "because its optima lay on that bound; the table says how many still do. "
+                      "Claims about trends over the paper's "
                       f"figures (1, 2, 6c, 8, 9) are judged over tau_r/k_r <= {dh.PAPER_TORQUE_RATIO_MAX:g} "
                       "under every grid." + (" " + " ".join(notes) if notes else "")),
             Table(("mechanics", "tau_r/k_r grid", "optima on a bound", "which"), tuple(rows))]
@@ -517,6 +518,18 @@ def _options_text(options: Mapping[str, object]) -> str:
     return " The figures and claims above the contact engine's section use " + ", ".join(parts) + "."
 
 
+def _engine_grid_text(results: Results) -> str:
+    """The contact engine's torque ratios, where they differ from the paper chain's."""
+    paper = results.sweeps["1"]["torque_ratio"].values
+    for name in LAW_VARIANTS.values():
+        sweeps = results.variant_sweeps.get(name)
+        if sweeps and not np.array_equal(sweeps["1"]["torque_ratio"].values, paper):
+            tr = sweeps["1"]["torque_ratio"].values
+            return (f" The contact engine's sweeps run over tau_r/k_r = {tr[0]:g}..{tr[-1]:g} in "
+                    f"{tr.size} steps (see Optima on the grid's bound).")
+    return ""
+
+
 def blocks(results: Results, figures: Mapping[str, Sequence[Path]],
            animations: Sequence[Path] = ()) -> list[Block]:
     """The whole report, in order (``animations``: the gallery's GIFs, linked after it)."""
@@ -534,7 +547,7 @@ def blocks(results: Results, figures: Mapping[str, Sequence[Path]],
                   f"sigma/l = {_fmt(dh.SIGMAS)}; x_t/l = {dh.TARGETS[0]:g}..{dh.TARGETS[-1]:g}. "
                   "Unless stated otherwise the successful range uses the envelope rule: "
                   "force-limited grasps count inside x_cmax (docs/model.md, OQ 7)."
-                  + _options_text(results.options)),
+                  + _options_text(results.options) + _engine_grid_text(results)),
         Heading("Claims of Section 3"),
         Paragraph(f"{tally(claims)} (envelope rule). A claim is undefined when the model's data "
                   "cannot test it: a ratio 0/0, no grasp to compare, or no size with a "
