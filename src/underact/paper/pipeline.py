@@ -2,7 +2,7 @@
 
 :func:`reproduce` runs the sweeps the figures need (reusing NetCDF caches
 made with the same parameters and underact version), computes the quality
-measures under both range rules (OPEN-QUESTIONS 7), checks every claim of
+measures under both range rules (docs/model.md, OQ 7), checks every claim of
 :mod:`underact.paper.claims`, draws the figures and writes ``report.md`` and
 ``report.html``. Each step is a function returning objects or paths.
 """
@@ -32,6 +32,13 @@ from ..design import GraspObject, HandDesign
 from ..errors import UnderactError
 from ..io import SWEEP_VARIABLES, read_dataset, write_dataset
 from ..parameters import dollar_howe_2011 as dh
+from ..parameters.dollar_howe_2011 import (
+    FIG10_RADIUS,
+    FIG10_SIGMA,
+    FIG11_RADII,
+    FIG12_RADII,
+    FIG12_SIGMA,
+)
 from ..progress import LogLines, progress_bar
 from ..quality import RANGE_RULES, RangeRule, quality, robust
 from ..simulate import GraspResult, simulate
@@ -39,6 +46,8 @@ from ..store import model_fingerprint
 from ..sweep import sweep
 from . import DEFAULT_OUT
 from .claims import ClaimResult, check_all
+from .report import write_report
+from .results import GALLERY_OUTCOMES, GalleryCase, Results, pick_cases
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -47,29 +56,19 @@ if TYPE_CHECKING:
 #: Quick mode: object-offset step [l] and every n-th paper torque ratio.
 QUICK_XC_STEP = 0.01
 QUICK_TORQUE_STRIDE = 2
-#: Figs. 10 and 13: the largest object under the poorest sensing; Fig. 11 rows and
-#: Fig. 12 curves: the smallest, middle and largest object; Fig. 12: the best
-#: sensing (Section 3.1) [l].
-FIG10_RADIUS = float(dh.FIGURE_RADII[-1])
-FIG10_SIGMA = max(dh.SIGMAS)
-FIG11_RADII = tuple(float(r) for r in dh.FIGURE_RADII[::2])
-FIG12_SIGMA = min(dh.SIGMAS)
-FIG12_RADII = FIG11_RADII
-#: Gallery outcomes, in order: a success, early contacts of finger 2, a force-limit case.
-GALLERY_OUTCOMES = (Outcome.SUCCESS, Outcome.TIP_CONTACT, Outcome.SIDE_CONTACT, Outcome.FORCE_LIMIT)
 #: Model options whose alternative readings move results (docs/model.md): every
 #: claim is checked again under each, envelope rule, and the report compares them.
 VARIANTS: dict[str, dict[str, str]] = {
-    "wrap": {"side_contact": "wrap"},  # OPEN-QUESTIONS 4
-    "paper-two-link": {"distal_force": "paper"},  # OPEN-QUESTIONS 9
+    "wrap": {"side_contact": "wrap"},  # docs/model.md, OQ 4
+    "paper-two-link": {"distal_force": "paper"},  # docs/model.md, OQ 9
     # the contact engine (docs/model.md) under each tangential contact law
     "contacts": {"mechanics": "contacts", "contact_law": "skin"},
     "contacts-creep": {"mechanics": "contacts", "contact_law": "creep"},
 }
 #: The paper's figures are drawn with the paper's mechanics; these figures are
 #: drawn again from a variant's sweeps, beside them.
-VARIANT_FIGURES: dict[str, tuple[str, ...]] = {"contacts": ("fig09", "fig14"),
-                                               "contacts-creep": ("fig09", "fig14")}
+VARIANT_FIGURES: dict[str, tuple[str, ...]] = {"contacts": ("fig09", "fig14", "fig12", "fig13"),
+                                               "contacts-creep": ("fig09", "fig14", "fig12", "fig13")}
 #: A variant judged from two others' sweeps: friction-robust success, a grasp that
 #: succeeds under both contact laws (:func:`underact.quality.robust`).
 ROBUST_VARIANT = "contacts-robust"
@@ -115,28 +114,39 @@ class SweepRequest:
         return json.dumps(asdict(self), sort_keys=True)
 
 
-def grids(quick: bool = False) -> dict[str, np.ndarray]:
+def grids(quick: bool = False, mechanics: str = "paper") -> dict[str, np.ndarray]:
     """The sweep grids: the paper's (Section 2.3) or coarse ones for ``quick``.
+
+    Parameters
+    ----------
+    quick : every :data:`QUICK_TORQUE_STRIDE`-th torque ratio and an x_c step of
+        :data:`QUICK_XC_STEP`.
+    mechanics : ``"paper"`` keeps the paper's torque ratios (0.1..3); the contact
+        engine's grid continues to 5 (:data:`~underact.parameters.dollar_howe_2011.ENGINE_TORQUE_RATIOS`),
+        where its quality optima lie beyond the paper's 3.
 
     Returns
     -------
     dict
         ``r`` (the five figure radii) [l], ``x_c`` [l] and ``torque_ratio`` [-].
     """
+    ratios = dh.TORQUE_RATIOS if mechanics == "paper" else dh.ENGINE_TORQUE_RATIOS
     if quick:
         return {"r": dh.FIGURE_RADII, "x_c": dh.offsets(QUICK_XC_STEP),
-                "torque_ratio": dh.TORQUE_RATIOS[::QUICK_TORQUE_STRIDE]}
-    return {"r": dh.FIGURE_RADII, "x_c": dh.offsets(), "torque_ratio": dh.TORQUE_RATIOS}
+                "torque_ratio": ratios[::QUICK_TORQUE_STRIDE]}
+    return {"r": dh.FIGURE_RADII, "x_c": dh.offsets(), "torque_ratio": ratios}
 
 
 def requests(quick: bool = False, options: Mapping[str, Any] | None = None,
              suffix: str = "") -> list[SweepRequest]:
     """The sweeps behind the figures: scenarios 1 and 2 at every size, 1a for Fig. 13.
 
-    ``suffix`` names the cache files of a model-option variant.
+    ``suffix`` names the cache files of a model-option variant. The torque ratios
+    follow the mechanics of ``options`` (:func:`grids`).
     """
-    g = {k: tuple(float(v) for v in a) for k, a in grids(quick).items()}
     opts = dict(options or {})
+    g = {k: tuple(float(v) for v in a)
+         for k, a in grids(quick, str(opts.get("mechanics", "paper"))).items()}
     return [
         SweepRequest(f"sweep-1-2{suffix}", ("1", "2"), g["r"], g["x_c"], g["torque_ratio"],
                      options=opts),
@@ -219,43 +229,6 @@ def split_scenarios(ds: xr.Dataset) -> dict[str, xr.Dataset]:
             for s in ds["scenario"].values}
 
 
-@dataclass(frozen=True)
-class GalleryCase:
-    """One grasp of a sweep: its grid point and its outcome there."""
-
-    outcome: Outcome
-    r: float  #: object radius [l]
-    x_c: float  #: object offset [l]
-    torque_ratio: float  #: tau_r/k_r [-]
-
-
-def pick_cases(ds: xr.Dataset, outcomes: Sequence[Outcome] = GALLERY_OUTCOMES) -> list[GalleryCase]:
-    """One representative grid point per outcome present in a sweep.
-
-    The representative is the median point (in C order over ``r``, ``x_c``,
-    ``torque_ratio``) among those with that outcome, so the pick is
-    deterministic and away from the edges of the region.
-
-    Parameters
-    ----------
-    ds : sweep Dataset of one scenario, dims ``r``, ``x_c``, ``torque_ratio``.
-    outcomes : outcomes wanted; those absent from ``ds`` are skipped.
-
-    Returns
-    -------
-    list of GalleryCase
-    """
-    code = ds["outcome"].transpose("r", "x_c", "torque_ratio")
-    cases = []
-    for outcome in outcomes:
-        hits = np.argwhere(code.values == outcome)
-        if hits.size:
-            i, j, k = hits[len(hits) // 2]
-            cases.append(GalleryCase(Outcome(outcome), float(code["r"][i]), float(code["x_c"][j]),
-                                     float(code["torque_ratio"][k])))
-    return cases
-
-
 def simulate_case(case: GalleryCase, ds: xr.Dataset,
                   options: Mapping[str, Any] | None = None) -> GraspResult:
     """Re-simulate a gallery case with the fixed parameters of the sweep it came from.
@@ -270,24 +243,6 @@ def simulate_case(case: GalleryCase, ds: xr.Dataset,
                       force_limit=a["force_limit"])
     return simulate(hand, GraspObject(case.r, case.x_c), scenario=str(a["scenario"]),
                     travel=float(a["travel"]), **dict(options or {}))
-
-
-@dataclass
-class Results:
-    """Everything the figures and the report are drawn from."""
-
-    sweeps: dict[str, xr.Dataset]  #: scenario name -> sweep
-    quality: dict[str, dict[str, xr.Dataset]]  #: range rule -> scenario -> quality
-    claims: dict[str, list[ClaimResult]]  #: range rule -> claim verdicts
-    reused: dict[str, bool]  #: cache name -> reused
-    quick: bool
-    options: dict[str, Any]
-    #: variant name -> claim verdicts (envelope rule) with that model option
-    variants: dict[str, list[ClaimResult]] = field(default_factory=dict)
-    #: variant name -> its sweeps, for the variants of :data:`VARIANT_FIGURES`
-    variant_sweeps: dict[str, dict[str, xr.Dataset]] = field(default_factory=dict)
-    #: variant name -> scenario -> quality (envelope rule), for the same variants
-    variant_quality: dict[str, dict[str, xr.Dataset]] = field(default_factory=dict)
 
 
 def analyse(sweeps: Mapping[str, xr.Dataset], rules: Sequence[str] = RANGE_RULES,
@@ -347,10 +302,15 @@ def figure(stem: str, inputs: FigureInputs) -> Figure:
 
     s1, s2 = inputs.sweeps["1"], inputs.sweeps["2"]
     stem, _, variant = stem.partition("-")
+    # the engine's maps carry a row of outcomes: its pockets, islands and stripes are
+    # not the paper's, and each is read off the outcome of its grasps
+    outcomes = inputs.options.get("mechanics", "paper") != "paper"
     if stem == "fig09":
-        return force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)")
+        return force_map(s1, title="Fig. 9 - max unbalanced force, one actuator (scenario 1)",
+                         outcomes=outcomes)
     if stem == "fig14":
-        return force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)")
+        return force_map(s2, title="Fig. 14 - max unbalanced force, two actuators (scenario 2)",
+                         outcomes=outcomes)
     if stem == "gallery":
         grasps = inputs.grasps
         if grasps is None:
@@ -558,8 +518,6 @@ def reproduce(out: Path = DEFAULT_OUT, *, quick: bool = False, jobs: int | None 
 def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool | None,
                options: Mapping[str, Any]) -> ReproduceOutput:
     """:func:`reproduce`'s run."""
-    from .report import write_report
-
     start = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -612,7 +570,7 @@ def _reproduce(out: Path, quick: bool, jobs: int | None, progress: bool | None,
                     variant_sweeps[name] = varied
                     variant_quality[name] = varied_quality["envelope"]
                 queue.submit([f"{stem}-{name}" for stem in VARIANT_FIGURES.get(name, ())],
-                             FigureInputs(varied, None, varied_options))
+                             FigureInputs(varied, varied_quality["envelope"], varied_options))
             if all(name in variant_sweeps for name in ROBUST_OF.values()):
                 with _step(bar, f"claims, {ROBUST_VARIANT}"):
                     both = robust_sweeps({law: variant_sweeps[name] for law, name in ROBUST_OF.items()})
