@@ -23,7 +23,8 @@ from numba.core import event
 #: else the wall time (``reproduce --quick``, 424 s with the cores busy). Numba compiles a
 #: kernel when it is first called, so a command compiles only what it runs.
 COMPILE_SECONDS = {("grasp", "contacts"): 110, ("grasp", "paper"): 6, ("sweep", "contacts"): 110,
-                   ("sweep", "paper"): 15, ("reproduce", "paper"): 420}
+                   ("sweep", "paper"): 15, ("design", "contacts"): 80,
+                   ("reproduce", "paper"): 420}
 #: A command's mechanics when it names none: the engine, except ``reproduce``.
 DEFAULT_MECHANICS = {"reproduce": "paper"}
 
