@@ -86,3 +86,52 @@ def test_trace_reaches_the_maximum_force(radius, offset, torque_ratio):
     res = simulate(HandDesign(torque_ratio=torque_ratio), GraspObject(radius, offset))
     assert res.max_force is not None
     assert float(res.trace.force_magnitude.max()) == pytest.approx(res.max_force, rel=1e-12)
+
+
+def _link_frame(res):
+    """The trace's link forces resolved along each link's inner normal and towards its joint."""
+    side = 1.0 if res.obj.offset >= 0 else -1.0
+    run = engine.trace_grasp(res.scenario, res.obj.radius, res.obj.offset, res.hand.torque_ratio,
+                             skin_stiffness=res.hand.skin_stiffness, friction=res.hand.friction,
+                             contact_law=res.contact_law)
+    col = {name: k for k, name in enumerate(engine.TRACE_COLUMNS)}
+    rows = run.rows[run.rows[:, 0] == 1]
+    vec = rows[:, col["f1x"]:col["f4y"] + 1].reshape(-1, 4, 2) * np.array([side, 1.0])
+    a = res.trace.angles
+    theta = np.stack([a[:, 0], a[:, 0] + a[:, 1], a[:, 2], a[:, 2] + a[:, 3]], axis=-1)
+    sign = np.array([side, side, -side, -side])
+    e = np.stack([sign * np.cos(theta), np.sin(theta)], axis=-1)
+    n = np.stack([-np.sin(theta) * sign, np.cos(theta)], axis=-1)
+    return np.einsum("tkc,tkc->tk", vec, n), -np.einsum("tkc,tkc->tk", vec, e), rows, col
+
+
+@pytest.mark.parametrize("offset", [0.2, -0.2])
+def test_engine_trace_forces_are_the_contacts_own(offset):
+    """Under the engine, ``trace.normal`` / ``trace.tangential`` are the contact's F_N and
+    -F_T (the engine's ``fn*``, ``ft*`` columns); for contacts on the links' faces they
+    agree with the link forces resolved in the link frames (tangential positive towards
+    the joint, the chain's convention) up to the skin's small rotation since contact."""
+    res = simulate(HandDesign(torque_ratio=1.0), GraspObject(0.5, offset))
+    link_n, link_t, rows, col = _link_frame(res)
+    np.testing.assert_array_equal(res.trace.normal, rows[:, [col[f"fn{k}"] for k in range(1, 5)]])
+    np.testing.assert_array_equal(res.trace.tangential, -rows[:, [col[f"ft{k}"] for k in range(1, 5)]])
+    scale = np.max(np.abs(res.trace.normal))
+    np.testing.assert_allclose(res.trace.normal, link_n, atol=0.02 * scale)
+    np.testing.assert_allclose(res.trace.tangential, link_t, atol=0.02 * scale)
+
+
+def test_issue_fold_trace_reports_the_contact_force():
+    """The issue's fold (tau_r/k_r 0.0011, k_s 10, r 1.2 at the centre): the trace's normal
+    force is the contact's F_N, not its link-frame projection (which differs at a link's end)."""
+    res = simulate(HandDesign(torque_ratio=0.0011, skin_stiffness=10), GraspObject(1.2, 0))
+    _, _, rows, col = _link_frame(res)
+    np.testing.assert_array_equal(res.trace.normal, rows[:, [col[f"fn{k}"] for k in range(1, 5)]])
+
+
+@pytest.mark.xfail(strict=True, reason="a contact's normal force jumps through zero where its "
+                   "finger snaps (a limit point of the quasi-static path), and the engine takes "
+                   "the state past the jump as the event's: the fix moves default-grid results")
+def test_issue_fold_trace_has_no_pulling_contact():
+    """The issue's fold: no contact of the trace pulls beyond round-off."""
+    res = simulate(HandDesign(torque_ratio=0.0011, skin_stiffness=10), GraspObject(1.2, 0))
+    assert res.trace.normal.min() >= -1e-6

@@ -166,6 +166,8 @@ def _unmirror(rows: Array, n: int) -> Array:
         out[:, idx[f"q{a}"]], out[:, idx[f"q{b}"]] = rows[:, idx[f"q{b}"]], rows[:, idx[f"q{a}"]]
         out[:, idx[f"f{a}x"]], out[:, idx[f"f{b}x"]] = -rows[:, idx[f"f{b}x"]], -rows[:, idx[f"f{a}x"]]
         out[:, idx[f"f{a}y"]], out[:, idx[f"f{b}y"]] = rows[:, idx[f"f{b}y"]], rows[:, idx[f"f{a}y"]]
+        for c in ("fn", "ft"):  # each finger's own frame: swapped, not negated
+            out[:, idx[f"{c}{a}"]], out[:, idx[f"{c}{b}"]] = rows[:, idx[f"{c}{b}"]], rows[:, idx[f"{c}{a}"]]
     out[:, idx["tau1"]], out[:, idx[f"tau{n + 1}"]] = rows[:, idx[f"tau{n + 1}"]], rows[:, idx["tau1"]]
     out[:, idx["fx"]] = -rows[:, idx["fx"]]
     return out

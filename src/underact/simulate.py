@@ -44,8 +44,13 @@ class Trace:
     """The quasi-static state sampled along the actuation (arrays over samples).
 
     ``angles``: (psi1, psi2, psi3, psi4) [rad]; ``normal`` / ``tangential``:
-    forces of links 1-4 on the object [k1/l]; ``force``: the unbalanced force
-    vector (x, y) in the hand frame [k1/l]; ``torques``: (tau1, tau3) [k1].
+    the contact forces ``F_N`` and ``F_T`` of links 1-4 on the object [k1/l]
+    (zero without contact), ``F_N`` along the object's inward normal at the
+    contact and ``F_T`` along its tangent, positive towards the link's joint
+    for a contact on the link's face (the paper's convention; under the
+    contact engine these are the contact's own forces, whose ``F_N`` the
+    release event watches, see ``docs/model.md``); ``force``: the unbalanced
+    force vector (x, y) in the hand frame [k1/l]; ``torques``: (tau1, tau3) [k1].
     """
 
     progress: np.ndarray
@@ -308,17 +313,16 @@ def _simulate_contacts(hand: HandDesign, obj: GraspObject, scenario: str, travel
     rows = run.rows[run.rows[:, 0] == 1] if np.any(run.rows[:, 0] == 1) else run.rows[-1:]
     col = {name: k for k, name in enumerate(engine.TRACE_COLUMNS)}
     mirror = np.array([side, 1.0])
-    link_forces = rows[:, col["f1x"]:col["f4y"] + 1].reshape(-1, 4, 2) * mirror
     angles = rows[:, col["q1"]:col["q4"] + 1]
-    # normal and tangential parts in the link frames (tangential positive
-    # towards the joint), the convention of the paper's chain
-    theta = np.stack([angles[:, 0], angles[:, 0] + angles[:, 1],
-                      angles[:, 2], angles[:, 2] + angles[:, 3]], axis=-1)
-    sign = np.array([side, side, -side, -side])
-    e = np.stack([sign * np.cos(theta), np.sin(theta)], axis=-1)
-    n = np.stack([-np.sin(theta) * sign, np.cos(theta)], axis=-1)
-    normal = np.einsum("tkc,tkc->tk", link_forces, n)
-    tangential = -np.einsum("tkc,tkc->tk", link_forces, e)
+    # Each contact's own forces, as the engine's release and slip events see them:
+    # F_N along the object's normal at the contact (not the link's: at a link's
+    # end, or once a skin has slid, the two differ, and the force's part along the
+    # link normal can be negative while F_N is not). The engine's F_T runs along
+    # the object's tangent that, for a contact on a link's face, is the link's
+    # direction away from its joint: negated, it is positive towards the joint,
+    # the convention of the paper's chain.
+    normal = rows[:, [col[f"fn{k}"] for k in range(1, 5)]]
+    tangential = -rows[:, [col[f"ft{k}"] for k in range(1, 5)]]
     trace = Trace(progress=rows[:, col["progress"]], torques=rows[:, col["tau1"]:col["tau3"] + 1],
                   angles=angles, normal=normal, tangential=tangential,
                   force=rows[:, col["fx"]:col["fy"] + 1] * mirror)

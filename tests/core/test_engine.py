@@ -379,3 +379,23 @@ def test_friction_demand_is_mirror_symmetric():
         out, _, _ = run_kernel("1", *cell)
         mirrored, _, _ = run_kernel("1", *cell, mirror=True)
         assert mirrored[9] == pytest.approx(out[9], rel=1e-6)
+
+
+@pytest.mark.parametrize("law", ["skin", "creep"])
+def test_trace_rows_carry_each_contacts_own_forces(law):
+    """The ``fn*``/``ft*`` columns are F_N and F_T of the contact (:func:`en._skin_force`):
+    the force vector ``f*x, f*y`` of a link is ``-F_N m + F_T t`` with ``(m, t)``
+    orthonormal, so its length is ``hypot(F_N, F_T)``; F_N is zero off contact and
+    positive while pressing, and ``|F_T| = mu F_N`` for a sliding (creep: zero) contact."""
+    t = en.trace_grasp("1", 0.5, 0.3, 1.6, contact_law=law)
+    assert t.outcome == Outcome.SUCCESS
+    for k in range(1, 5):
+        vec = np.hypot(t.rows[:, COL[f"f{k}x"]], t.rows[:, COL[f"f{k}y"]])
+        fn, ft = t.rows[:, COL[f"fn{k}"]], t.rows[:, COL[f"ft{k}"]]
+        np.testing.assert_allclose(vec, np.hypot(fn, ft), rtol=1e-12, atol=1e-15)
+        if law == "creep":
+            assert np.all(ft == 0.0)
+    normal = t.rows[:, [COL[f"fn{k}"] for k in range(1, 5)]]
+    # links 1 and 2 press at the end (link 4 is made there, at zero force); link 3 never touches
+    assert np.all(normal[-1, :2] > 0) and np.all(normal[:, 2] == 0.0)
+    assert normal.min() >= -1e-6  # nothing pulls on this path

@@ -116,13 +116,18 @@ EVENT_NAMES = ("start", "make", "release", "slip", "stick", "roll", "enveloped",
                "finger 2 held", "not converged")
 #: Columns of a trace row.
 #: ``q*`` joint angles [rad] (finger frames), ``f*x, f*y`` the force of each link on
-#: the object and ``fx, fy`` their sum [k1/l], ``yc`` the object height [l], hand frame.
+#: the object and ``fx, fy`` their sum [k1/l], ``yc`` the object height [l], hand frame;
+#: ``fn*, ft*`` each contact's own normal and tangential force ``F_N, F_T`` [k1/l]
+#: (:func:`_skin_force`: ``F_N`` along the object's inward normal at the anchor,
+#: ``F_T`` along the tangent turned counter-clockwise from its outward normal in the
+#: finger's frame; zeros without contact), the forces the release and slip events watch.
 def trace_columns(n: int) -> tuple[str, ...]:
     """Columns of a trace row of a hand of ``n`` links per finger (joints and links
     numbered along finger 1, then finger 2)."""
     links = range(1, 2 * n + 1)
     return (("phase", "progress", "tau1", f"tau{n + 1}") + tuple(f"q{i}" for i in links)
-            + tuple(f"f{i}{c}" for i in links for c in "xy") + ("fx", "fy", "yc"))
+            + tuple(f"f{i}{c}" for i in links for c in "xy") + ("fx", "fy", "yc")
+            + tuple(f"f{c}{i}" for i in links for c in "nt"))
 
 
 TRACE_COLUMNS = trace_columns(LINKS)
@@ -806,6 +811,10 @@ def _record(trace: Array, nt: int, phase: int, p: float, tau: Array, q: Array, f
             row[4 + 2 * n + 2 * (f * n + j)] = base[f, 1] * forces[f, j, 2]
             row[5 + 2 * n + 2 * (f * n + j)] = forces[f, j, 3]
     row[4 + 6 * n], row[5 + 6 * n], row[6 + 6 * n] = fx, fy, yc
+    for f in range(2):
+        for j in range(n):
+            row[7 + 6 * n + 2 * (f * n + j)] = forces[f, j, 0]
+            row[8 + 6 * n + 2 * (f * n + j)] = forces[f, j, 1]
     return nt + 1
 
 
