@@ -85,19 +85,6 @@ NEWTON_TOL = 1e-11
 #: A Newton iteration that no longer reduces the residual is accepted below this.
 NEWTON_FLOOR = 1e-9
 NEWTON_ITER = 30
-#: Times the events are detected again at the state located for the earliest one
-#: (:func:`follow_grasp`), and the progress margin (relative, twice the root
-#: finder's tolerance) by which an event found there must come before it to
-#: replace it: closer, the two happened together and the next step takes the other.
-REDETECT = 4
-REDETECT_MARGIN = 2e-12
-#: Most events applied in a row at one progress before a step is taken (:func:`follow_grasp`).
-SETTLE = 32
-#: Largest pull [k1/l] of a contact in an accepted state: the release threshold
-#: :data:`FORCE_EPS` plus the change of ``F_N`` over the root finder's last
-#: bracket (1e-12 of the progress). A located release pulling harder than this is
-#: a jump of the force, not a root (:func:`follow_grasp`).
-PULL_TOLERANCE = 1e-6
 #: Distance along the link [l] within which a contact counts as at the fingertip.
 TIP_TOLERANCE = 1e-9
 #: Penetration [l] that makes a contact and pulling force [k1/l] that releases
@@ -609,12 +596,8 @@ def _event_value(ev: int, f: int, j: int, kind: int, sp: Array, q: Array, hand: 
 @kernel
 def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, forces: Array,
             base: Array, xc: float, yc: float, mu: float, geom: Array,
-            found: Array, pulling: bool = False) -> int:
+            found: Array) -> int:
     """List the events that have happened in the state ``q``; returns their count.
-
-    An event has happened where its function (:func:`_event_value`) is <= 0.
-    With ``pulling``, only the contacts that pull (``F_N < -FORCE_EPS``) are
-    listed, each with its event (slip if sticking, else release).
 
     ``found`` rows: (event code, finger, link). A link not in contact can make
     one; a sticking contact can slip; a sliding one can release. A sticking
@@ -625,14 +608,6 @@ def _detect(phase: int, kind: int, sp: Array, q: Array, hand: Array, cs: Array, 
     """
     n = q.shape[1]
     k = 0
-    if pulling:
-        for f in range(2):
-            for j in range(n):
-                if cs[f, j, _ACT] != 0.0 and forces[f, j, 0] + FORCE_EPS < 0.0:
-                    found[k, 0] = EV_SLIP if cs[f, j, _SLIP] == 0.0 else EV_RELEASE
-                    found[k, 1], found[k, 2] = f, j
-                    k += 1
-        return k
     for f in range(2):
         for j in range(n):
             if cs[f, j, _ACT] == 0.0:
@@ -810,17 +785,6 @@ def _friction_demand(cs: Array, forces: Array, mu: float) -> float:
 
 
 @inline_kernel
-def _pull(cs: Array, forces: Array) -> float:
-    """The least normal force of the active contacts [k1/l] (0 without any)."""
-    least = 0.0
-    for f in range(cs.shape[0]):
-        for j in range(cs.shape[1]):
-            if cs[f, j, _ACT] != 0.0:
-                least = min(least, forces[f, j, 0])
-    return least
-
-
-@inline_kernel
 def _net_force(forces: Array, base: Array) -> tuple[float, float]:
     """Unbalanced force on the object, hand frame [k1/l]."""
     fx = 0.0
@@ -901,13 +865,10 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
             va: float, vb: float, travel: float, yc0: float, s_start1: float, s_hold: float,
             xc: float, kind: int, sp: Array, hand: Array, base: Array, cs: Array, q_lo: Array,
             q_hi: Array, q_mid: Array, k_s: float, mu: float, tau: Array, forces: Array,
-            w: Work, q_lo_end: Array) -> tuple[float, float]:
+            w: Work) -> float:
     """Progress of an event between an accepted state (``lo``, value ``va > 0``) and a
-    trial (``hi``, ``vb <= 0``), by the Illinois method: the final bracket ``(hi, lo)``.
-    ``q_hi`` ends as the state at ``hi`` and ``q_lo_end`` (finger ``f``) at ``lo``."""
+    trial (``hi``, ``vb <= 0``), by the Illinois method; ``q_hi`` ends as the state there."""
     side = 0
-    for i in range(q_mid.shape[1]):
-        q_lo_end[f, i] = q_lo[f, i]
     for _ in range(60):
         if hi - lo <= 1e-12 * (1.0 + abs(hi)):
             break
@@ -929,12 +890,10 @@ def _locate(ev: int, f: int, j: int, scenario: int, phase: int, lo: float, hi: f
             side = -1
         else:
             lo, va = mid, vm
-            for i in range(q_mid.shape[1]):
-                q_lo_end[f, i] = q_mid[f, i]
             if side == 1:
                 vb *= 0.5
             side = 1
-    return hi, lo
+    return hi
 
 
 @inline_kernel
@@ -1027,8 +986,6 @@ class Scratch(NamedTuple):
     q_hi: Array  #: (2, n) event location: the state past the event
     q_mid: Array  #: (2, n) event location: the trial
     q_best: Array  #: (2, n) the earliest event's state
-    q_lo: Array  #: (2, n) event location: the state before the event (the bracket's other end)
-    q_best_lo: Array  #: (2, n) the earliest event's state before it
     q_free: Array  #: (n,) a free finger marched ahead in closed form
     cs: Array  #: (2, n, 7) contact states
     forces: Array  #: (2, n, 4) contact forces of the last solve
@@ -1044,8 +1001,7 @@ class Scratch(NamedTuple):
 def scratch(n: int) -> Scratch:
     """The arrays of :class:`Scratch` for a hand of ``n`` links per finger."""
     return Scratch(_work(n), np.empty((2, n)), np.empty((2, n)), np.empty((2, n)),
-                   np.empty((2, n)), np.empty((2, n)), np.empty((2, n)), np.empty((2, n)),
-                   np.empty((2, n)), np.empty(n),
+                   np.empty((2, n)), np.empty((2, n)), np.empty((2, n)), np.empty(n),
                    np.zeros((2, n, 7)), np.zeros((2, n, 4)), np.zeros((2, n, 4)), np.zeros(2),
                    np.empty((4 * n + 8, 3), dtype=np.int64), np.empty(5 + 26 * n),
                    np.empty(5 + 26 * n), np.empty(2 * n))
@@ -1100,7 +1056,6 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
     n = hand.shape[1]
     w, q, q_prev, q_try, q_hi = sc.work, sc.q, sc.q_prev, sc.q_try, sc.q_hi
     q_mid, q_best, q_free, cs, forces = sc.q_mid, sc.q_best, sc.q_free, sc.cs, sc.forces
-    q_lo, q_best_lo = sc.q_lo, sc.q_best_lo
     forces_acc, tau, found, now, seen, ang = sc.forces_acc, sc.tau, sc.found, sc.now, sc.seen, sc.ang
     cs[:] = 0.0
     forces[:] = 0.0
@@ -1168,8 +1123,6 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
         p_prev = p
         steps = 0
         lap = power = 0  # steps since the reference state of the cycle detection; 0: none
-        unsettled = True  # the contacts changed at p, or the phase starts: see below
-        settles = 0
         while True:
             p_stop = span
             if phase == 1 and scenario >= 2 and np.isfinite(s_start1):
@@ -1180,116 +1133,73 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
             if steps > MAX_STEPS:
                 outcome = Outcome.NOT_CONVERGED
                 break
-            nfound = 0
-            if unsettled and settles < SETTLE:
-                # The contacts changed at p (an event, a slip, a roll), and the state
-                # solved with them can have a contact that pulls. It is no state of
-                # the path (a skin cannot pull), so that contact's event applies at
-                # once, without a trace row or an unbalanced force of its own.
-                nfound = _detect(phase, kind, sp, q, hand, cs, forces, base, xc, yc, mu,
-                                 w.geom, found, True)
-                settles += 1
+            step = max(_certified_step(scenario, phase, p, ds, travel, yc0, s_start1, s_hold,
+                                       kind, sp, q, q_prev, p - p_prev, hand, cs, base, xc, yc,
+                                       reach_step, tau, q_free, w.geom), min(ds, ds_min))
+            p_try = min(p + step, p_stop)
+            # predictor: extrapolate the joint angles linearly in p
+            slope = (p_try - p) / (p - p_prev) if p > p_prev else 0.0
+            for f in range(2):
+                for i in range(n):
+                    q_try[f, i] = q[f, i] + slope * (q[f, i] - q_prev[f, i])
+            ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold, xc,
+                                      hand, base, cs, q_try, k_s, mu, tau, forces, w)
+            if not ok:
+                _copy(q_try, q)
+                ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
+                                          xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
+            if not ok:
+                if p_try - p <= ds_min * 1e-3:
+                    outcome = Outcome.NOT_CONVERGED
+                    if record:
+                        ne = _log(events, ne, EV_NOT_CONVERGED, -1, -1, phase, p_try)
+                    break
+                ds = 0.25 * (p_try - p)
+                continue
+            nfound = _detect(phase, kind, sp, q_try, hand, cs, forces, base, xc, yc_try, mu,
+                             w.geom, found)
+            event = -1
+            ev_f = -1
+            ev_j = -1
             if nfound > 0:
-                event, ev_f, ev_j = found[0, 0], found[0, 1], found[0, 2]
-                _copy(q_prev, q)
-                p_prev = p
-            else:
-                settles = 0
-                step = max(_certified_step(scenario, phase, p, ds, travel, yc0, s_start1, s_hold,
-                                           kind, sp, q, q_prev, p - p_prev, hand, cs, base, xc, yc,
-                                           reach_step, tau, q_free, w.geom), min(ds, ds_min))
-                p_try = min(p + step, p_stop)
-                # predictor: extrapolate the joint angles linearly in p
-                slope = (p_try - p) / (p - p_prev) if p > p_prev else 0.0
-                for f in range(2):
-                    for i in range(n):
-                        q_try[f, i] = q[f, i] + slope * (q[f, i] - q_prev[f, i])
-                ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold, xc,
-                                          hand, base, cs, q_try, k_s, mu, tau, forces, w)
-                if not ok:
-                    _copy(q_try, q)
-                    ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
-                                              xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
-                if not ok:
-                    if p_try - p <= ds_min * 1e-3:
-                        outcome = Outcome.NOT_CONVERGED
-                        if record:
-                            ne = _log(events, ne, EV_NOT_CONVERGED, -1, -1, phase, p_try)
-                        break
-                    ds = 0.25 * (p_try - p)
-                    continue
-                nfound = _detect(phase, kind, sp, q_try, hand, cs, forces, base, xc, yc_try, mu,
-                                 w.geom, found)
-                event = -1
-                ev_f = -1
-                ev_j = -1
-                best = best_lo = p_try
-                for again in range(REDETECT + 1):
-                    if again > 0:
-                        # A normal force can fall below zero inside a long step and be
-                        # positive again at its end, so the state located for the earliest
-                        # event seen can have a contact that pulls: its event came first.
-                        nfound = _detect(phase, kind, sp, q_try, hand, cs, forces, base, xc,
-                                         yc_try, mu, w.geom, found, True)
-                    if nfound == 0:
-                        break
-                    # the earliest of the events found, each located by root finding
-                    earlier = False
-                    p_far = p_try
-                    _copy(q_best, q_try)
-                    for e in range(nfound):
-                        ev, f, j = found[e, 0], found[e, 1], found[e, 2]
-                        if ev == event and f == ev_f and j == ev_j:
-                            continue
-                        va = _event_value(ev, f, j, kind, sp, q, hand, cs, forces_acc, base, xc, yc,
-                                          mu, w.geom)
-                        if va <= 0.0:
-                            hi = lo = p
-                            _copy(q_hi, q)
-                            _copy(q_lo, q)
-                        else:
-                            _copy(q_hi, q_try)
-                            _, yc_hi = _solve_state(scenario, phase, p_far, travel, yc0, s_start1,
-                                                    s_hold, xc, hand, base, cs, q_hi, k_s, mu, tau,
-                                                    forces, w, f)
-                            vb = _event_value(ev, f, j, kind, sp, q_hi, hand, cs, forces, base, xc,
-                                              yc_hi, mu, w.geom)
-                            hi, lo = _locate(ev, f, j, scenario, phase, p, p_far, va, vb, travel,
-                                             yc0, s_start1, s_hold, xc, kind, sp, hand, base, cs,
-                                             q, q_hi, q_mid, k_s, mu, tau, forces, w, q_lo)
-                        if event < 0 or hi < best - (again > 0) * REDETECT_MARGIN * (1.0 + abs(best)):
-                            best, best_lo = hi, lo
-                            _copy(q_best, q_hi)
-                            for i in range(n):
-                                q_best_lo[f, i] = q_lo[f, i]
-                            event, ev_f, ev_j = ev, f, j
-                            earlier = True
-                    if not earlier:  # nothing before the located event: its state stands
-                        break
-                    p_try = best
-                    _copy(q_try, q_best)
-                    ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
-                                              xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
-                if event >= 0 and _pull(cs, forces) < -PULL_TOLERANCE:
-                    # Not a root: a normal force jumps through zero there (the finger's
-                    # equilibrium with its contacts ends, and it snaps). The event
-                    # happens at the jump, in the state before it.
-                    p_try = best_lo
-                    _copy(q_try, q)  # each finger from its last state on the branch
-                    for i in range(n):
-                        q_try[ev_f, i] = q_best_lo[ev_f, i]
-                    ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
-                                              xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
-                # accept the state at p_try
-                _copy(q_prev, q)
-                p_prev = p
-                _copy(q, q_try)
-                p = p_try
-                yc = yc_try
-                fx, fy = _net_force(forces, base)
-                max_force = max(max_force, np.hypot(fx, fy))
-                if record:
-                    nt = _record(trace, nt, phase, p, tau, q, forces, base, fx, fy, yc)
+                # the earliest of the events found, each located by root finding
+                best = p_try
+                _copy(q_best, q_try)
+                for e in range(nfound):
+                    ev, f, j = found[e, 0], found[e, 1], found[e, 2]
+                    va = _event_value(ev, f, j, kind, sp, q, hand, cs, forces_acc, base, xc, yc,
+                                      mu, w.geom)
+                    if va <= 0.0:
+                        hi = p
+                        _copy(q_hi, q)
+                    else:
+                        _copy(q_hi, q_try)
+                        _, yc_hi = _solve_state(scenario, phase, p_try, travel, yc0, s_start1,
+                                                s_hold, xc, hand, base, cs, q_hi, k_s, mu, tau,
+                                                forces, w, f)
+                        vb = _event_value(ev, f, j, kind, sp, q_hi, hand, cs, forces, base, xc,
+                                          yc_hi, mu, w.geom)
+                        hi = _locate(ev, f, j, scenario, phase, p, p_try, va, vb, travel, yc0,
+                                     s_start1, s_hold, xc, kind, sp, hand, base, cs, q, q_hi,
+                                     q_mid, k_s, mu, tau, forces, w)
+                    if event < 0 or hi < best:
+                        best = hi
+                        _copy(q_best, q_hi)
+                        event, ev_f, ev_j = ev, f, j
+                p_try = best
+                _copy(q_try, q_best)
+                ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
+                                          xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
+            # accept the state at p_try
+            _copy(q_prev, q)
+            p_prev = p
+            _copy(q, q_try)
+            p = p_try
+            yc = yc_try
+            fx, fy = _net_force(forces, base)
+            max_force = max(max_force, np.hypot(fx, fy))
+            if record:
+                nt = _record(trace, nt, phase, p, tau, q, forces, base, fx, fy, yc)
             if event == EV_MAKE:
                 _make_contact(ev_f, ev_j, kind, sp, q, hand, cs, base, xc, yc, mu, w.geom)
                 if ev_f == 1 and ev_j == 0 and np.isnan(s_link3):
@@ -1325,8 +1235,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                                       w.geom)
             if record and relaxed > 0:
                 ne = _log(events, ne, relaxed, -1, -1, phase, p)
-            unsettled = relaxed > 0 or event >= 0
-            if unsettled:
+            if relaxed > 0 or event >= 0:
                 ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand,
                                       base, cs, q, k_s, mu, tau, forces, w)
             _copy(forces_acc, forces)
