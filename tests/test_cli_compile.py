@@ -52,6 +52,7 @@ def test_the_estimate_follows_command_and_mechanics():
     measured takes grasp's time under its mechanics."""
     seconds = _compile.COMPILE_SECONDS
     assert seconds["grasp", "paper"] < seconds["grasp", "contacts"] <= seconds["reproduce", "paper"]
-    assert f"about {seconds['grasp', 'contacts']} s" in _compile.notice("design")
+    assert f"about {seconds['design', 'contacts']} s" in _compile.notice("design")
+    assert f"about {seconds['grasp', 'contacts']} s" in _compile.notice("crosscheck")
     assert f"about {seconds['grasp', 'paper']} s" in _compile.notice("explore", "paper")
     assert f"about {round(seconds['reproduce', 'paper'] / 60)} min" in _compile.notice("reproduce")
