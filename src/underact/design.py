@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from .core import geometry
+from .core import geometry, kinematics
 from .errors import InvalidParameterError
 from .parameters import dollar_howe_2011 as paper
 from .validation import Limit, check_arg, check_fits, check_rest_angles, refuse_non_number
@@ -202,12 +202,11 @@ class Finger:
         return len(self.rest_angles)
 
     def joints_at_rest(self) -> Any:
-        """(n + 1, 2) joint positions and fingertip at rest, finger frame [l]."""
+        """(n + 1, 2) joint positions and fingertip at rest, finger frame [l]
+        (:func:`underact.core.kinematics.forward` at the rest angles)."""
         import numpy as np
 
-        theta = np.cumsum(np.radians(self.rest_angles))
-        steps = np.asarray(self.link_lengths)[:, None] * np.stack([np.cos(theta), np.sin(theta)], 1)
-        return np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
+        return kinematics.forward(np.radians(self.rest_angles), self.link_lengths)
 
 
 @dataclass(frozen=True)

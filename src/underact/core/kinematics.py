@@ -10,7 +10,15 @@ relative to link ``j - 1``, so link ``j`` points along ``sum(q[:j + 1])``
 
 Lengths in [l], angles in [rad]. The ``*_scalar`` functions are compiled for
 per-grasp kernels; :func:`forward` broadcasts over any batch shape for the
-rest of the package (figures, the paper chain, the MuJoCo builder).
+rest of the package (:class:`underact.design.Finger`, the figures, the paper
+geometry, the explorer).
+
+Two compiled kernels keep the same sum inline, because they fuse it with work
+of their own in one pass over the links: the contact engine's geometry cache
+(``underact.core.engine._fill_geometry`` also stores each link's direction and
+the angles it is for) and the closed-form paper chain
+(:mod:`underact.core.analytic`, whose two-link formulas reuse the joint's
+``cos``/``sin`` in the contact conditions).
 """
 
 from __future__ import annotations

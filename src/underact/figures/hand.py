@@ -35,6 +35,7 @@ from matplotlib.patches import Polygon as PolygonPatch
 from numpy.typing import ArrayLike
 
 from ..core import shapes as core_shapes
+from ..core.kinematics import forward
 from ..design import Finger, Hand
 from ..errors import InvalidParameterError
 from ..objects import Circle, Ellipse, Shape, regular_polygon
@@ -101,13 +102,10 @@ def finger_joints(hand: Hand, q: ArrayLike | None = None) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     if q.shape != (2, n):
         raise InvalidParameterError("q", q.tolist(), f"(2, {n}) joint angles in radians")
-    out = np.empty((2, n + 1, 2))
-    for f, (finger, sign) in enumerate(zip(hand.fingers, (1.0, -1.0), strict=True)):
-        theta = np.cumsum(q[f])
-        steps = np.asarray(finger.link_lengths)[:, None] * np.stack([np.cos(theta), np.sin(theta)], 1)
-        pts = np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
-        out[f, :, 0] = sign * (0.5 * hand.palm_width + pts[:, 0])
-        out[f, :, 1] = pts[:, 1]
+    # Each finger in its own frame, then finger 2 mirrored (x -> -x) and both
+    # shifted out by half the palm to the hand frame.
+    out = forward(q, [f.link_lengths for f in hand.fingers])
+    out[..., 0] = np.array([1.0, -1.0])[:, None] * (0.5 * hand.palm_width + out[..., 0])
     return out
 
 
