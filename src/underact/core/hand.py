@@ -35,6 +35,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..parameters import dollar_howe_2011 as dh
 from . import shapes
 from .engine import (
     _LEN,
@@ -224,8 +225,8 @@ def _checked(scenario: str, travel: float) -> tuple[int, float]:
 
 
 def hand_batch(scenario: str, hand: Array, base: Array, rho: ArrayLike, kind: int,
-               params: ArrayLike, x_c: ArrayLike, *, skin_stiffness: float = 1000.0,
-               friction: float = 2.0, force_limit: float = 1.0,
+               params: ArrayLike, x_c: ArrayLike, *, skin_stiffness: float = dh.SKIN_STIFFNESS,
+               friction: float = dh.FRICTION, force_limit: float = dh.FORCE_LIMIT,
                travel: float = 0.0, contact_law: str = "skin") -> HandBatch:
     """Outcome and maximum unbalanced force of one hand grasping one object at offsets ``x_c``.
 
@@ -287,8 +288,8 @@ class HandTrace:
 
 
 def hand_trace(scenario: str, hand: Array, base: Array, rho: ArrayLike, kind: int,
-               params: ArrayLike, x_c: float, *, skin_stiffness: float = 1000.0,
-               friction: float = 2.0, force_limit: float = 1.0,
+               params: ArrayLike, x_c: float, *, skin_stiffness: float = dh.SKIN_STIFFNESS,
+               friction: float = dh.FRICTION, force_limit: float = dh.FORCE_LIMIT,
                travel: float = 0.0, contact_law: str = "skin") -> HandTrace:
     """Follow one grasp of :func:`hand_batch` and keep its path (its steps are the batch's)."""
     code, travel = _checked(scenario, travel)

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ...parameters import dollar_howe_2011 as dh
 from .. import geometry as geo
 from ..options import check_option
 from ..outcomes import NOT_SIMULATED, Outcome, is_enveloped
@@ -40,8 +41,8 @@ from .skin import skin_single, two_link_contact
 Array = NDArray[np.float64]
 
 
-#: Default rest angles phi1, phi2 [rad] (Dollar & Howe 2011, 25 and 45 deg).
-REST1, REST2 = float(np.radians(25.0)), float(np.radians(45.0))
+#: Default rest angles phi1, phi2 [rad]: the paper's (Section 2.3).
+REST1, REST2 = (float(a) for a in np.radians(dh.REST_ANGLES_DEG))
 
 
 @dataclass(frozen=True)
@@ -117,10 +118,10 @@ def plan(
     *,
     rest1: ArrayLike = REST1,
     rest2: ArrayLike = REST2,
-    stiffness_ratio: ArrayLike = 1.0,
-    skin_stiffness: ArrayLike = 1000.0,
-    friction: ArrayLike = 2.0,
-    force_limit: ArrayLike = 1.0,
+    stiffness_ratio: ArrayLike = dh.STIFFNESS_RATIO,
+    skin_stiffness: ArrayLike = dh.SKIN_STIFFNESS,
+    friction: ArrayLike = dh.FRICTION,
+    force_limit: ArrayLike = dh.FORCE_LIMIT,
     travel: ArrayLike = 0.0,
     side_contact: str = "fail",
     distal_force: str = "derived",
@@ -413,10 +414,10 @@ def grasp_batch(
     *,
     rest1: ArrayLike = REST1,
     rest2: ArrayLike = REST2,
-    stiffness_ratio: ArrayLike = 1.0,
-    skin_stiffness: ArrayLike = 1000.0,
-    friction: ArrayLike = 2.0,
-    force_limit: ArrayLike = 1.0,
+    stiffness_ratio: ArrayLike = dh.STIFFNESS_RATIO,
+    skin_stiffness: ArrayLike = dh.SKIN_STIFFNESS,
+    friction: ArrayLike = dh.FRICTION,
+    force_limit: ArrayLike = dh.FORCE_LIMIT,
     travel: ArrayLike = 0.0,
     side_contact: str = "fail",
     distal_force: str = "derived",
