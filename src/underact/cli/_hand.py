@@ -74,37 +74,75 @@ TorqueRatios2 = Annotated[str | None, _second("torque-ratios")]
 
 
 def finger(rest_angles: str, link_lengths: str | None, stiffnesses: str | None,
-           torque_ratios: str | None) -> Finger:
-    """A :class:`~underact.design.Finger` from option texts; lengths, stiffnesses and
-    ratios default to the paper's (1 each) for as many links as rest angles."""
+           torque_ratios: str | None, *, torque_ratio: float = 1.0,
+           stiffness_ratio: float = paper.STIFFNESS_RATIO) -> Finger:
+    """A :class:`~underact.design.Finger` from option texts, for as many links as rest angles.
+
+    Without ``--link-lengths`` each link is 1 l long; without ``--stiffnesses``
+    the joints are ``1, k_r, k_r...`` [k1] (``stiffness_ratio``, the paper's
+    ``k_r`` unless ``--stiffness-ratio`` is given); without ``--torque-ratios``
+    each distal joint's ``tau_r/k_r`` is ``torque_ratio`` (``--torque-ratio``).
+    """
     angles = _list(rest_angles, "rest_angles")
     n = len(angles)
     lengths = _list(link_lengths, "link_lengths") if link_lengths else (1.0,) * n
-    stiff = _list(stiffnesses, "stiffnesses") if stiffnesses else (1.0,) + (paper.STIFFNESS_RATIO,) * (n - 1)
-    ratios = _list(torque_ratios, "torque_ratios") if torque_ratios else (1.0,) * (n - 1)
+    stiff = (_list(stiffnesses, "stiffnesses") if stiffnesses
+             else (1.0,) + (stiffness_ratio,) * (n - 1))
+    ratios = _list(torque_ratios, "torque_ratios") if torque_ratios else (torque_ratio,) * (n - 1)
     return Finger(angles, lengths, stiff, ratios)
 
 
 def build_hand(rest_angles: str = "25,45", link_lengths: str | None = None,
                stiffnesses: str | None = None, torque_ratios: str | None = None,
-               palm_width: str = "0", *, second: dict[str, str | None] | None = None,
+               palm_width: str | None = "0", *, second: dict[str, str | None] | None = None,
+               torque_ratio: float = 1.0, stiffness_ratio: float = paper.STIFFNESS_RATIO,
                skin_stiffness: str | float = paper.SKIN_STIFFNESS,
                friction: str | float = paper.FRICTION,
                force_limit: str | float = paper.FORCE_LIMIT) -> Hand:
-    """A :class:`~underact.design.Hand` from option texts; ``second`` holds finger 2's
-    (keys ``rest_angles``, ``link_lengths``, ``stiffnesses``, ``torque_ratios``; None: finger 1's)."""
-    first: dict[str, str | None] = dict(link_lengths=link_lengths, stiffnesses=stiffnesses,
-                                        torque_ratios=torque_ratios)
-    f1 = finger(rest_angles, **first)
+    """The :class:`~underact.design.Hand` of a command's option texts.
+
+    Parameters
+    ----------
+    rest_angles, link_lengths, stiffnesses, torque_ratios : str or None
+        Finger 1's comma-separated lists ([deg], [l], [k1], [-]); None: the
+        defaults of :func:`finger`.
+    palm_width : str or None
+        Distance between the base joints [l]; None: 0 (one base joint).
+    second : dict, optional
+        Finger 2's texts under the same four keys; a key that is missing or None
+        takes finger 1's text (the mirror image). A bad value of finger 2's own
+        is named by its ``...2`` option.
+    torque_ratio, stiffness_ratio : float
+        The per-link defaults of :func:`finger` (``--torque-ratio``,
+        ``--stiffness-ratio``).
+    skin_stiffness, friction, force_limit : str or float
+        As :class:`~underact.design.Hand` [k1/l^2], [-], [k1/l].
+    """
+    scalars = {"torque_ratio": torque_ratio, "stiffness_ratio": stiffness_ratio}
+    first: dict[str, str | None] = dict(rest_angles=rest_angles, link_lengths=link_lengths,
+                                        stiffnesses=stiffnesses, torque_ratios=torque_ratios)
+    f1 = finger(rest_angles, link_lengths, stiffnesses, torque_ratios, **scalars)
     given = {k: v for k, v in (second or {}).items() if v is not None}
+    f2 = f1
+    if given:
+        texts = {**first, **given}
+        try:
+            f2 = finger(given.get("rest_angles", rest_angles), texts["link_lengths"],
+                        texts["stiffnesses"], texts["torque_ratios"], **scalars)
+        except InvalidParameterError as exc:
+            if exc.name in given:
+                raise InvalidParameterError(exc.name + "2", exc.value, exc.allowed) from None
+            raise
+    width = 0.0 if palm_width is None else check("palm_width", palm_width)
     try:
-        f2 = finger(given.pop("rest_angles", rest_angles), **{**first, **given}) if given else f1
-    except InvalidParameterError as exc:  # name finger 2's own option
-        raise InvalidParameterError(exc.name + "2" if exc.name in FINGER_KEYS else exc.name,
-                                    exc.value, exc.allowed) from None
-    return Hand((f1, f2), check("palm_width", palm_width),
-                check("skin_stiffness", skin_stiffness), check("friction", friction),
-                check("force_limit", force_limit))
+        return Hand((f1, f2), width, check("skin_stiffness", skin_stiffness),
+                    check("friction", friction), check("force_limit", force_limit))
+    except InvalidParameterError as exc:
+        # Fingers of different link counts: finger 2's own rest angles are the ones to fix.
+        if exc.name == "fingers" and f1.links != f2.links and "rest_angles" in given:
+            raise InvalidParameterError("rest_angles2", given["rest_angles"],
+                                        f"{f1.links} angles, as many as finger 1's links") from None
+        raise
 
 
 def build_object(text: str) -> Shape:

@@ -1,8 +1,9 @@
 """``underact export-mjcf``: the hand and its object as a MuJoCo model file.
 
 The paper's options (``--radius``, ``--torque-ratio``, ``--stiffness-ratio``,
-two ``--rest-angles``) write the paper's hand as before. The options of any
-hand and object (:mod:`underact.cli._hand`: ``--object``, ``--link-lengths``,
+two ``--rest-angles``) write the paper's hand
+(:class:`~underact.design.HandDesign`). The options of any hand and object
+(:mod:`underact.cli._hand`: ``--object``, ``--link-lengths``,
 ``--stiffnesses``, ``--torque-ratios``, ``--palm-width``, finger 2's ``...2``,
 three rest angles) write any :class:`~underact.design.Hand`; the paper's
 options then fill in what they leave out (``--torque-ratio`` for every distal
@@ -120,13 +121,12 @@ def export_mjcf(
             grasped = None if radius is None else GraspObject(check("object_radius", radius), offset)
             path = write_mjcf(out, hand, grasped, scenario, link_length=length, proximal_stiffness=k1)
         else:
-            distal = len(rest_angles.split(",")) - 1
-            if torque_ratios is None and torque_ratio is not None:
-                torque_ratios = ",".join([repr(check("torque_ratio", torque_ratio))] * distal)
-            if stiffnesses is None and stiffness_ratio is not None:
-                stiffnesses = ",".join(["1"] + [repr(check("stiffness_ratio", stiffness_ratio))] * distal)
-            hand = build_hand(rest_angles, link_lengths, stiffnesses, torque_ratios,
-                              "0" if palm_width is None else palm_width, second=second, friction=friction)
+            hand = build_hand(
+                rest_angles, link_lengths, stiffnesses, torque_ratios, palm_width, second=second,
+                torque_ratio=1.0 if torque_ratio is None else check("torque_ratio", torque_ratio),
+                stiffness_ratio=(paper.STIFFNESS_RATIO if stiffness_ratio is None
+                                 else check("stiffness_ratio", stiffness_ratio)),
+                friction=friction)
             shape = (build_object(obj) if obj is not None
                      else None if radius is None else Circle(check("object_radius", radius)))
             path = write_mjcf(out, hand, shape, scenario, offset=None if shape is None else offset,

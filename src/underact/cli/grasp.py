@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Annotated, Any, get_args
 import typer
 
 from ..core.options import DEFAULT_MECHANICS
-from ..design import Finger, GraspObject, Hand, HandDesign
+from ..design import GraspObject, Hand, HandDesign
 from ..errors import InvalidParameterError
 from ..parameters import dollar_howe_2011 as paper
 from ..simulate import GraspResult, simulate
@@ -126,55 +126,6 @@ HAND_OPTIONS = ("object_", "palm_width", "link_lengths", "stiffnesses", "torque_
 #: The flags of :data:`HAND_OPTIONS` (for the messages that name them).
 HAND_FLAGS = ("--object", "--palm-width", "--link-lengths", "--stiffnesses", "--torque-ratios",
               "--rest-angles2", "--link-lengths2", "--stiffnesses2", "--torque-ratios2")
-
-
-def _finger(rest_angles: str, link_lengths: str | None, stiffnesses: str | None,
-            torque_ratios: str | None, torque_ratio: float, stiffness_ratio: float) -> Finger:
-    """A finger of option texts (:func:`underact.cli._hand.finger`); without ``--stiffnesses``
-    its joints are ``1, k_r, k_r...`` [k1] (``--stiffness-ratio``), without ``--torque-ratios``
-    each distal joint's ratio is ``--torque-ratio``."""
-    n = len(rest_angles.split(","))
-    if stiffnesses is None:
-        stiffnesses = ",".join(["1"] + [repr(stiffness_ratio)] * (n - 1))
-    if torque_ratios is None:
-        torque_ratios = ",".join([repr(torque_ratio)] * (n - 1))
-    return _hand.finger(rest_angles, link_lengths, stiffnesses, torque_ratios)
-
-
-def general_hand(texts: dict[str, str | None], palm_width: str | None, *, torque_ratio: float,
-                 stiffness_ratio: float, skin_stiffness: float, friction: float,
-                 force_limit: float) -> Hand:
-    """The :class:`~underact.design.Hand` of the command's option texts.
-
-    ``texts`` holds ``rest_angles``, ``link_lengths``, ``stiffnesses``,
-    ``torque_ratios`` and the same names with ``2`` (finger 2's; None:
-    finger 1's). A bad finger-2 value is named by its ``...2`` flag.
-    """
-    names = ("rest_angles", "link_lengths", "stiffnesses", "torque_ratios")
-    scalars = {"torque_ratio": torque_ratio, "stiffness_ratio": stiffness_ratio}
-    first = {k: texts[k] for k in names}
-    f1 = _finger(first["rest_angles"] or "25,45", first["link_lengths"], first["stiffnesses"],
-                 first["torque_ratios"], **scalars)
-    given = {k: texts[k + "2"] for k in names if texts.get(k + "2") is not None}
-    f2 = f1
-    if given:
-        second = {**first, **given}
-        try:
-            f2 = _finger(second["rest_angles"] or "25,45", second["link_lengths"],
-                         second["stiffnesses"], second["torque_ratios"], **scalars)
-        except InvalidParameterError as exc:
-            if exc.name in given:
-                raise InvalidParameterError("--" + exc.name.replace("_", "-") + "2", exc.value,
-                                            exc.allowed) from None
-            raise
-    width = 0.0 if palm_width is None else check("palm_width", palm_width)
-    try:
-        return Hand((f1, f2), width, skin_stiffness, friction, force_limit)
-    except InvalidParameterError as exc:
-        if exc.name == "fingers" and f1.links != f2.links and "rest_angles" in given:
-            raise InvalidParameterError("--rest-angles2", texts["rest_angles2"],
-                                        f"{f1.links} angles, as many as finger 1's links") from None
-        raise
 
 
 def _values(values: tuple[float, ...], unit: str = "") -> str:
@@ -396,10 +347,10 @@ def _grasp_any_hand(ctx: typer.Context, o: dict[str, Any]) -> None:
         scenario = o["scenario"]
         travel = check("travel", o["travel"])
         offset = check("object_offset", o["xc"])
-        hand = general_hand(
-            {k: o[k] for k in ("rest_angles", "link_lengths", "stiffnesses", "torque_ratios",
-                               "rest_angles2", "link_lengths2", "stiffnesses2", "torque_ratios2")},
-            o["palm_width"], torque_ratio=check("torque_ratio", o["torque_ratio"]),
+        hand = _hand.build_hand(
+            o["rest_angles"], o["link_lengths"], o["stiffnesses"], o["torque_ratios"],
+            o["palm_width"], second={k: o[k + "2"] for k in _hand.FINGER_KEYS},
+            torque_ratio=check("torque_ratio", o["torque_ratio"]),
             stiffness_ratio=check("stiffness_ratio", o["stiffness_ratio"]),
             skin_stiffness=check("skin_stiffness", o["skin_stiffness"]),
             friction=check("friction", o["friction"]), force_limit=check("force_limit", o["force_limit"]))
