@@ -19,27 +19,23 @@ if TYPE_CHECKING:
 
 __all__ = ["PROCESS_DEFAULTS", "app", "main", "set_process_defaults"]
 
-#: Environment of a command-line run, each unless the user set it: matplotlib's file
-#: backend (the command line draws into files; the library leaves the backend alone,
-#: so a notebook keeps its own), and one thread for BLAS. underact runs its parallel
-#: work in processes, one per core; a BLAS thread pool beside them only competes for
-#: the same cores, and OpenBLAS's threads spin for a while after each use and start
-#: again after every fork of a worker (as Dask does for its workers). With one thread
-#: a matrix product rounds the same whatever the machine's core count: the force
-#: quality ``Q_FRu`` (:func:`underact.core.quality.force_quality`) moved by up to 9e-16
-#: (relative) between one BLAS thread and two.
+#: Environment of a command-line run, each variable unless the user set it.
+#: ``MPLBACKEND=Agg``: the command line draws into files only (the library leaves the
+#: backend alone, so a notebook keeps its own). One BLAS thread: the parallel work runs
+#: in processes, one per core, so a BLAS pool beside them competes for the same cores,
+#: and a matrix product then rounds the same on any machine (the force quality's sums,
+#: :func:`underact.core.quality.force_quality`, depend on the thread count in the last bit).
 PROCESS_DEFAULTS = {"MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
 def set_process_defaults() -> None:
     """Set up a command-line process: :data:`PROCESS_DEFAULTS` in ``os.environ`` where
     unset, and the exit hook below. BLAS reads its thread count when NumPy is first
-    imported: call this before (``import underact`` does not import NumPy).
+    imported, so this runs before (``import underact`` does not import NumPy).
 
     At the interpreter's exit every object is frozen out of the garbage collector
-    (:func:`gc.freeze`, an :mod:`atexit` hook): the process ends, and Python's last
-    collection would walk all of them only to find what ending the process frees anyway
-    (0.6 s of wall time after ``underact reproduce``, once its work is done).
+    (:func:`gc.freeze`, an :mod:`atexit` hook): the process is ending, and a last
+    collection would only walk the objects that ending the process frees anyway.
     """
     import atexit
     import gc
