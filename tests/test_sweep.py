@@ -9,10 +9,22 @@ import pytest
 
 from underact import __version__
 from underact.core.analytic.chain import grasp_batch
+from underact.core.options import DEFAULT_MECHANICS
 from underact.core.outcomes import FORCE_DEFINED, Outcome, is_enveloped
 from underact.errors import InvalidParameterError
+from underact.io import read_result
 from underact.parameters import dollar_howe_2011 as dh
-from underact.sweep import parse_grid, sweep
+from underact.sweep import (
+    CHOICES,
+    DEFAULTS,
+    REQUIRED,
+    SweepParameters,
+    parse_grid,
+    plan,
+    sweep,
+    sweep_to_file,
+)
+from underact.validation import PARAMETERS
 
 R = [0.1, 0.5, 0.9]
 XC = np.round(np.arange(0.0, 0.9, 0.05), 10)
@@ -220,3 +232,50 @@ def test_range_variables_carry_their_own_attributes_only(where, tmp_path):
         attrs = ds[name].attrs
         assert attrs["units"] == "l" and "x_cmax" in attrs["long_name"]
         assert not {"flag_values", "flag_meanings"} & set(attrs)
+
+
+def test_one_parameter_spec():
+    """:class:`SweepParameters` names every sweep parameter but the three required ones, once:
+    the string ones of ``CHOICES`` and the numeric ones of ``validation.PARAMETERS``; their
+    defaults are the paper's hand, and ``plan``/``sweep``/``sweep_to_file`` take nothing else."""
+    numeric = [k for k in PARAMETERS if k not in REQUIRED]
+    assert list(REQUIRED) == list(PARAMETERS)[:3]
+    assert set(SweepParameters.__annotations__) == set(CHOICES) | set(numeric) == set(DEFAULTS)
+    assert {k: DEFAULTS[k] for k in numeric} == {
+        "travel": 0.0, "rest_proximal": dh.REST_ANGLES_DEG[0], "rest_distal": dh.REST_ANGLES_DEG[1],
+        "stiffness_ratio": dh.STIFFNESS_RATIO, "skin_stiffness": dh.SKIN_STIFFNESS,
+        "friction": dh.FRICTION, "force_limit": dh.FORCE_LIMIT}
+    assert {k: DEFAULTS[k] for k in CHOICES} == {
+        "scenario": "1", "mechanics": DEFAULT_MECHANICS, "contact_law": "skin",
+        "side_contact": "fail", "distal_force": "derived"}
+
+
+@pytest.mark.parametrize("function", ["plan", "sweep", "sweep_to_file"])
+def test_unknown_keyword_is_refused(function, tmp_path):
+    """A misspelt parameter is a TypeError naming it, as for any Python keyword."""
+    call = {"plan": lambda **kw: plan(0.5, 0.0, 1.0, **kw),
+            "sweep": lambda **kw: sweep(0.5, 0.0, 1.0, backend="serial", **kw),
+            "sweep_to_file": lambda **kw: sweep_to_file(tmp_path / "s.nc", 0.5, [0.0], 1.0, **kw)}
+    with pytest.raises(TypeError, match=rf"^{function}\(\) got an unexpected keyword argument 'frictoin'"):
+        call[function](frictoin=0.5)
+
+
+def test_dimensions_are_the_keywords(tmp_path):
+    """Every swept parameter is a dimension named as its keyword (string ones first, then the
+    numeric ones in ``PARAMETERS`` order), in memory and read back from a file; the file's
+    coordinates given back as keywords sweep the same grid to the same values."""
+    # travel > 0 needs every scenario to be 1a
+    swept = {"scenario": ["1a"], "mechanics": ["paper"], "travel": [0.0, 0.02],
+             "rest_proximal": [20.0, 25.0], "rest_distal": [45.0], "stiffness_ratio": [1.0],
+             "skin_stiffness": [1000.0], "friction": [2.0], "force_limit": [1.0, 2.0]}
+    ds = sweep([0.5], [0.0, 0.1], [1.0], backend="serial", progress=False, **swept)
+    assert list(ds.dims) == ["scenario", "mechanics", "r", "x_c", "torque_ratio", *list(swept)[2:]]
+    sweep_to_file(tmp_path / "s.nc", [0.5], [0.0, 0.1], [1.0], backend="serial", progress=False,
+                  **swept)
+    back = read_result(tmp_path / "s.nc")
+    assert list(back.dims) == list(ds.dims)
+    again = sweep(*(back[k].values for k in REQUIRED), backend="serial", progress=False,
+                  **{k: [str(v) for v in back[k].values] if k in CHOICES else back[k].values
+                     for k in back.dims if k not in REQUIRED})
+    np.testing.assert_array_equal(again["outcome"].values, back["outcome"].values)
+    np.testing.assert_array_equal(again["max_force"].values, back["max_force"].values)

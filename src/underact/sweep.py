@@ -22,7 +22,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NamedTuple, cast
+from typing import TYPE_CHECKING, Any, NamedTuple, TypedDict, Unpack, cast
 
 import numpy as np
 import xarray as xr
@@ -98,6 +98,53 @@ CHOICES: dict[str, tuple[tuple[str, ...], str]] = {
     "distal_force": (DISTAL_FORCE_RULES,
                      "distal normal force with two links in contact (docs/model.md, OQ 9)"),
 }
+
+
+#: The numeric parameters every sweep is given (the grid's first three dimensions).
+REQUIRED = ("r", "x_c", "torque_ratio")
+
+
+class SweepParameters(TypedDict, total=False):
+    """The model parameters of a sweep besides :data:`REQUIRED`, by the name of their dimension.
+
+    Each is a value (fixed, a Dataset attribute) or a sequence (swept, a
+    dimension of that name). The string ones are :data:`CHOICES`, the numeric
+    ones :data:`underact.validation.PARAMETERS` (range, units, default); left
+    out, each takes its value in :data:`DEFAULTS`. :func:`plan`, :func:`sweep`
+    and :func:`sweep_to_file` take them as keywords.
+    """
+
+    scenario: str | Sequence[str]
+    mechanics: str | Sequence[str]
+    contact_law: str | Sequence[str]
+    travel: ArrayLike
+    rest_proximal: ArrayLike
+    rest_distal: ArrayLike
+    stiffness_ratio: ArrayLike
+    skin_stiffness: ArrayLike
+    friction: ArrayLike
+    force_limit: ArrayLike
+    side_contact: str | Sequence[str]
+    distal_force: str | Sequence[str]
+
+
+#: The value of each of :class:`SweepParameters` when it is not given: the first allowed
+#: value of a string parameter (the scenario ``1``, the engine's default mechanics, the
+#: elastic skin, the chain's default rules), the paper's hand for a numeric one.
+DEFAULTS: dict[str, Any] = {
+    **{name: DEFAULT_MECHANICS if name == "mechanics" else allowed[0]
+       for name, (allowed, _) in CHOICES.items()},
+    **{name: p.default for name, p in PARAMETERS.items() if name not in REQUIRED},
+}
+
+
+def sweep_parameters(given: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """:data:`DEFAULTS` updated with ``given``; a name that is not a sweep parameter is
+    refused as Python refuses an unknown keyword of ``where``."""
+    unknown = [name for name in given if name not in DEFAULTS]
+    if unknown:
+        raise TypeError(f"{where}() got an unexpected keyword argument {unknown[0]!r}")
+    return {**DEFAULTS, **given}
 
 
 def _choice(name: str, value: str | Sequence[str]) -> str | list[str]:
@@ -242,8 +289,8 @@ def _block(sizes: Mapping[str, int], n_labels: int, target: int,
 class Plan:
     """A validated sweep request and its cut into chunks.
 
-    Dimensions are the swept string parameters, then the swept numeric ones,
-    each group in :func:`sweep` signature order.
+    Dimensions are the swept string parameters in :data:`CHOICES` order, then
+    the swept numeric ones in :data:`underact.validation.PARAMETERS` order.
     """
 
     labels: dict[str, list[str]]  #: swept string parameters
@@ -319,21 +366,10 @@ def _auto_chunk(n: int) -> int:
 
 
 def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
-         scenario: str | Sequence[str] = "1",
-         mechanics: str | Sequence[str] = DEFAULT_MECHANICS,
-         contact_law: str | Sequence[str] = CONTACT_LAWS[0],
-         travel: ArrayLike = 0.0,
-         rest_proximal: ArrayLike = dh.REST_ANGLES_DEG[0],
-         rest_distal: ArrayLike = dh.REST_ANGLES_DEG[1],
-         stiffness_ratio: ArrayLike = dh.STIFFNESS_RATIO,
-         skin_stiffness: ArrayLike = dh.SKIN_STIFFNESS,
-         friction: ArrayLike = dh.FRICTION,
-         force_limit: ArrayLike = dh.FORCE_LIMIT,
-         side_contact: str | Sequence[str] = "fail",
-         distal_force: str | Sequence[str] = "derived",
          chunk_size: int | None = None,
          whole_x_c: bool = False,
-         max_grasps: int | None = None) -> Plan:
+         max_grasps: int | None = None,
+         **parameters: Unpack[SweepParameters]) -> Plan:
     """Validate a sweep request and cut its grid into chunks (parameters of :func:`sweep`).
 
     ``whole_x_c`` keeps the whole ``x_c`` axis (and the whole torque-ratio
@@ -341,13 +377,10 @@ def plan(r: ArrayLike, x_c: ArrayLike, torque_ratio: ArrayLike, *,
     reduction needs each design and size whole. ``max_grasps``: the largest
     grid accepted (default :data:`underact.validation.MAX_GRASPS`).
     """
-    choices = {name: _choice(name, v) for name, v in
-               dict(scenario=scenario, mechanics=mechanics, contact_law=contact_law,
-                    side_contact=side_contact, distal_force=distal_force).items()}
-    values = dict(r=r, x_c=x_c, torque_ratio=torque_ratio, travel=travel,
-                  rest_proximal=rest_proximal, rest_distal=rest_distal,
-                  stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness,
-                  friction=friction, force_limit=force_limit)
+    given = sweep_parameters(parameters, "plan")
+    choices = {name: _choice(name, given[name]) for name in CHOICES}
+    values = {**dict(zip(REQUIRED, (r, x_c, torque_ratio), strict=True)),
+              **{name: given[name] for name in PARAMETERS if name not in REQUIRED}}
     grids = {name: _grid(name, v) for name, v in values.items()}
     check_sweep(choices, grids, max_grasps=max_grasps)
     if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(chunk_size, int)
@@ -401,23 +434,12 @@ def sweep(
     x_c: ArrayLike,
     torque_ratio: ArrayLike,
     *,
-    scenario: str | Sequence[str] = "1",
-    mechanics: str | Sequence[str] = DEFAULT_MECHANICS,
-    contact_law: str | Sequence[str] = CONTACT_LAWS[0],
-    travel: ArrayLike = 0.0,
-    rest_proximal: ArrayLike = dh.REST_ANGLES_DEG[0],
-    rest_distal: ArrayLike = dh.REST_ANGLES_DEG[1],
-    stiffness_ratio: ArrayLike = dh.STIFFNESS_RATIO,
-    skin_stiffness: ArrayLike = dh.SKIN_STIFFNESS,
-    friction: ArrayLike = dh.FRICTION,
-    force_limit: ArrayLike = dh.FORCE_LIMIT,
-    side_contact: str | Sequence[str] = "fail",
-    distal_force: str | Sequence[str] = "derived",
     jobs: int | None = None,
     chunk_size: int | None = None,
     progress: bool | None = None,
     backend: Backend = "process",
     dask_address: str | None = None,
+    **parameters: Unpack[SweepParameters],
 ) -> xr.Dataset:
     """Simulate every grasp of an outer-product parameter grid, in memory (Section 2.3).
 
@@ -434,6 +456,9 @@ def sweep(
         when ``x_c`` is swept.
     torque_ratio : float or sequence
         ``tau_r/k_r`` [-], > 0.
+    **parameters
+        The model parameters of :class:`SweepParameters`, each left out at its
+        :data:`DEFAULTS` value:
     scenario : str or sequence of str
         Grasp scenario(s), ``"1"``, ``"1a"``, ``"2"``, ``"2b"`` (Section 2.2).
     mechanics : str or sequence of str
@@ -492,8 +517,9 @@ def sweep(
         codes with CF flag attributes), and, when ``x_c`` is swept,
         ``x_cmax`` (envelope rule: run of successful or force-limited grasps
         from the centre) and ``x_cmax_strict`` (run of successful grasps)
-        [l], NaN where the centre fails. Dimensions: the swept parameters,
-        the string ones first, each group in signature order.
+        [l], NaN where the centre fails. Dimensions: the swept parameters, named
+        as their keywords, the string ones first (:data:`CHOICES` order), then the
+        numeric ones (:data:`underact.validation.PARAMETERS` order).
 
     Raises
     ------
@@ -502,12 +528,7 @@ def sweep(
         an empty grid or one of more than
         :data:`underact.validation.MAX_GRASPS` grasps.
     """
-    p = plan(r, x_c, torque_ratio, scenario=scenario, mechanics=mechanics,
-             contact_law=contact_law, travel=travel,
-             rest_proximal=rest_proximal, rest_distal=rest_distal,
-             stiffness_ratio=stiffness_ratio, skin_stiffness=skin_stiffness, friction=friction,
-             force_limit=force_limit, side_contact=side_contact, distal_force=distal_force,
-             chunk_size=chunk_size)
+    p = plan(r, x_c, torque_ratio, chunk_size=chunk_size, **sweep_parameters(parameters, "sweep"))
     engine, workers = _engine(backend, jobs, dask_address, p.n_chunks)
     if engine == "process" and chunk_size is None and _small_paper_grid(p):
         engine, workers = "serial", 1
@@ -735,7 +756,7 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
                   reduction: Reduction | None = None, jobs: int | None = None,
                   chunk_size: int | None = None, progress: bool | None = None,
                   backend: Backend = "process", dask_address: str | None = None,
-                  **parameters: Any) -> SweepSummary:
+                  **parameters: Unpack[SweepParameters]) -> SweepSummary:
     """Sweep a grid of any size into ``out``, chunk by chunk, resumably (Section 2.3).
 
     The store (``out`` + ``.partial``, Zarr) is created with its full
@@ -771,7 +792,8 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
         As :func:`sweep`. With ``backend="dask"`` the workers write into
         ``out``'s folder, which they must see at the same path.
     **parameters
-        The other parameters of :func:`sweep` (scenario, mechanics, design parameters).
+        The model parameters of :class:`SweepParameters` (scenario, mechanics, the
+        hand's parameters), as in :func:`sweep`.
 
     Returns
     -------
@@ -794,7 +816,8 @@ def sweep_to_file(out: str | Path, r: ArrayLike, x_c: ArrayLike, torque_ratio: A
     red = (reduction or Reduction()) if reduce else None
     # a quality reduction stores kilobytes per design: its grid may exceed the raw limit
     p = plan(r, x_c, torque_ratio, chunk_size=chunk_size, whole_x_c=red is not None,
-             max_grasps=MAX_STORE_GRASPS if red is not None else None, **parameters)
+             max_grasps=MAX_STORE_GRASPS if red is not None else None,
+             **sweep_parameters(parameters, "sweep_to_file"))
     if red is not None and "x_c" not in p.axes:
         raise InvalidParameterError("x_c", x_c, "swept (a sequence) to reduce over it")
     check_engine(backend, jobs, dask_address)

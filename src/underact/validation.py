@@ -91,6 +91,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .core import geometry
 from .errors import InvalidParameterError
+from .parameters import dollar_howe_2011 as dh
 
 #: Largest grid of one sweep [grasps]: 1 GB of results, minutes on a laptop.
 MAX_GRASPS = 100_000_000
@@ -239,6 +240,8 @@ class SweepParameter:
     limit: str  #: key of :data:`LIMITS`
     long_name: str
     units: str
+    #: The value when the parameter is not given (the paper's hand); None: always given.
+    default: float | None = None
 
     @property
     def allowed(self) -> str:
@@ -250,14 +253,18 @@ PARAMETERS: dict[str, SweepParameter] = {
     "r": SweepParameter("object_radius", "object radius r/l", "l"),
     "x_c": SweepParameter("object_offset", "object offset from the centerline x_c/l", "l"),
     "torque_ratio": SweepParameter("torque_ratio", "torque ratio tau_r/k_r", "1"),
-    "travel": SweepParameter("travel", "forward travel after first contact y/l", "l"),
+    "travel": SweepParameter("travel", "forward travel after first contact y/l", "l", 0.0),
     "rest_proximal": SweepParameter("phi1", "proximal rest angle phi1 (from the palm line)",
-                                    "degree"),
-    "rest_distal": SweepParameter("phi2", "distal rest angle phi2 (relative to link 1)", "degree"),
-    "stiffness_ratio": SweepParameter("stiffness_ratio", "stiffness ratio k_r = k2/k1", "1"),
-    "skin_stiffness": SweepParameter("skin_stiffness", "fingerpad skin stiffness k_s", "k1/l^2"),
-    "friction": SweepParameter("friction", "coefficient of friction mu", "1"),
-    "force_limit": SweepParameter("force_limit", "limit on the unbalanced force F_Ru l/k1", "k1/l"),
+                                    "degree", dh.REST_ANGLES_DEG[0]),
+    "rest_distal": SweepParameter("phi2", "distal rest angle phi2 (relative to link 1)", "degree",
+                                  dh.REST_ANGLES_DEG[1]),
+    "stiffness_ratio": SweepParameter("stiffness_ratio", "stiffness ratio k_r = k2/k1", "1",
+                                      dh.STIFFNESS_RATIO),
+    "skin_stiffness": SweepParameter("skin_stiffness", "fingerpad skin stiffness k_s", "k1/l^2",
+                                     dh.SKIN_STIFFNESS),
+    "friction": SweepParameter("friction", "coefficient of friction mu", "1", dh.FRICTION),
+    "force_limit": SweepParameter("force_limit", "limit on the unbalanced force F_Ru l/k1", "k1/l",
+                                  dh.FORCE_LIMIT),
 }
 
 
