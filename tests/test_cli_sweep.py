@@ -174,3 +174,89 @@ def test_a_file_whose_offsets_are_nan_is_refused_by_name(sweep_file, tmp_path, c
     line = result.stderr.strip()
     assert line.startswith(f"underact: error: {path}: its x_c coordinate") and "\n" not in line
     assert "--xc" not in line and "array(" not in line and "not finite" in line
+
+
+# --- empty or degenerate results: quality and best say so, and recommend nothing ---------
+
+#: A small grid without --radius (each test chooses its sizes).
+GRID = ["--xc-step", "0.05", "--xc-stop", "0.6", "--torque-ratio", "0.5:2:0.5", "-q"]
+
+
+def refused(args: list[str], flag: str) -> str:
+    """Run ``args``; assert exit code 2 and one error line naming ``flag``; return it."""
+    result = runner.invoke(app, args)
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code == 2, (result.exit_code, result.output)
+    assert len(lines) == 1 and lines[0].startswith("underact: error: ") and flag in lines[0], lines
+    assert "Traceback" not in result.output and "╭" not in result.output
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    return tmp_path_factory.mktemp("degenerate")
+
+
+@pytest.fixture(scope="module")
+def no_range_file(folder):
+    """tau_r/k_r = 1000: one success (at the centre), no grasp range from it."""
+    path = folder / "norange.nc"
+    result = runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.5,0.9", "--torque-ratio", "1000",
+                                 "--xc-step", "0.1", "-q"])
+    assert result.exit_code == 0, result.output
+    return path
+
+
+@pytest.mark.parametrize("extra", [[], ["--range-rule", "strict"], ["--sigma", "0.1"]])
+def test_best_recommends_nothing_from_nothing(no_range_file, extra):
+    result = runner.invoke(app, ["best", str(no_range_file), *extra])
+    assert result.exit_code == 0, result.output
+    out = result.stdout
+    assert "no recommendation" in out and "r/l = 0.5: no grasp range" in out
+    assert "1000" not in out  # the only torque ratio is not recommended
+
+
+def test_quality_file_flags_sizes_without_success(no_range_file, folder):
+    out = folder / "norange-q.nc"
+    result = runner.invoke(app, ["quality", str(no_range_file), "-o", str(out)])
+    assert result.exit_code == 0 and "have no grasp range (no_range)" in result.stdout
+    qds = read_dataset(out)
+    assert qds["no_range"].values.tolist() == [True, True]
+    assert qds["no_success"].dims == ("r",) and qds.attrs["grasps"] == 22
+    assert (qds["Q"] == 0).all()
+
+
+def test_force_limited_sizes_say_what_the_choice_rests_on(folder):
+    """--force-limit 1e-6: every grasp exceeds it; the envelope rule still ranks them, and says so,
+    the strict rule has nothing to rank."""
+    path = folder / "limited.nc"
+    assert runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.5", *GRID,
+                               "--force-limit", "1e-6"]).exit_code == 0
+    envelope = runner.invoke(app, ["best", str(path)]).stdout
+    assert "every grasp exceeds the force limit" in envelope
+    strict = runner.invoke(app, ["best", str(path), "--range-rule", "strict"]).stdout
+    assert "no recommendation" in strict and "no successful grasp" in strict
+
+
+def test_quality_file_options_are_not_ignored(folder):
+    sweep_file, qfile = folder / "s2.nc", folder / "s2-q.nc"
+    assert runner.invoke(app, ["sweep", "-o", str(sweep_file), "-r", "0.3,0.9", *GRID]).exit_code == 0
+    assert runner.invoke(app, ["quality", str(sweep_file), "-o", str(qfile), "--sigma", "1.5,0.1",
+                               "--targets", "0:0.4:0.1"]).exit_code == 0
+    refused(["best", str(qfile), "--range-rule", "strict", "--sigma", "1.5"], "--range-rule")
+    refused(["best", str(qfile), "--targets", "0,0.2", "--sigma", "1.5"], "--targets")
+    refused(["best", str(qfile), "--sigma", "0.5"], "--sigma")
+    refused(["quality", str(qfile), "-o", str(folder / "qq.nc")], "quality measures")
+    same = runner.invoke(app, ["best", str(qfile), "--sigma", "0.1", "--targets", "0:0.4:0.1",
+                               "--range-rule", "envelope"])
+    assert same.exit_code == 0, same.output
+
+
+def test_centre_only_sweep_recommends_nothing(folder):
+    """--xc-stop 0: one offset, so no range has a width (Q_xcmax = 0): nothing to recommend."""
+    path = folder / "centre.nc"
+    assert runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.5", "--xc-stop", "0",
+                               "--torque-ratio", "0.5,1", "-q"]).exit_code == 0
+    result = runner.invoke(app, ["best", str(path)])
+    assert result.exit_code == 0 and "no recommendation" in result.stdout
+    refused(["best", str(path), "--sigma", "1e300"], "--sigma")

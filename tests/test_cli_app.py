@@ -1,8 +1,9 @@
-"""Issue 10, parts 4-6: inputs once accepted and ignored, results from nothing, and the help.
+"""The command line's shared rules (:mod:`underact.cli._app`, :mod:`underact.validation`).
 
-Each test is a reproduction line of the issue; on 0.1.0 each one failed
-(the input was used, ignored or crashed; ``best`` recommended from no
-success; the help ate the units).
+One validation for every command and the API: an input outside its range, or one the chosen
+scenario would ignore, is one error line naming the flag and the allowed range (exit code 2),
+never a silent replacement. And the help: units on every number, the commands in order, one
+vocabulary of flags, and examples that run.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from underact import validation
 from underact.cli import app
 from underact.design import HandDesign
 from underact.errors import InvalidParameterError
-from underact.io import read_dataset
 from underact.sweep import sweep
 
 runner = CliRunner()
@@ -37,10 +37,10 @@ def refused(args: list[str], flag: str) -> str:
 
 @pytest.fixture(scope="module")
 def folder(tmp_path_factory):
-    return tmp_path_factory.mktemp("issue10")
+    return tmp_path_factory.mktemp("cli")
 
 
-# --- part 5: one validation -----------------------------------------------------------
+# --- one validation -------------------------------------------------------------
 
 def test_travel_ignored_by_scenario_is_refused(folder):
     refused(["sweep", "-o", str(folder / "t.nc"), "--scenario", "1", "--travel", "0.1", *SMALL], "--travel")
@@ -153,64 +153,7 @@ def test_errors_name_the_flag_on_one_line(args, flag, tmp_path, monkeypatch):
     assert "object_radius" not in line and "rest_angles[0]" not in line
 
 
-# --- part 4: empty or degenerate results -------------------------------------------
-
-@pytest.fixture(scope="module")
-def no_range_file(folder):
-    """tau_r/k_r = 1000: one success (at the centre), no grasp range from it."""
-    path = folder / "norange.nc"
-    result = runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.5,0.9", "--torque-ratio", "1000",
-                                 "--xc-step", "0.1", "-q"])
-    assert result.exit_code == 0, result.output
-    return path
-
-
-@pytest.mark.parametrize("extra", [[], ["--range-rule", "strict"], ["--sigma", "0.1"]])
-def test_best_recommends_nothing_from_nothing(no_range_file, extra):
-    result = runner.invoke(app, ["best", str(no_range_file), *extra])
-    assert result.exit_code == 0, result.output
-    out = result.stdout
-    assert "no recommendation" in out and "r/l = 0.5: no grasp range" in out
-    assert "1000" not in out  # the only torque ratio is not recommended
-
-
-def test_quality_file_flags_sizes_without_success(no_range_file, folder):
-    out = folder / "norange-q.nc"
-    result = runner.invoke(app, ["quality", str(no_range_file), "-o", str(out)])
-    assert result.exit_code == 0 and "have no grasp range (no_range)" in result.stdout
-    qds = read_dataset(out)
-    assert qds["no_range"].values.tolist() == [True, True]
-    assert qds["no_success"].dims == ("r",) and qds.attrs["grasps"] == 22
-    assert (qds["Q"] == 0).all()
-
-
-def test_force_limited_sizes_say_what_the_choice_rests_on(folder):
-    """--force-limit 1e-6: every grasp exceeds it; the envelope rule still ranks them, and says so,
-    the strict rule has nothing to rank."""
-    path = folder / "limited.nc"
-    assert runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.5", *SMALL,
-                               "--force-limit", "1e-6"]).exit_code == 0
-    envelope = runner.invoke(app, ["best", str(path)]).stdout
-    assert "every grasp exceeds the force limit" in envelope
-    strict = runner.invoke(app, ["best", str(path), "--range-rule", "strict"]).stdout
-    assert "no recommendation" in strict and "no successful grasp" in strict
-
-
-def test_quality_file_options_are_not_ignored(folder):
-    sweep_file, qfile = folder / "s2.nc", folder / "s2-q.nc"
-    assert runner.invoke(app, ["sweep", "-o", str(sweep_file), "-r", "0.3,0.9", *SMALL]).exit_code == 0
-    assert runner.invoke(app, ["quality", str(sweep_file), "-o", str(qfile), "--sigma", "1.5,0.1",
-                               "--targets", "0:0.4:0.1"]).exit_code == 0
-    refused(["best", str(qfile), "--range-rule", "strict", "--sigma", "1.5"], "--range-rule")
-    refused(["best", str(qfile), "--targets", "0,0.2", "--sigma", "1.5"], "--targets")
-    refused(["best", str(qfile), "--sigma", "0.5"], "--sigma")
-    refused(["quality", str(qfile), "-o", str(folder / "qq.nc")], "quality measures")
-    same = runner.invoke(app, ["best", str(qfile), "--sigma", "0.1", "--targets", "0:0.4:0.1",
-                               "--range-rule", "envelope"])
-    assert same.exit_code == 0, same.output
-
-
-# --- part 6: help ------------------------------------------------------------------
+# --- help -------------------------------------------------------------------------
 
 def help_text(*command: str) -> str:
     result = runner.invoke(app, [*command, "--help"])
@@ -279,13 +222,3 @@ def test_mechanics_default_comes_from_the_options():
         assert f"[default: {DEFAULT_MECHANICS}]" in " ".join(help_text(command).split())
     # the paper's figures are the paper's chain; the engine is drawn beside them
     assert "[default: paper]" in " ".join(help_text("reproduce").split())
-
-
-def test_centre_only_sweep_recommends_nothing(folder):
-    """--xc-stop 0: one offset, so no range has a width (Q_xcmax = 0): nothing to recommend."""
-    path = folder / "centre.nc"
-    assert runner.invoke(app, ["sweep", "-o", str(path), "-r", "0.5", "--xc-stop", "0",
-                               "--torque-ratio", "0.5,1", "-q"]).exit_code == 0
-    result = runner.invoke(app, ["best", str(path)])
-    assert result.exit_code == 0 and "no recommendation" in result.stdout
-    refused(["best", str(path), "--sigma", "1e300"], "--sigma")
