@@ -22,6 +22,8 @@ from ..parameters import dollar_howe_2011 as paper
 from ..validation import LIMITS, check
 
 FINGER_KEYS = ("rest_angles", "link_lengths", "stiffnesses", "torque_ratios")
+#: The paper's rest angles as the text of ``--rest-angles`` [deg] (Section 2.3).
+REST_ANGLES = ",".join(f"{a:g}" for a in paper.REST_ANGLES_DEG)
 #: Flags of the hand's options, by API name (for error messages).
 FLAGS = {**{f"{k}2": "--" + k.replace("_", "-") + "2" for k in FINGER_KEYS},
          "rest_angles": "--rest-angles", "link_lengths": "--link-lengths",
@@ -92,7 +94,7 @@ def finger(rest_angles: str, link_lengths: str | None, stiffnesses: str | None,
     return Finger(angles, lengths, stiff, ratios)
 
 
-def build_hand(rest_angles: str = "25,45", link_lengths: str | None = None,
+def build_hand(rest_angles: str = REST_ANGLES, link_lengths: str | None = None,
                stiffnesses: str | None = None, torque_ratios: str | None = None,
                palm_width: str | None = "0", *, second: dict[str, str | None] | None = None,
                torque_ratio: float = 1.0, stiffness_ratio: float = paper.STIFFNESS_RATIO,
@@ -150,6 +152,6 @@ def build_object(text: str) -> Shape:
     return parse_shape(text)
 
 
-__all__ = ["FLAGS", "LinkLengths", "LinkLengths2", "ObjectOption", "PalmWidth", "RestAngles",
+__all__ = ["FLAGS", "REST_ANGLES", "LinkLengths", "LinkLengths2", "ObjectOption", "PalmWidth", "RestAngles",
            "RestAngles2", "Stiffnesses", "Stiffnesses2", "TorqueRatios", "TorqueRatios2",
            "build_hand", "build_object", "finger"]

@@ -27,6 +27,7 @@ from ..validation import check, parse_rest_angles
 from ._app import app, cli_errors, fail, number
 from ._hand import (
     FLAGS,
+    REST_ANGLES,
     LinkLengths,
     LinkLengths2,
     ObjectOption,
@@ -60,7 +61,7 @@ def export_mjcf(
                                     help="Object offset x_c/l [l] (of its reference point).")] = "0",
     obj: Annotated[str | None, _optional(ObjectOption)] = None,
     torque_ratio: Annotated[str | None, number("torque_ratio")] = None,
-    rest_angles: RestAngles = "25,45",
+    rest_angles: RestAngles = REST_ANGLES,
     stiffness_ratio: Annotated[str | None, number("stiffness_ratio")] = None,
     link_lengths: Annotated[str | None, _optional(LinkLengths)] = None,
     stiffnesses: Annotated[str | None, _optional(Stiffnesses)] = None,

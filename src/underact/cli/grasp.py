@@ -219,7 +219,7 @@ def grasp(
     mechanics: Mechanics = DEFAULT_MECHANICS,
     contact_law: ContactLaw = "skin",
     travel: Annotated[str, number("travel")] = "0",
-    rest_angles: _hand.RestAngles = "25,45",
+    rest_angles: _hand.RestAngles = _hand.REST_ANGLES,
     stiffness_ratio: Annotated[str, number("stiffness_ratio")] = f"{paper.STIFFNESS_RATIO:g}",
     friction: Annotated[str, number("friction")] = f"{paper.FRICTION:g}",
     skin_stiffness: Annotated[str, number("skin_stiffness")] = f"{paper.SKIN_STIFFNESS:g}",

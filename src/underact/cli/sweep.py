@@ -42,6 +42,7 @@ from ._app import (
     number,
     stoppable,
 )
+from ._hand import REST_ANGLES
 
 
 def _spec(values: np.ndarray) -> str:
@@ -113,7 +114,7 @@ def sweep_command(
     xc_stop: Annotated[str, typer.Option(metavar="NUMBER", help="Largest offset x_c/l [l].")] = f"{dh.XC_STOP:g}",
     torque_ratio: Annotated[str, number("torque_ratio", "GRID")] = DEFAULT_TORQUE_RATIOS,
     travel: Annotated[str, number("travel", "GRID")] = "0",
-    rest_angles: RestAngles = "25,45",
+    rest_angles: RestAngles = REST_ANGLES,
     stiffness_ratio: Annotated[str, number("stiffness_ratio", "GRID")] = f"{dh.STIFFNESS_RATIO:g}",
     friction: Annotated[str, number("friction", "GRID")] = f"{dh.FRICTION:g}",
     skin_stiffness: Annotated[str, number("skin_stiffness", "GRID")] = f"{dh.SKIN_STIFFNESS:g}",
