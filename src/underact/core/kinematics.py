@@ -46,11 +46,14 @@ def forward(angles: ArrayLike, lengths: ArrayLike = 1.0) -> Array:
         The base (origin), each following joint, and the fingertip.
     """
     q = np.asarray(angles, dtype=float)
-    lengths = np.broadcast_to(np.asarray(lengths, dtype=float), q.shape)
+    lengths = np.asarray(lengths, dtype=float)
     theta = np.cumsum(q, axis=-1)
-    steps = lengths[..., None] * np.stack([np.cos(theta), np.sin(theta)], axis=-1)
-    origin = np.zeros(q.shape[:-1] + (1, 2))
-    return np.concatenate([origin, np.cumsum(steps, axis=-2)], axis=-2)
+    steps = np.empty(q.shape + (2,))
+    np.multiply(lengths, np.cos(theta), out=steps[..., 0])
+    np.multiply(lengths, np.sin(theta), out=steps[..., 1])
+    out = np.zeros(q.shape[:-1] + (q.shape[-1] + 1, 2))
+    np.cumsum(steps, axis=-2, out=out[..., 1:, :])
+    return out
 
 
 @numba.njit(cache=True, inline="always")
