@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import typer.main
 from typer.testing import CliRunner
 
 from underact.cli import app
 from underact.io import read_dataset
+from underact.sweep import SweepParameters
 
 runner = CliRunner()
 SMALL = ["--radius", "0.3,0.9", "--xc-step", "0.05", "--xc-stop", "0.6",
@@ -260,3 +262,16 @@ def test_centre_only_sweep_recommends_nothing(folder):
     result = runner.invoke(app, ["best", str(path)])
     assert result.exit_code == 0 and "no recommendation" in result.stdout
     refused(["best", str(path), "--sigma", "1e300"], "--sigma")
+
+
+def test_every_sweep_parameter_is_the_option_of_its_name():
+    """``underact sweep`` reads each model parameter of the API (:class:`SweepParameters`) from
+    the option of the same name, so a new parameter needs its option and nothing else in the
+    command; only the rest angles are one option, ``--rest-angles``, and ``r``/``x_c`` are
+    ``--radius`` and ``--xc-step``/``--xc-stop``."""
+    command = typer.main.get_command(app).commands["sweep"]  # type: ignore[attr-defined]
+    options = {p.name for p in command.params}
+    rest = {"rest_proximal", "rest_distal"}
+    assert set(SweepParameters.__annotations__) - rest <= options
+    assert "rest_angles" in options and not rest & options
+    assert {"radius", "xc_step", "xc_stop", "torque_ratio"} <= options

@@ -8,7 +8,7 @@ Defaults are the grids of Dollar & Howe (2011), Section 2.3.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, cast
+from typing import Annotated, Any, cast
 
 import numpy as np
 import typer
@@ -19,9 +19,10 @@ from ..errors import InvalidParameterError, ResultFileError
 from ..io import check_output, read_result, write_dataset
 from ..parameters import dollar_howe_2011 as dh
 from ..quality import RANGE_RULES, RangeRule, best, quality, robust
-from ..sweep import BACKENDS, REDUCTIONS, Backend, Reduction, sweep_to_file
+from ..sweep import BACKENDS, CHOICES, REDUCTIONS, REQUIRED, Backend, Reduction, sweep_to_file
 from ..validation import (
     LIMITS,
+    PARAMETERS,
     check,
     check_points,
     grid_points,
@@ -147,6 +148,7 @@ def sweep_command(
     Chunks are written as they finish; an interrupted sweep is completed by
     the same command with --resume.
     """
+    options = locals()
     with cli_errors(SWEEP_FLAGS):
         if dask_address is not None and backend != "dask":
             raise InvalidParameterError("--dask-address", dask_address,
@@ -157,19 +159,15 @@ def sweep_command(
         reduction = Reduction(tuple(parse_grid(sigma, "--sigma")),
                               tuple(parse_grid(targets, "--targets")), range_rule)
         with stoppable():
+            grid = (_grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
+                    _grid_or_scalar(torque_ratio, "--torque-ratio"))
+            # Each other model parameter is the option of its own name (the rest angles
+            # are one option, --rest-angles).
+            model: dict[str, Any] = {name: _choices(options[name], name) for name in CHOICES}
+            model.update({name: _grid_or_scalar(options[name], "--" + name.replace("_", "-"))
+                          for name in PARAMETERS if name not in REQUIRED and name in options})
             summary = sweep_to_file(
-                out, _grid_or_scalar(radius, "--radius"), _offsets(xc_step, xc_stop),
-                _grid_or_scalar(torque_ratio, "--torque-ratio"),
-                scenario=_choices(scenario, "scenario"), mechanics=_choices(mechanics, "mechanics"),
-                contact_law=_choices(contact_law, "contact_law"),
-                side_contact=_choices(side_contact, "side_contact"),
-                distal_force=_choices(distal_force, "distal_force"),
-                travel=_grid_or_scalar(travel, "--travel"), rest_proximal=proximal,
-                rest_distal=distal,
-                stiffness_ratio=_grid_or_scalar(stiffness_ratio, "--stiffness-ratio"),
-                friction=_grid_or_scalar(friction, "--friction"),
-                skin_stiffness=_grid_or_scalar(skin_stiffness, "--skin-stiffness"),
-                force_limit=_grid_or_scalar(force_limit, "--force-limit"),
+                out, *grid, **model, rest_proximal=proximal, rest_distal=distal,
                 jobs=jobs_option(jobs), progress=False if quiet else None,
                 backend=cast(Backend, backend), dask_address=dask_address, resume=resume,
                 reduce=reduce, reduction=reduction if reduce else None,
