@@ -10,7 +10,15 @@ relative to link ``j - 1``, so link ``j`` points along ``sum(q[:j + 1])``
 
 Lengths in [l], angles in [rad]. The ``*_scalar`` functions are compiled for
 per-grasp kernels; :func:`forward` broadcasts over any batch shape for the
-rest of the package (figures, the paper chain, the MuJoCo builder).
+rest of the package (:class:`underact.design.Finger`, the figures, the paper
+geometry, the explorer).
+
+Two compiled kernels keep the same sum inline, because they fuse it with work
+of their own in one pass over the links: the contact engine's geometry cache
+(``underact.core.engine._fill_geometry`` also stores each link's direction and
+the angles it is for) and the closed-form paper chain
+(:mod:`underact.core.analytic`, whose two-link formulas reuse the joint's
+``cos``/``sin`` in the contact conditions).
 """
 
 from __future__ import annotations
@@ -38,11 +46,14 @@ def forward(angles: ArrayLike, lengths: ArrayLike = 1.0) -> Array:
         The base (origin), each following joint, and the fingertip.
     """
     q = np.asarray(angles, dtype=float)
-    lengths = np.broadcast_to(np.asarray(lengths, dtype=float), q.shape)
+    lengths = np.asarray(lengths, dtype=float)
     theta = np.cumsum(q, axis=-1)
-    steps = lengths[..., None] * np.stack([np.cos(theta), np.sin(theta)], axis=-1)
-    origin = np.zeros(q.shape[:-1] + (1, 2))
-    return np.concatenate([origin, np.cumsum(steps, axis=-2)], axis=-2)
+    steps = np.empty(q.shape + (2,))
+    np.multiply(lengths, np.cos(theta), out=steps[..., 0])
+    np.multiply(lengths, np.sin(theta), out=steps[..., 1])
+    out = np.zeros(q.shape[:-1] + (q.shape[-1] + 1, 2))
+    np.cumsum(steps, axis=-2, out=out[..., 1:, :])
+    return out
 
 
 @numba.njit(cache=True, inline="always")
