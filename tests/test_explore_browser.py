@@ -78,10 +78,11 @@ def server() -> Iterator[tuple[str, subprocess.Popen[str]]]:
     proc = subprocess.Popen([sys.executable, "-m", "underact", "explore", "--port", "0", "--no-browser"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     assert proc.stdout is not None
-    line = proc.stdout.readline()
-    match = re.search(r"(http://\S+)", line)
+    lines = []  # a first run says that it compiles the kernels before it announces the URL
+    while not (match := re.search(r"(http://\S+)", line := proc.stdout.readline())) and line:
+        lines.append(line)
     try:
-        assert match, f"no URL announced: {line!r}"
+        assert match, f"no URL announced: {lines!r}"
         yield match.group(1), proc
     finally:
         proc.terminate()
@@ -148,7 +149,7 @@ SHOWN = VIEW + ".markup_el.innerHTML"
 LATENCY_JS = """
 if (window.LAT) return;
 const doc = Bokeh.documents[0];
-window.LAT = {t0: null, arrived: null, painted: {}, done: []};
+window.LAT = {t0: null, arrived: null, painted: {}, done: [], waiting: null};
 const start = (e) => { LAT.t0 = performance.now(); LAT.arrived = null; LAT.painted = {}; };
 document.addEventListener('keydown', e => { if (['Enter', 'ArrowDown', 'ArrowUp'].includes(e.key)) start(e); }, true);
 document.addEventListener('pointerdown', start, true);
@@ -168,10 +169,20 @@ for (const name of ['grasp_plot', 'history_plot']) {
       if (p.length == 2 && p.every(x => x !== true)) {
         LAT.done.push({ms: Math.max(...p) - LAT.t0, arrived: LAT.arrived - LAT.t0});
         LAT.t0 = null;
+        if (LAT.waiting) { const w = LAT.waiting; LAT.waiting = null; w(LAT.done[LAT.done.length - 1]); }
       }
     });
   };
 }
+"""
+
+
+#: Waits in the page for the answer after the first ``arguments[0]`` timed ones and returns its timing:
+#: one call, so that the test's waiting does not load the page it times (polling the page every 20 ms
+#: costs the browser about 0.13 s of CPU a second).
+NEXT_ANSWER = """
+const [count, reply] = [arguments[0], arguments[arguments.length - 1]];
+if (LAT.done.length > count) reply(LAT.done[count]); else LAT.waiting = reply;
 """
 
 
@@ -260,6 +271,7 @@ def test_answers_within_a_frame(page):
     the project's 2-core machine), and it does not meet its target yet.
     """
     page.execute_script(LATENCY_JS)
+    page.set_script_timeout(TIMEOUT)
     changes: list[tuple[str, str]] = [
         *[("torque_ratio", v) for v in ("1.5", "1.8", "2.4", "2.8", "1.2", "0.9", "2")],
         *[("offset", v) for v in ("0.05", "0.14", "0.2", "0.08", "0.1")],
@@ -277,9 +289,9 @@ def test_answers_within_a_frame(page):
             page.execute_script(SELECT, name).send_keys(Keys.ARROW_DOWN if value == "down" else Keys.ARROW_UP)
         else:
             type_value(page, name, value)
-        done = wait_for(page, "return LAT.done", until=lambda d, n=count: len(d) > n)
+        done = page.execute_async_script(NEXT_ANSWER, count)
         answered(page, before)
-        ms.setdefault(name, []).append(done[-1]["ms"])
+        ms.setdefault(name, []).append(done["ms"])
         time.sleep(0.15)
     every = [x for v in ms.values() for x in v]
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
@@ -354,7 +366,8 @@ def test_slider_and_play_draw_between_the_engine_states(page, tmp_path):
     page.execute_script(MODEL + ".value = arguments[1]", "progress", end / 2)
     fingers = page.execute_script(DATA, "fingers")
     i = min(range(len(frames["progress"])), key=lambda k: abs(frames["progress"][k] - end / 2))
-    assert fingers["xs"][1] == pytest.approx([frames[f"p{k}x"][i] for k in (3, 4, 5)])
+    width = len(frames["xy"]) // len(frames["progress"])  # a row per frame (FRAME_COLUMNS), flattened
+    assert fingers["xs"][1] == pytest.approx([frames["xy"][i * width + 2 * k] for k in (3, 4, 5)])
     shot(page, tmp_path, "explorer-instant.png")
     page.execute_script(MODEL + ".value = 0", "progress")
     # count the poses drawn, in the page (each redraw of the fingers during play)
@@ -382,6 +395,9 @@ def test_pin_compare_and_export(page, downloads, tmp_path):
     shot(page, tmp_path, "explorer-compare.png")
     command = re.sub(r"<[^>]+>", "", page.execute_script(TEXT, "command"))
     assert "underact grasp --radius 0.7 --xc=0.1 --torque-ratio 1.2" in command
+    # the design's files follow the answer in a patch of their own
+    wait_for(page, "return Bokeh.documents[0].get_model_by_name('export').data.stem[0]",
+             until=lambda stem: "-tr1.2-" in stem)
     def saved(suffix: str) -> list[Path]:
         return [p for p in downloads.iterdir() if p.suffix == suffix]
 

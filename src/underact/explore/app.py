@@ -6,7 +6,7 @@ runs :meth:`Explorer.update`: validate every field
 the page one combined patch of its data sources. The browser greys the plots
 the moment a control changes (a busy state, no round trip) and draws the
 grasp at any instant itself: the server sends every frame of the grasp at
-once (:func:`underact.explore.model.frame_scenes`), so the slider and play
+once (:func:`underact.explore.model.frame_arrays`), so the slider and play
 move without asking the server. The force map and the Q map are computed in a
 worker process when not cached, so the page answers while they compute; they
 follow when ready.
@@ -19,12 +19,13 @@ import math
 import time
 from collections.abc import Callable, Mapping
 from concurrent.futures import Executor, Future
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from bokeh.core.property.validation import without_property_validation
 from bokeh.document import Document
-from bokeh.events import Event, Tap
+from bokeh.events import DocumentReady, Event, Tap
 from bokeh.layouts import column, row
 
 # Bokeh's models from their own modules: its package-level re-exports are invisible to mypy.
@@ -65,15 +66,11 @@ from .model import (
     fingers_overlap,
     force_map,
     force_map_cached,
-    frame_scenes,
     frames,
     quality_map,
     run_grasp,
     to_query,
 )
-
-#: The per-frame arrays of :class:`~underact.explore.model.Frames`.
-FRAME_FIELDS = tuple(f.name for f in fields(model.Frames))
 
 SCENARIO_LABELS = {"1": "1: one actuator", "1a": "1a: one actuator, forward travel",
                    "2": "2: one actuator per finger", "2b": "2b: two actuators, alternative order"}
@@ -172,28 +169,36 @@ class Pinned:
     final: dict[str, Any]
 
 
+#: The columns of a frame's row in the frames source's ``xy`` array, in order: the fingers' six points
+#: (base, joint, tip of finger 1, then of finger 2), each link's contact point and the tip of its
+#: force arrow, and the unbalanced force arrow (from the object's centre). One array, so that the
+#: frames travel as one binary buffer (a websocket message each) rather than one per column.
+FRAME_COLUMNS = (*[f"p{k}{c}" for k in range(6) for c in "xy"],
+                 *[f"{w}{k}{c}" for k in range(4) for w in "cu" for c in "xy"], "tx0", "ty0", "tx1", "ty1")
 #: Draws the grasp at instant ``v`` [k1] from the frames (in the browser, in place: nothing is sent back).
 DRAW_BODY = """
-const d = frames.data, n = d.progress.length;
+const d = frames.data, n = d.progress.length, w = columns.length;
 if (n == 0) return;
 let lo = 0, hi = n - 1;
 while (hi - lo > 1) { const mid = (lo + hi) >> 1; if (d.progress[mid] <= v) lo = mid; else hi = mid; }
 const i = Math.abs(d.progress[hi] - v) < Math.abs(d.progress[lo] - v) ? hi : lo;
-const px = [0, 1, 2, 3, 4, 5].map(k => d['p' + k + 'x'][i]), py = [0, 1, 2, 3, 4, 5].map(k => d['p' + k + 'y'][i]);
+const xy = d.xy, row = i * w;  // indexed, not sliced: Bokeh's typed arrays with a shape slice badly
+const at = (name) => xy[row + columns.indexOf(name)];
+const px = [0, 1, 2, 3, 4, 5].map(k => xy[row + 2 * k]), py = [0, 1, 2, 3, 4, 5].map(k => xy[row + 2 * k + 1]);
 fingers.data.xs = [px.slice(0, 3), px.slice(3)]; fingers.data.ys = [py.slice(0, 3), py.slice(3)];
 fingers.change.emit();
 joints.data.x = [px[0], px[1], px[3], px[4]]; joints.data.y = [py[0], py[1], py[3], py[4]]; joints.change.emit();
 const a = {x0: [], y0: [], x1: [], y1: []};
 for (let k = 0; k < 4; k++) {
-  const x = d['c' + k + 'x'][i];
+  const x = at('c' + k + 'x');
   if (Number.isFinite(x)) {
-    a.x0.push(x); a.y0.push(d['c' + k + 'y'][i]); a.x1.push(d['u' + k + 'x'][i]); a.y1.push(d['u' + k + 'y'][i]);
+    a.x0.push(x); a.y0.push(at('c' + k + 'y')); a.x1.push(at('u' + k + 'x')); a.y1.push(at('u' + k + 'y'));
   }
 }
 Object.assign(contacts.data, a); contacts.change.emit();
-const pushed = Number.isFinite(d.tx0[i]);
-total.data.x0 = pushed ? [d.tx0[i]] : []; total.data.y0 = pushed ? [d.ty0[i]] : [];
-total.data.x1 = pushed ? [d.tx1[i]] : []; total.data.y1 = pushed ? [d.ty1[i]] : []; total.change.emit();
+const pushed = Number.isFinite(at('tx0'));
+total.data.x0 = pushed ? [at('tx0')] : []; total.data.y0 = pushed ? [at('ty0')] : [];
+total.data.x1 = pushed ? [at('tx1')] : []; total.data.y1 = pushed ? [at('ty1')] : []; total.change.emit();
 instant.data.text = [d.label[i]]; instant.change.emit();
 now.data.x = [d.progress[i], d.progress[i]]; now.data.y = [0, yrange.end]; now.change.emit();
 """
@@ -220,18 +225,22 @@ const tick = (t) => {
 };
 requestAnimationFrame(tick);
 """
-#: The busy state, set the moment a control changes (before the server answers). The plots stop
-#: painting until the server's report, its last change, arrives: the page then paints each plot
-#: once, not once for every one of the answer's changes (a safety timer resumes them).
+#: Milliseconds from an answer to its design files (after the answer's repaint, before a click).
+EXPORT_DELAY_MS = 150
+#: Milliseconds after a change before the plots are dimmed, if the answer has not come by then
+#: (a quick answer repaints without dimming first: every style change costs the page a recalculation).
+BUSY_DIM_MS = 150
+#: The busy state, set the moment a control changes (before the server answers): "computing…"
+#: at once, and the grasp plots dimmed if the answer takes longer than BUSY_DIM_MS. The plots
+#: keep painting as usual: Bokeh paints a plot once per animation frame however many of its
+#: sources an answer changes (pausing a plot would repaint all of it, and every plot, on resuming).
 BUSY_JS = """
 const key = '__underact_busy_' + busy.id;
-if (!window[key]) {
-  for (const p of plots) { const v = Bokeh.index.find_one(p); if (v) { v.pause(); v.el.style.opacity = '0.55'; } }
-  window[key] = setTimeout(() => {
-    for (const p of plots) { const v = Bokeh.index.find_one(p); if (v) { v.unpause(); v.el.style.opacity = ''; } }
-    window[key] = null;
-  }, 5000);
-}
+if (window[key]) clearTimeout(window[key]);
+window[key] = setTimeout(() => {
+  for (const p of plots) { const v = Bokeh.index.find_one(p); if (v) v.el.style.opacity = '0.55'; }
+  window[key + '_dim'] = true;
+}, dim_ms);
 const b = Bokeh.index.find_one(busy); if (b) b.el.style.visibility = 'visible';
 """
 #: The server's report: texts into the Divs, the bad fields and stale plots marked, the address
@@ -243,16 +252,43 @@ keys.forEach((key, k) => {
   if (v && v.markup_el && v.__shown !== d[key][0]) { v.markup_el.innerHTML = d[key][0]; v.__shown = d[key][0]; }
 });
 widgets.forEach((w, k) => {
-  const v = Bokeh.index.find_one(w); if (v) v.el.classList.toggle('bad', d.bad[0].includes(names[k]));
+  const v = Bokeh.index.find_one(w), bad = d.bad[0].includes(names[k]);
+  if (v && v.el.classList.contains('bad') != bad) v.el.classList.toggle('bad', bad);
 });
-const key = '__underact_busy_' + busy.id, paused = Boolean(window[key]);
-if (paused) { clearTimeout(window[key]); window[key] = null; }
-for (const p of plots) {
+const key = '__underact_busy_' + busy.id, dimmed = Boolean(window[key + '_dim']);
+if (window[key]) { clearTimeout(window[key]); window[key] = null; }
+window[key + '_dim'] = false;
+for (const p of stale_plots) {
   const v = Bokeh.index.find_one(p);
-  if (v) { v.el.classList.toggle('stale', d.stale[0]); v.el.style.opacity = ''; if (paused) v.unpause(); }
+  if (v && v.el.classList.contains('stale') != d.stale[0]) v.el.classList.toggle('stale', d.stale[0]);
 }
-const b = Bokeh.index.find_one(busy); if (b) b.el.style.visibility = 'hidden';
+if (dimmed) for (const p of plots) { const v = Bokeh.index.find_one(p); if (v) v.el.style.opacity = ''; }
+const b = Bokeh.index.find_one(busy); if (b && b.el.style.visibility != 'hidden') b.el.style.visibility = 'hidden';
 if (url && d.query[0]) window.history.replaceState(null, '', '?' + d.query[0]);
+"""
+#: Once the page is drawn: the plots read their visuals from their models only. Bokeh reads every
+#: visual property (colour, width, font...) from the CSS cascade first (its ``--bk-*`` variables)
+#: and the plot's font size from its computed style, at each paint: every such read after a change
+#: of the page recalculates its styles, a third of a plot's paint (Bokeh issue 15286). The page
+#: sets no ``--bk-*`` variable and no font size of its own, so the values are the models' either way.
+PLAIN_VISUALS_JS = """
+const plain = () => '', seen = new Set();
+const visit = (view) => {
+  if (view == null || seen.has(view)) return;
+  seen.add(view);
+  for (const visual of Object.values(view.visuals ?? {})) {
+    if (typeof visual?._get_css_value == 'function') visual._get_css_value = plain;
+  }
+  for (const key of ['glyph', 'selection_glyph', 'nonselection_glyph', 'hover_glyph', 'muted_glyph',
+                     'decimated_glyph']) visit(view[key]);
+  for (const child of view.children_views?.() ?? []) visit(child);
+};
+for (const p of plots) {
+  const view = Bokeh.index.find_one(p);
+  if (view == null) continue;
+  Object.defineProperty(view, 'base_font_size', {value: view.base_font_size});
+  visit(view);
+}
 """
 #: Save one column of the export source as a file.
 DOWNLOAD_JS = """
@@ -302,6 +338,8 @@ class Explorer:
         self._shown = False
         self.final: dict[str, list[Any]] = {}
         self._pinned_drawn: Pinned | None = None
+        self._exported: Controls | None = None
+        self._export_queued = False
         self._build_controls()
         self._build_grasp_plot()
         self._build_history_plot()
@@ -329,14 +367,16 @@ class Explorer:
                                         stylesheets=[BAD_CSS])
         for w in (*self.inputs.values(), *self.selects.values()):
             w.on_change("value", self._on_control)
-        # Fixed sizes: the browser writes their texts without re-laying out the page (REPORT_JS).
-        scroll = {"overflow-y": "auto"}
+        # Fixed sizes: the browser writes their texts without re-laying out the page (REPORT_JS),
+        # and contained boxes: a new text is laid out and styled inside its box only.
+        scroll = {"overflow-y": "auto", "contain": "strict"}
         self.message = Div(name="message", width=310, height=110,
                            styles={**scroll, "color": "#b00020", "font-weight": "bold", "font-size": "12px"})
         self.outcome = Div(name="outcome", width=310, height=180, styles={**scroll, "font-size": "13px"})
         self.note = Div(name="note", width=310, height=92, styles={**scroll, "color": "#7a5200", "font-size": "12px"})
         self.notes = Div(name="notes", width=310, height=30, styles={**scroll, "color": "#777", "font-size": "11px"})
-        self.status = Div(name="status", width=200, height=30, styles={"color": "#777", "font-size": "11px"})
+        self.status = Div(name="status", width=200, height=30,
+                          styles={"color": "#777", "font-size": "11px", "contain": "strict"})
         self.busy = Div(name="busy", text="computing…", width=100,
                         styles={"visibility": "hidden", "color": "#2a6f97", "font-weight": "bold"})
         self.command = Div(name="command", width=310, height=62, styles={**scroll, "font-size": "11px"})
@@ -404,14 +444,19 @@ class Explorer:
         self.history = ColumnDataSource({"s": [], "total": [], "n1": [], "n2": [], "n3": [], "n4": []},
                                         name="history")
         self.pinned_history = ColumnDataSource({"s": [], "total": []}, name="pinned_history")
-        lines: list[tuple[str, Any]] = [
-            ("|F_Ru| l/k1", h.line("s", "total", source=self.history, line_width=3, color="black"))]
-        for k, colour in enumerate(LINK_COLOURS):
-            lines.append((f"F_N {k + 1}", h.line("s", f"n{k + 1}", source=self.history, line_width=1.5,
-                                                 color=colour)))
-        lines.append(("pinned", h.line("s", "total", source=self.pinned_history, line_width=2, color="#999",
-                                       line_dash="dashed")))
-        items = [LegendItem(label=label, renderers=[r]) for label, r in lines]
+        curves: list[tuple[str, ColumnDataSource, str, dict[str, Any]]] = [
+            ("|F_Ru| l/k1", self.history, "total", {"line_width": 3, "color": "black"}),
+            *[(f"F_N {k + 1}", self.history, f"n{k + 1}", {"line_width": 1.5, "color": colour})
+              for k, colour in enumerate(LINK_COLOURS)],
+            ("pinned", self.pinned_history, "total", {"line_width": 2, "color": "#999", "line_dash": "dashed"})]
+        # The legend shows lines of the same style with no data of their own: a legend rebuilds its
+        # items (a canvas each) whenever the data of a renderer it names changes, i.e. every answer.
+        legend_source = ColumnDataSource({"s": [], "y": []})
+        items = []
+        for label, source, column_name, style in curves:
+            h.line("s", column_name, source=source, **style)
+            shown: Any = h.line("s", "y", source=legend_source, **style)  # Bokeh's stubs: a Line renderer
+            items.append(LegendItem(label=label, renderers=[shown]))
         self.events = ColumnDataSource({"s": [], "top": [], "x": [], "y": [], "name": [], "align": []},
                                        name="events")
         h.segment(x0="s", y0=0.0, x1="s", y1="top", source=self.events, line_color="#bbb")
@@ -479,11 +524,10 @@ class Explorer:
         self.q_plot = q
 
     def _build_browser_side(self, url_state: bool) -> None:
-        columns = ["progress", *[f"p{k}{c}" for k in range(6) for c in "xy"],
-                   *[f"{w}{k}{c}" for k in range(4) for w in "cu" for c in "xy"], "tx0", "ty0", "tx1", "ty1", "label"]
-        self.frames = ColumnDataSource({k: [] for k in columns}, name="frames")
-        draw = CustomJS(args={"frames": self.frames, "slider": self.progress, "fingers": self.fingers,
-                              "joints": self.joints, "contacts": self.contact_arrows,
+        self.frames = ColumnDataSource({"progress": [], "xy": np.zeros((0, len(FRAME_COLUMNS))), "label": []},
+                                       name="frames")
+        draw = CustomJS(args={"frames": self.frames, "columns": list(FRAME_COLUMNS), "slider": self.progress,
+                              "fingers": self.fingers, "joints": self.joints, "contacts": self.contact_arrows,
                               "total": self.total_arrow, "instant": self.instant, "now": self.now,
                               "yrange": self.history_y},
                         code=DRAW_INSTANT_JS)
@@ -491,8 +535,10 @@ class Explorer:
         self.frames.js_on_change("data", draw)
         self.play.js_on_click(CustomJS(args={**draw.args, "button": self.play, "seconds": PLAY_SECONDS},
                                        code=PLAY_JS))
-        plots = [self.grasp_plot, self.history_plot, self.map_plot, self.q_plot]
-        busy = CustomJS(args={"plots": plots, "busy": self.busy}, code=BUSY_JS)
+        # The maps answer a change with a marker moved (their overlay layer) and are not dimmed.
+        plots = [self.grasp_plot, self.history_plot]
+        stale_plots = [*plots, self.map_plot, self.q_plot]
+        busy = CustomJS(args={"plots": plots, "busy": self.busy, "dim_ms": BUSY_DIM_MS}, code=BUSY_JS)
         for w in (*self.inputs.values(), *self.selects.values()):
             w.js_on_change("value", busy)
         self.map_plot.js_on_event("tap", busy)
@@ -502,8 +548,10 @@ class Explorer:
         widgets = [*self.inputs.values(), *self.selects.values()]
         self.report.js_on_change("data", CustomJS(
             args={"report": self.report, "keys": list(TEXTS), "divs": divs, "widgets": widgets,
-                  "names": [w.name for w in widgets], "plots": plots, "busy": self.busy, "url": url_state},
+                  "names": [w.name for w in widgets], "plots": plots, "stale_plots": stale_plots,
+                  "busy": self.busy, "url": url_state},
             code=REPORT_JS))
+        self.doc.js_on_event(DocumentReady, CustomJS(args={"plots": stale_plots}, code=PLAIN_VISUALS_JS))
         self.json_button.js_on_click(CustomJS(args={"source": self.export, "column": "json",
                                                     "mime": "application/json", "suffix": ".json"},
                                               code=DOWNLOAD_JS))
@@ -569,6 +617,7 @@ class Explorer:
         values.update({name: w.value for name, w in self.selects.items()})
         return Controls(**values)
 
+    @without_property_validation  # the page's own values, of the types its sources were built with
     def update(self) -> None:
         """Validate the controls, compute the grasp, redraw in one patch; show the bad fields instead if any."""
         start = time.perf_counter()
@@ -592,6 +641,7 @@ class Explorer:
             self._say("message", "")
             self._draw_result(controls, result)
             self._request_maps(controls)
+            self._queue_export()
             done = time.perf_counter()
             timing = Timing(1e3 * (computed - start), 1e3 * (done - computed))
             self.timings.append(timing)
@@ -687,10 +737,30 @@ class Explorer:
         self._draw_pinned()
         self._say("command", "<b>this design on the command line:</b><br><code>"
                   f"{html.escape(cli_line(controls))}</code>")
+        self._query = to_query(controls)
+
+    def _send_export(self) -> None:
+        """Put the design's files in the export source (the buttons save them in the browser).
+
+        A served page gets them in a patch of their own, EXPORT_DELAY_MS after the
+        answer (once for a quick run of changes): they are a third of the server's
+        time of an answer, and nothing on the page waits for them.
+        """
+        self._export_queued = False
+        controls, result = self.controls, self.result
+        if result is None or self._exported == controls:
+            return
+        self._exported = controls
         self.export.data = {"stem": [f"underact-r{float(controls.radius):g}-xc{float(controls.offset):g}-"
                                      f"tr{float(controls.torque_ratio):g}-s{controls.scenario}"],
                             "json": [design_json(controls, result)], "mjcf": [self._mjcf(controls)]}
-        self._query = to_query(controls)
+
+    def _queue_export(self) -> None:
+        if self.doc.session_context is None:  # no server to send a second patch: at once
+            self._send_export()
+        elif not self._export_queued:
+            self._export_queued = True
+            self.doc.add_timeout_callback(self._send_export, EXPORT_DELAY_MS)
 
     def _mjcf(self, controls: Controls) -> str:
         """The design's MJCF, or a comment saying why there is none."""
@@ -705,30 +775,29 @@ class Explorer:
         fr = frames(result)
         a = model.frame_arrays(result, fr, s)
         centre = np.array(result.object_center, dtype=float)
-        points = np.concatenate([a["finger1"], a["finger2"]], axis=1)  # (frames, 6, xy)
-        data: dict[str, Any] = {"progress": fr.progress}
-        for k in range(6):
-            data[f"p{k}x"], data[f"p{k}y"] = points[:, k, 0], points[:, k, 1]
-        for k in range(4):
-            data[f"c{k}x"], data[f"c{k}y"] = a["contact"][:, k, 0], a["contact"][:, k, 1]
-            data[f"u{k}x"], data[f"u{k}y"] = a["tip"][:, k, 0], a["tip"][:, k, 1]
+        n = fr.progress.size
         force = a["force"]
         magnitude = np.hypot(force[:, 0], force[:, 1])
         pushed = (magnitude > 0) & bool(np.all(np.isfinite(centre)))
-        data["tx0"] = np.where(pushed, centre[0], np.nan)
-        data["ty0"] = np.where(pushed, centre[1], np.nan)
-        data["tx1"] = np.where(pushed, centre[0] + s * force[:, 0], np.nan)
-        data["ty1"] = np.where(pushed, centre[1] + s * force[:, 1], np.nan)
+        arrow = np.where(pushed[:, None], np.concatenate([np.broadcast_to(centre, (n, 2)), centre + s * force],
+                                                         axis=1), np.nan)
+        # one row per frame in the order of FRAME_COLUMNS
+        xy = np.concatenate([a["finger1"].reshape(n, 6), a["finger2"].reshape(n, 6),
+                             np.concatenate([a["contact"], a["tip"]], axis=2).reshape(n, 16), arrow], axis=1)
         events = [(e.progress, e.name) for e in result.events]
-        data["label"] = [f"τ/k1 = {p:.3f}, |F_Ru| l/k1 = {f:.3g}  {last_event(events, float(p))}"
-                         for p, f in zip(fr.progress, magnitude, strict=True)]
-        self.frames.data = data
+        labels = [f"τ/k1 = {p:.3f}, |F_Ru| l/k1 = {f:.3g}  {last_event(events, float(p))}"
+                  for p, f in zip(fr.progress, magnitude, strict=True)]
+        self.frames.data = {"progress": fr.progress, "xy": xy, "label": labels}
         shown = bool(np.all(np.isfinite(centre)))
-        self.body.data = ({"x": [float(centre[0])], "y": [float(centre[1])], "r": [result.obj.radius]}
-                          if shown else {"x": [], "y": [], "r": []})
+        _set_data(self.body, {"x": [float(centre[0])], "y": [float(centre[1])], "r": [result.obj.radius]}
+                  if shown else {"x": [], "y": [], "r": []})
         # The final state, drawn by the browser at the slider's end; before the page is first shown
         # the sources hold it, after that the browser draws every instant from the frames.
-        last = frame_scenes(result, replace(fr, **{k: getattr(fr, k)[-1:] for k in FRAME_FIELDS}), s)
+        touching = np.isfinite(a["contact"][-1, :, 0])
+        last = {"f1x": [a["finger1"][-1, :, 0].tolist()], "f1y": [a["finger1"][-1, :, 1].tolist()],
+                "f2x": [a["finger2"][-1, :, 0].tolist()], "f2y": [a["finger2"][-1, :, 1].tolist()],
+                "cx": [a["contact"][-1, touching, 0].tolist()], "cy": [a["contact"][-1, touching, 1].tolist()],
+                "ux": [a["tip"][-1, touching, 0].tolist()], "uy": [a["tip"][-1, touching, 1].tolist()]}
         self.final = last
         if not self._shown:
             self.fingers.data = {"xs": [last["f1x"][0], last["f2x"][0]], "ys": [last["f1y"][0], last["f2y"][0]],
@@ -738,9 +807,9 @@ class Explorer:
                                 "colour": [FINGER_COLOURS[0]] * 2 + [FINGER_COLOURS[1]] * 2}
             self.contact_arrows.data = {"x0": last["cx"][0], "y0": last["cy"][0], "x1": last["ux"][0],
                                         "y1": last["uy"][0]}
-            self.total_arrow.data = {end: [float(data[f"t{end}"][-1])] if pushed[-1] else []
-                                     for end in ("x0", "y0", "x1", "y1")}
-            self.instant.data = {"x": [-2.05], "y": [2.22], "text": [data["label"][-1]]}
+            self.total_arrow.data = {end: [float(arrow[-1, k])] if pushed[-1] else []
+                                     for k, end in enumerate(("x0", "y0", "x1", "y1"))}
+            self.instant.data = {"x": [-2.05], "y": [2.22], "text": [labels[-1]]}
             self.now.data = {"x": [float(fr.progress[-1])] * 2, "y": [0.0, self.history_y.end]}
         crossing = fingers_overlap({"progress": fr.progress,
                                     "f1x": a["finger1"][..., 0], "f1y": a["finger1"][..., 1],
@@ -885,6 +954,12 @@ class Explorer:
         self.q_mapper.high = float(np.nanmax(q.q)) if np.any(q.q > 0) else 1.0
         best = [(q.best(float(r)), float(r)) for r in q.radius]
         self.q_best.data = {"x": [b for b, _ in best if b is not None], "y": [r for b, r in best if b is not None]}
+
+
+def _set_data(source: ColumnDataSource, data: dict[str, list[Any]]) -> None:
+    """Replace a small source's data of plain lists, unless it holds that already (nothing to send or repaint)."""
+    if source.data != data:
+        source.data = data
 
 
 def _fmt(value: Any) -> str:

@@ -112,11 +112,14 @@ class Controls:
         return float(self.travel) if self.scenario == "1a" else 0.0
 
     def design(self) -> tuple[HandDesign, GraspObject]:
-        """The validated hand and object (raises InvalidParameterError for the first bad field)."""
-        errors = field_errors(self)
-        if errors:
-            raise next(iter(errors.values()))
-        return self._design()
+        """The validated hand and object (raises InvalidParameterError for the first bad field).
+
+        Cached: a page's answer asks for them several times (its grasp, maps, SI scale and files).
+        """
+        try:
+            return _validated_design(self)
+        except TypeError:  # a value that cannot be a cache key
+            return _validated_design.__wrapped__(self)
 
     def _design(self) -> tuple[HandDesign, GraspObject]:
         hand = HandDesign(rest_angles=(float(self.rest_proximal), float(self.rest_distal)),
@@ -136,6 +139,14 @@ class Controls:
     def values(self) -> dict[str, Any]:
         """Every control by field name."""
         return dataclasses.asdict(self)
+
+
+@functools.lru_cache(maxsize=256)
+def _validated_design(controls: Controls) -> tuple[HandDesign, GraspObject]:
+    errors = field_errors(controls)
+    if errors:
+        raise next(iter(errors.values()))
+    return controls._design()
 
 
 @functools.lru_cache(maxsize=64)
