@@ -186,6 +186,19 @@ if (LAT.done.length > count) reply(LAT.done[count]); else LAT.waiting = reply;
 """
 
 
+#: The timed changes: a value typed into a field (then Enter), or a select moved down or up a row;
+#: they end on the first view's scenario and mechanics (benchmarks/bench_explore.py times the same).
+LATENCY_CHANGES: list[tuple[str, str]] = [
+    *[("torque_ratio", v) for v in ("1.5", "1.8", "2.4", "2.8", "1.2", "0.9", "2")],
+    *[("offset", v) for v in ("0.05", "0.14", "0.2", "0.08", "0.1")],
+    *[("friction", v) for v in ("1.5", "2")], *[("stiffness_ratio", v) for v in ("1.2", "1")],
+    *[("rest_distal", v) for v in ("40", "45")],
+    ("scenario", "down"), ("scenario", "down"), ("scenario", "down"),
+    ("scenario", "up"), ("scenario", "up"), ("scenario", "up"),
+    ("mechanics", "down"), ("mechanics", "up"),
+]
+
+
 def outcome_text(driver: Any) -> str:
     return re.sub(r"<[^>]+>", "", driver.execute_script(TEXT, "outcome"))
 
@@ -264,25 +277,19 @@ def test_default_view_is_a_successful_grasp(page, tmp_path):
 
 @pytest.mark.slow
 def test_answers_within_a_frame(page):
-    """>= 20 parameter changes, typed or keyed in the page: the median answer is <= 200 ms.
+    """>= 20 parameter changes, typed or keyed in the page: the median answer is <= 200 ms,
+    from the key press to the frame after both grasp plots painted it (printed: min, median,
+    max, by control, and the load average).
 
-    Marked slow (``pytest -m slow``): it measures time, which the default suite does not
-    (it depends on the machine's load: median 225 ms at load 3.7, 650-1432 ms at 6-12 on
-    the project's 2-core machine), and it does not meet its target yet.
+    Marked slow (``pytest -m slow``): a timed test, whose result is the machine's load as much
+    as the page's. On the project's 2-core machine, shared, it does not meet its target: median
+    316 ms at load 3.6 and 445-570 ms at 7-9 (596-782 ms before the answers were made lighter,
+    measured back to back); ``benchmarks/bench_explore.py --browser`` shows where the time goes.
     """
     page.execute_script(LATENCY_JS)
     page.set_script_timeout(TIMEOUT)
-    changes: list[tuple[str, str]] = [
-        *[("torque_ratio", v) for v in ("1.5", "1.8", "2.4", "2.8", "1.2", "0.9", "2")],
-        *[("offset", v) for v in ("0.05", "0.14", "0.2", "0.08", "0.1")],
-        *[("friction", v) for v in ("1.5", "2")], *[("stiffness_ratio", v) for v in ("1.2", "1")],
-        *[("rest_distal", v) for v in ("40", "45")],
-        ("scenario", "down"), ("scenario", "down"), ("scenario", "down"),
-        ("scenario", "up"), ("scenario", "up"), ("scenario", "up"),
-        ("mechanics", "down"), ("mechanics", "up"),
-    ]
     ms: dict[str, list[float]] = {}
-    for name, value in changes:
+    for name, value in LATENCY_CHANGES:
         before = page.execute_script(TEXT, "status")
         count = page.execute_script("return LAT.done.length")
         if value in ("down", "up"):
