@@ -289,6 +289,47 @@ def test_page_slider_is_in_torque_and_ends_at_the_final_state():
     assert len(p.contact_arrows.data["x0"]) == int(np.sum(res.trace.normal[-1] > 0))
 
 
+def test_page_sends_the_frames_as_one_array_of_rows():
+    """The frames source's ``xy`` holds one row per frame in the order of FRAME_COLUMNS (what the
+    browser's drawing indexes): the fingers' points, each link's contact and arrow tip, and the
+    unbalanced force arrow from the object's centre."""
+    from underact.explore.app import FRAME_COLUMNS
+    from underact.explore.model import frame_arrays
+
+    p = page()
+    res = p.result
+    fr = frames(res)
+    xy = np.asarray(p.frames.data["xy"])
+    assert xy.shape == (fr.progress.size, len(FRAME_COLUMNS))
+    col = {name: k for k, name in enumerate(FRAME_COLUMNS)}
+    a = frame_arrays(res, fr, force_scale(res))
+    i = fr.progress.size // 2
+    np.testing.assert_allclose(xy[i, [col["p3x"], col["p4x"], col["p5x"]]], a["finger2"][i, :, 0], atol=1e-12)
+    np.testing.assert_allclose(xy[i, [col["c2y"], col["u2y"]]], [a["contact"][i, 2, 1], a["tip"][i, 2, 1]],
+                               atol=1e-12, equal_nan=True)
+    assert xy[-1, col["tx0"]] == pytest.approx(res.object_center[0])
+
+
+def test_history_legend_draws_from_lines_no_answer_changes():
+    """The legend names renderers of its own, styled as the curves, each on a source of one point
+    (a legend draws no sample of an empty line) that no answer changes (a legend rebuilds its
+    items whenever its renderers' data change)."""
+    p = page()
+    items = p.history_plot.legend[0].items
+    assert [i.label.value for i in items] == ["|F_Ru| l/k1", "F_N 1", "F_N 2", "F_N 3", "F_N 4", "pinned"]
+    shown = [i.renderers[0] for i in items]
+    changed: list[str] = []
+    for r in shown:
+        r.data_source.on_change("data", lambda attr, old, new: changed.append(attr))
+    p.inputs["torque_ratio"].value = 2.5
+    p._on_pin()
+    assert changed == [] and p.history.data["s"] is not None
+    assert all(len(r.data_source.data["s"]) == 1 and math.isnan(r.data_source.data["s"][0]) for r in shown)
+    curves = [r for r in p.history_plot.renderers if r.data_source in (p.history, p.pinned_history)
+              and r not in shown and hasattr(r.glyph, "line_color")][:6]
+    assert [c.glyph.line_color for c in curves] == [r.glyph.line_color for r in shown]
+
+
 def test_page_names_every_bad_field_and_greys_the_stale_drawing():
     """Emptying 1a's travel (a TypeError in an earlier explorer) and a too-big object: both fields
     are highlighted and named, the plots greyed, the last grasp kept; fixing them clears it all."""

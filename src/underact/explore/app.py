@@ -449,9 +449,10 @@ class Explorer:
             *[(f"F_N {k + 1}", self.history, f"n{k + 1}", {"line_width": 1.5, "color": colour})
               for k, colour in enumerate(LINK_COLOURS)],
             ("pinned", self.pinned_history, "total", {"line_width": 2, "color": "#999", "line_dash": "dashed"})]
-        # The legend shows lines of the same style with no data of their own: a legend rebuilds its
-        # items (a canvas each) whenever the data of a renderer it names changes, i.e. every answer.
-        legend_source = ColumnDataSource({"s": [], "y": []})
+        # The legend shows lines of the same style with data of their own, one point not drawn (a
+        # legend draws no sample of an empty line): a legend rebuilds its items (a canvas each)
+        # whenever the data of a renderer it names changes, i.e. at every answer.
+        legend_source = ColumnDataSource({"s": [math.nan], "y": [math.nan]})
         items = []
         for label, source, column_name, style in curves:
             h.line("s", column_name, source=source, **style)
