@@ -1,4 +1,5 @@
-"""Shared fixtures: the paper's hand in core units; fault injection in subprocesses."""
+"""Shared fixtures: the paper's hand in core units; fault injection in subprocesses; the
+hypothesis profiles of the default and the slow suite."""
 
 from __future__ import annotations
 
@@ -13,6 +14,26 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+#: Hypothesis profiles: ``suite`` for the default suite, ``slow`` (loaded whenever the slow
+#: tests are not deselected, or by ``--hypothesis-profile slow``) for the full counts. A test that takes its count from the
+#: profile (no ``max_examples`` of its own) runs :data:`SUITE_EXAMPLES` examples by default and
+#: :data:`SLOW_EXAMPLES` with the slow tests.
+SUITE_EXAMPLES, SLOW_EXAMPLES = 100, 1000
+settings.register_profile("suite", max_examples=SUITE_EXAMPLES)
+settings.register_profile("slow", max_examples=SLOW_EXAMPLES)
+settings.load_profile("suite")
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """The slow profile unless the slow tests are deselected (the default ``-m 'not slow'``),
+    e.g. ``pytest -m 'slow or not slow'``; ``--hypothesis-profile`` chooses either."""
+    chosen = config.getoption("hypothesis_profile", None)
+    marks = (config.getoption("markexpr", "") or "").strip()
+    if chosen is None and marks != "not slow":
+        settings.load_profile("slow")
+
 
 PHI1, PHI2 = np.radians(25.0), np.radians(45.0)
 

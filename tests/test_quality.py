@@ -192,7 +192,7 @@ def _first_argmax(q: xr.DataArray) -> tuple[dict[str, float], float] | None:
     return {str(d): float(q[d][i]) for d, i in zip(q.dims, index, strict=True)}, float(values[index])
 
 
-@settings(max_examples=150, deadline=None)
+@settings(deadline=None)  # the profile's count: 100 by default, 1000 with the slow tests
 @given(arrays(np.float64, st.tuples(st.integers(1, 4), st.integers(1, 4), st.just(1), st.integers(1, 3)),
               elements=st.sampled_from([0.0, 0.25, 0.5, 1.0, 3.0, np.nan])),
        st.lists(st.booleans(), min_size=4, max_size=4))
