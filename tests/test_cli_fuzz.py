@@ -297,14 +297,21 @@ FUZZ = settings(deadline=None, derandomize=True, database=None,
                                        HealthCheck.data_too_large])
 
 
-@settings(FUZZ, max_examples=150)
+#: Examples of the default suite's fuzz test and of the slow one (the default's are the first
+#: of the slow one's: the draws are derandomised).
+FUZZ_EXAMPLES, SLOW_FUZZ_EXAMPLES = 60, 2000
+
+
+@settings(FUZZ, max_examples=FUZZ_EXAMPLES)
 @given(data=st.data())
 def test_cli_fuzz(files, data):
+    """:func:`check_command_line` of :data:`FUZZ_EXAMPLES` drawn command lines."""
     check_command_line(data.draw(command_lines(files)))
 
 
 @pytest.mark.slow
-@settings(FUZZ, max_examples=2000)
+@settings(FUZZ, max_examples=SLOW_FUZZ_EXAMPLES)
 @given(data=st.data())
 def test_cli_fuzz_long(files, data):
+    """:func:`check_command_line` of :data:`SLOW_FUZZ_EXAMPLES` drawn command lines."""
     check_command_line(data.draw(command_lines(files)))
