@@ -111,18 +111,18 @@ def test_an_interrupt_lost_in_a_c_callback_is_not_printed_as_a_traceback(stoppin
         assert "Exception ignored" in done.stderr and "KeyboardInterrupt" in done.stderr
 
 
-#: Seeds of the start-up moments: each a delay in [0, 2) s from the program's start.
-STARTUP_SEEDS = range(20)
+#: Seeds of the start-up moments, each a delay in [0, 2) s from the program's start: the
+#: default suite's (two rounds of four at a time), and the slow suite's further ones.
+STARTUP_SEEDS, SLOW_STARTUP_SEEDS = range(8), range(8, 20)
 
 
-def test_an_interrupt_during_start_up_is_one_line(faults, tmp_path):
-    """SIGINT at 20 seeded moments in the first 2 s of ``underact sweep`` (four at a time, so
-    start-up is slow as on a loaded machine): while ``underact.cli`` imports, the command
-    loads or the sweep runs, every run ends with the one line and exit 130 (or finishes,
-    exit 0), no traceback, no process left. Only a signal before underact's first line (the
-    interpreter's own start) may end it otherwise, and even then no frame of underact shows.
-    Pins the start-up window: until :func:`underact.cli.main` installed the handlers, the
-    import of :mod:`importlib.metadata` by the package printed a KeyboardInterrupt traceback."""
+def _interrupted_start_ups(faults, tmp_path: Path, seeds: range) -> None:
+    """SIGINT at the seeded moments of ``seeds`` in the first 2 s of ``underact sweep`` (four
+    at a time, so start-up is slow as on a loaded machine): while ``underact.cli`` imports,
+    the command loads or the sweep runs, every run ends with the one line and exit 130 (or
+    finishes, exit 0), no traceback, no process left. Only a signal before underact's first
+    line (the interpreter's own start) may end it otherwise, and even then no frame of
+    underact shows."""
     from concurrent.futures import ThreadPoolExecutor
 
     def one(seed: int):
@@ -133,12 +133,26 @@ def test_an_interrupt_during_start_up_is_one_line(faults, tmp_path):
         return delay, faults.interrupt(args, delay, folder)
 
     with ThreadPoolExecutor(4) as pool:
-        runs = list(pool.map(one, STARTUP_SEEDS))
+        runs = list(pool.map(one, seeds))
     for delay, run in runs:
         print(f"SIGINT {delay:.2f} s after start: exit {run.code}, {run.stderr.strip()[-60:]!r}")
     for _, run in runs:
         faults.check(run)
     assert sum(run.code == 130 for _, run in runs) >= len(runs) // 2  # the moments hit the work
+
+
+def test_an_interrupt_during_start_up_is_one_line(faults, tmp_path):
+    """:func:`_interrupted_start_ups` at the eight default moments (0.27 to 1.91 s after the
+    start). Pins the start-up window:
+    until :func:`underact.cli.main` installed the handlers, the import of
+    :mod:`importlib.metadata` by the package printed a KeyboardInterrupt traceback."""
+    _interrupted_start_ups(faults, tmp_path, STARTUP_SEEDS)
+
+
+@pytest.mark.slow
+def test_an_interrupt_during_start_up_is_one_line_at_more_moments(faults, tmp_path):
+    """:func:`_interrupted_start_ups` at 12 further moments of the first 2 s."""
+    _interrupted_start_ups(faults, tmp_path, SLOW_STARTUP_SEEDS)
 
 
 @pytest.mark.parametrize("backend", ["process", "serial"])
