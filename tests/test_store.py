@@ -236,7 +236,8 @@ def test_two_sweeps_of_one_destination_at_once(tmp_path):
     any work, exit 2, one line naming the path and the first one's PID; the first completes.
     The first is paused (SIGSTOP) once its store exists, so it is surely still writing."""
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
-    args = ["--radius", "0.1:0.9:0.04", "--xc-step", "0.005", "--torque-ratio", "0.1:3:0.05",
+    # 5 x 201 x 59 grasps in 3 chunks: the store exists well before the first chunk is done
+    args = ["--radius", "0.1:0.9:0.2", "--xc-step", "0.005", "--torque-ratio", "0.1:3:0.05",
             "--chunk-size", "20000", "--quiet", "--mechanics", "paper", "--backend", "serial"]
     for name in ("cc.zarr", "cc.nc"):
         out = tmp_path / name
