@@ -192,8 +192,13 @@ def test_parse_grid_rejects(text):
         parse_grid(text, "--radius")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(importlib.util.find_spec("distributed") is None, reason="dask.distributed not installed")
 def test_dask_backend_equals_serial():
+    """An in-memory sweep on a local Dask cluster is the serial one. Slow only: by default
+    ``tests/test_backends.py`` pins the same (the in-memory Dask sweep of scenarios 1 and 2b
+    in chunks identical to the serial one, and a local cluster started when no address is
+    given), so this one would start a second local cluster for the same check."""
     kwargs = {"scenario": ["1", "2b"], "chunk_size": 50}
     serial = sweep(R, XC, TAU, backend="serial", **kwargs)
     dask = sweep(R, XC, TAU, backend="dask", jobs=2, **kwargs)
