@@ -60,6 +60,21 @@ class Stopped:
     left: list[int]  #: processes of the run's session still alive
 
 
+def refused(args: list[str], flag: str) -> str:
+    """Run the CLI on ``args`` in-process; assert exit code 2 and one error line naming
+    ``flag``, with no traceback; return that line."""
+    from typer.testing import CliRunner
+
+    from underact.cli import app
+
+    result = CliRunner().invoke(app, args)
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code == 2, (result.exit_code, result.output)
+    assert len(lines) == 1 and lines[0].startswith("underact: error: ") and flag in lines[0], lines
+    assert "Traceback" not in result.output and "╭" not in result.output
+    return lines[0]
+
+
 def session_processes(sid: int) -> list[int]:
     """Processes (zombies included) of session ``sid``, and those of a local Dask cluster
     started by process ``sid`` (in sessions of their own, marked in their environment)."""

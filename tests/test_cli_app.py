@@ -15,6 +15,7 @@ import time
 import pytest
 from typer.testing import CliRunner
 
+from conftest import refused
 from underact import validation
 from underact.cli import app
 from underact.design import HandDesign
@@ -23,16 +24,6 @@ from underact.sweep import sweep
 
 runner = CliRunner()
 SMALL = ["--xc-step", "0.05", "--xc-stop", "0.6", "--torque-ratio", "0.5:2:0.5", "-q"]
-
-
-def refused(args: list[str], flag: str) -> str:
-    """Run ``args``; assert exit code 2 and one error line naming ``flag``; return it."""
-    result = runner.invoke(app, args)
-    lines = result.stderr.strip().splitlines()
-    assert result.exit_code == 2, (result.exit_code, result.output)
-    assert len(lines) == 1 and lines[0].startswith("underact: error: ") and flag in lines[0], lines
-    assert "Traceback" not in result.output and "╭" not in result.output
-    return lines[0]
 
 
 @pytest.fixture(scope="module")

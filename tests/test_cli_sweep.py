@@ -7,6 +7,7 @@ import pytest
 import typer.main
 from typer.testing import CliRunner
 
+from conftest import refused
 from underact.cli import app
 from underact.io import read_dataset
 from underact.sweep import SweepParameters
@@ -182,16 +183,6 @@ def test_a_file_whose_offsets_are_nan_is_refused_by_name(sweep_file, tmp_path, c
 
 #: A small grid without --radius (each test chooses its sizes).
 GRID = ["--xc-step", "0.05", "--xc-stop", "0.6", "--torque-ratio", "0.5:2:0.5", "-q"]
-
-
-def refused(args: list[str], flag: str) -> str:
-    """Run ``args``; assert exit code 2 and one error line naming ``flag``; return it."""
-    result = runner.invoke(app, args)
-    lines = result.stderr.strip().splitlines()
-    assert result.exit_code == 2, (result.exit_code, result.output)
-    assert len(lines) == 1 and lines[0].startswith("underact: error: ") and flag in lines[0], lines
-    assert "Traceback" not in result.output and "╭" not in result.output
-    return lines[0]
 
 
 @pytest.fixture(scope="module")
