@@ -268,15 +268,17 @@ def asymmetry_study(radii: Sequence[float] = ASYMMETRY_RADII,
     jobs, backend : where each search's grasps run (:func:`underact.optimize.optimise`).
     progress : a progress bar of each search (as :func:`underact.optimize.optimise`).
 
-    The searches share their runs (:func:`underact.objectset.run_keys`): a run
-    does not depend on ``sigma`` or the target, and the searches of every row
-    start from the same coarse sample, so each hand's grasps are simulated once.
-
     Returns
     -------
     AsymmetryStudy
         One row per (sigma, x_t), in that order, ``.to_markdown()``,
         ``.to_dict()``, ``.better``.
+
+    Notes
+    -----
+    The searches share their runs (:func:`underact.objectset.run_keys`): a run
+    does not depend on ``sigma`` or the target, and the searches of every row
+    start from the same coarse sample, so each hand's grasps are simulated once.
     """
     radii = _floats("radii", radii, "object_radius")
     sigmas = _floats("sigmas", sigmas, "sigma")
