@@ -1,4 +1,5 @@
-"""Property tests (hypothesis) over random valid grasps."""
+"""Property tests (hypothesis) over random valid grasps; the example counts are the hypothesis
+profile's (100 in the default suite, 1000 with the slow tests)."""
 
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ grasps = st.fixed_dictionaries({
 })
 
 
-@settings(max_examples=300, deadline=None)
+@settings(deadline=None)
 @given(grasps)
 def test_every_grasp_is_classified_and_finite(g):
     """No valid input yields an unclassified outcome, or NaN where a force exists."""
@@ -35,9 +36,10 @@ def test_every_grasp_is_classified_and_finite(g):
         assert b.max_force >= 0
 
 
-@settings(max_examples=150, deadline=None)
+@settings(deadline=None)
 @given(grasps)
 def test_mirror_symmetry(g):
+    """Mirroring the object's offset (x_c to -x_c) leaves the outcome and force unchanged."""
     scenario = g.pop("scenario")
     a = sc.grasp_batch(scenario, **g)
     g["x_c"] = -g["x_c"]
@@ -46,7 +48,7 @@ def test_mirror_symmetry(g):
     np.testing.assert_array_equal(a.max_force, b.max_force)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(deadline=None)
 @given(grasps)
 def test_zero_force_before_contact_finger_is_actuated(g):
     """Scenario 2: no force on the object until link 3 touches."""
