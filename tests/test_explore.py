@@ -348,7 +348,13 @@ def test_page_names_every_bad_field_and_greys_the_stale_drawing():
     assert good.travel == 0.0
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+#: Fuzzed control sequences: a tenth of the hypothesis profile's count (10 in the default suite,
+#: 100 with the slow tests); each example builds a page (about 0.4 s on a loaded machine).
+FUZZ_EXAMPLES = settings.default.max_examples // 10
+
+
+@settings(max_examples=FUZZ_EXAMPLES, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(st.tuples(
     st.sampled_from(list(NUMERIC_FIELDS) + ["scenario", "mechanics", "contact_law"]),
     st.one_of(st.none(), st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),
