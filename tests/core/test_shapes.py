@@ -500,7 +500,12 @@ def test_mirrored_shape(shape, p, seg, xc):
         assert shapes.segment_gap(kind, params, xc, ym, a0, a1, b0, b1)[0] == pytest.approx(0.0, abs=1e-12)
 
 
-@settings(max_examples=60, deadline=None)
+#: Shapes of the outline test: a fifth of the hypothesis profile's count (20 in the default
+#: suite, 200 with the slow tests); each traces a 4096-point outline point by point.
+OUTLINE_EXAMPLES = settings.default.max_examples // 5
+
+
+@settings(max_examples=OUTLINE_EXAMPLES, deadline=None)
 @given(shapes_any)
 def test_outline_support_size_area(shape):
     """The outline is on the boundary and counter-clockwise; support, inner_size, circumradius
