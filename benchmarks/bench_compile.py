@@ -5,7 +5,9 @@ Each command runs twice in a new interpreter with its own empty compile cache
 command calls and caches it, the second loads it. The difference of the two wall
 times is the command's compile time, and the difference of their CPU times the compile's
 CPU time (which the machine's other load changes less); the table also gives the kernels
-the first run cached (Numba's index files) and whether it printed the compile notice::
+the first run cached (Numba's index files), their compiled versions (one per distinct
+argument types a kernel was called with: its data files) and whether it printed the
+compile notice::
 
     python benchmarks/bench_compile.py
     python benchmarks/bench_compile.py --only grasp,sweep --markdown
@@ -86,7 +88,7 @@ def main() -> None:
     wanted = set(args.only.split(",")) if args.only else None
     table = Table([("command", 24, "<s"), ("cold s", 7, ".1f"), ("warm s", 7, ".1f"),
                    ("compile s", 9, ".1f"), ("compile cpu s", 13, ".1f"), ("kernels", 7, "d"),
-                   ("notice", 6, "s")],
+                   ("versions", 8, "d"), ("notice", 6, "s")],
                   markdown=args.markdown)
     with tempfile.TemporaryDirectory() as tmp, Speed() as speed:
         work = Path(tmp)
@@ -101,8 +103,9 @@ def main() -> None:
             if wanted is not None and name not in wanted:
                 continue  # run only for the file a later command reads
             kernels = len(list(cache.rglob("*.nbi")))
+            versions = len(list(cache.rglob("*.nbc")))
             shown = "yes" if "compiling the kernels" in err else "no"
-            table.row(name, cold, warm, cold - warm, cold_cpu - warm_cpu, kernels, shown)
+            table.row(name, cold, warm, cold - warm, cold_cpu - warm_cpu, kernels, versions, shown)
     print(speed.line())
 
 
