@@ -107,10 +107,6 @@ _LEN, _REST, _STIFF, _RATIO = range(4)
 # sin of its absolute angle); the link's clearance from the object, its closest
 # point's distance from the joint, and the object position they are for.
 _JX, _JY, _KEY, _COS, _SIN, _GAP, _GU, _GCX, _GCY = range(9)
-# Integers passed to a kernel are int64s rather than literals (``np.int64(0)``, not
-# ``0``): Numba compiles a version of the kernel for each literal value it is passed.
-#: Finger argument of :func:`_solve_state` for both fingers.
-_BOTH = np.int64(-1)
 
 #: Event codes of a recorded trace.
 EV_START, EV_MAKE, EV_RELEASE, EV_SLIP, EV_STICK, EV_ROLL, EV_ENVELOPED, EV_TIP, EV_FOLD, \
@@ -431,7 +427,6 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
     free, its geometry cache ``geom`` at the solution.
     """
     n = q.shape[0]
-    res, jm, step = work.res, work.jm, work.step
     free = True
     for j in range(n):
         if cs[j, _ACT] != 0.0:
@@ -443,6 +438,16 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
         return True
     if n == 2:
         return _newton2(q, tau, hand, cs, cfx, cfy, k_s, mu, forces, geom)
+    return _newton(q, tau, hand, cs, cfx, cfy, k_s, mu, forces, work, geom)
+
+
+@kernel
+def _newton(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float, k_s: float,
+            mu: float, forces: Array, work: Work, geom: Array) -> bool:
+    """:func:`_solve_finger` for a finger of any number of links that touches the object:
+    Newton with backtracking (compiled once rather than inlined with every solve)."""
+    n = q.shape[0]
+    res, jm, step = work.res, work.jm, work.step
     scale = 1.0 + abs(tau) * max(1.0, abs(hand[n - 1, _RATIO]))
     _finger_residual(q, tau, hand, cs, cfx, cfy, k_s, mu, geom, work.jac, res, forces, jm)
     norm = 0.0
@@ -499,15 +504,15 @@ def _schedule(scenario: int, phase: int, p: float, travel: float, yc0: float, s_
     return yc0 - travel
 
 
-@kernel
+@inline_kernel
 def _solve_state(scenario: int, phase: int, p: float, travel: float, yc0: float,
                  s_start1: float, s_hold: float, xc: float, hand: Array, base: Array, cs: Array,
                  q: Array, k_s: float, mu: float, tau: Array, forces: Array,
-                 w: Work, only: int) -> tuple[bool, float]:
+                 w: Work, only: int = -1) -> tuple[bool, float]:
     """Solve the fingers at progress ``p`` in place from the guess ``q``; returns (converged, y_c).
 
     The fingers touch only the fixed object, so each is solved on its own;
-    ``only`` (0 or 1) solves just that finger, :data:`_BOTH` both.
+    ``only`` (0 or 1) solves just that finger.
     """
     yc = _schedule(scenario, phase, p, travel, yc0, s_start1, s_hold, tau)
     ok = True
@@ -1070,7 +1075,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
     for f in range(2):
         for i in range(n):
             q[f, i] = hand[f, i, _REST]
-    nt = np.int64(0)
+    nt = 0
     ne = 0
     s_start1 = np.inf if scenario >= 2 else 0.0
     s_hold = np.inf
@@ -1105,7 +1110,9 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                                                ang):
         outcome = Outcome.TIP_CONTACT
         if record:  # the path is the rest shape where the approach stopped
-            nt = _record(trace, nt, np.int64(1), 0.0, tau, q, forces, base, 0.0, 0.0, yc0)
+            # int64s, not literals (here 0 and 1), as in the other calls: Numba would
+            # compile another version of a kernel called with literal integers
+            nt = _record(trace, np.int64(nt), np.int64(1), 0.0, tau, q, forces, base, 0.0, 0.0, yc0)
             ne = _log(events, ne, EV_TIP, -1, -1, 1, 0.0)
     for phase in range(0 if travel > 0.0 else 1, 2):
         if outcome >= 0:
@@ -1116,7 +1123,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
         ds = ds_max
         p = 0.0
         ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand, base,
-                              cs, q, k_s, mu, tau, forces, w, _BOTH)
+                              cs, q, k_s, mu, tau, forces, w)
         _copy(forces_acc, forces)
         demand = max(demand, _friction_demand(cs, forces, mu))
         fx, fy = _net_force(forces, base)
@@ -1147,11 +1154,11 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 for i in range(n):
                     q_try[f, i] = q[f, i] + slope * (q[f, i] - q_prev[f, i])
             ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold, xc,
-                                      hand, base, cs, q_try, k_s, mu, tau, forces, w, _BOTH)
+                                      hand, base, cs, q_try, k_s, mu, tau, forces, w)
             if not ok:
                 _copy(q_try, q)
                 ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
-                                          xc, hand, base, cs, q_try, k_s, mu, tau, forces, w, _BOTH)
+                                          xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
             if not ok:
                 if p_try - p <= ds_min * 1e-3:
                     outcome = Outcome.NOT_CONVERGED
@@ -1163,7 +1170,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
             nfound = _detect(phase, kind, sp, q_try, hand, cs, forces, base, xc, yc_try, mu,
                              w.geom, found)
             event = -1
-            ev_f = np.int64(-1)
+            ev_f = np.int64(-1)  # an int64 as the finger it becomes (see _record above)
             ev_j = np.int64(-1)
             if nfound > 0:
                 # the earliest of the events found, each located by root finding
@@ -1193,7 +1200,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 p_try = best
                 _copy(q_try, q_best)
                 ok, yc_try = _solve_state(scenario, phase, p_try, travel, yc0, s_start1, s_hold,
-                                          xc, hand, base, cs, q_try, k_s, mu, tau, forces, w, _BOTH)
+                                          xc, hand, base, cs, q_try, k_s, mu, tau, forces, w)
             # accept the state at p_try
             _copy(q_prev, q)
             p_prev = p
@@ -1241,7 +1248,7 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                 ne = _log(events, ne, relaxed, -1, -1, phase, p)
             if relaxed > 0 or event >= 0:
                 ok, yc = _solve_state(scenario, phase, p, travel, yc0, s_start1, s_hold, xc, hand,
-                                      base, cs, q, k_s, mu, tau, forces, w, _BOTH)
+                                      base, cs, q, k_s, mu, tau, forces, w)
             _copy(forces_acc, forces)
             demand = max(demand, _friction_demand(cs, forces, mu))
             if _envelops(kind, sp, q, hand, cs, base, xc, yc, w.geom, ang):
