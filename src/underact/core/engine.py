@@ -427,7 +427,6 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
     free, its geometry cache ``geom`` at the solution.
     """
     n = q.shape[0]
-    res, jm, step = work.res, work.jm, work.step
     free = True
     for j in range(n):
         if cs[j, _ACT] != 0.0:
@@ -439,6 +438,16 @@ def _solve_finger(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy:
         return True
     if n == 2:
         return _newton2(q, tau, hand, cs, cfx, cfy, k_s, mu, forces, geom)
+    return _newton(q, tau, hand, cs, cfx, cfy, k_s, mu, forces, work, geom)
+
+
+@kernel
+def _newton(q: Array, tau: float, hand: Array, cs: Array, cfx: float, cfy: float, k_s: float,
+            mu: float, forces: Array, work: Work, geom: Array) -> bool:
+    """:func:`_solve_finger` for a finger of any number of links that touches the object:
+    Newton with backtracking (compiled once rather than inlined with every solve)."""
+    n = q.shape[0]
+    res, jm, step = work.res, work.jm, work.step
     scale = 1.0 + abs(tau) * max(1.0, abs(hand[n - 1, _RATIO]))
     _finger_residual(q, tau, hand, cs, cfx, cfy, k_s, mu, geom, work.jac, res, forces, jm)
     norm = 0.0
@@ -852,7 +861,7 @@ def _repeats(now: Array, seen: Array) -> bool:
     return True
 
 
-@kernel
+@inline_kernel
 def _log(events: Array, ne: int, code: int, f: int, j: int, phase: int, p: float) -> int:
     if ne >= events.shape[0]:
         return ne
@@ -1101,7 +1110,9 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
                                                ang):
         outcome = Outcome.TIP_CONTACT
         if record:  # the path is the rest shape where the approach stopped
-            nt = _record(trace, nt, 1, 0.0, tau, q, forces, base, 0.0, 0.0, yc0)
+            # int64s, not literals (here 0 and 1), as in the other calls: Numba would
+            # compile another version of a kernel called with literal integers
+            nt = _record(trace, np.int64(nt), np.int64(1), 0.0, tau, q, forces, base, 0.0, 0.0, yc0)
             ne = _log(events, ne, EV_TIP, -1, -1, 1, 0.0)
     for phase in range(0 if travel > 0.0 else 1, 2):
         if outcome >= 0:
@@ -1159,8 +1170,8 @@ def follow_grasp(sc: Scratch, scenario: int, kind: int, sp: Array, xc: float, yc
             nfound = _detect(phase, kind, sp, q_try, hand, cs, forces, base, xc, yc_try, mu,
                              w.geom, found)
             event = -1
-            ev_f = -1
-            ev_j = -1
+            ev_f = np.int64(-1)  # an int64 as the finger it becomes (see _record above)
+            ev_j = np.int64(-1)
             if nfound > 0:
                 # the earliest of the events found, each located by root finding
                 best = p_try
