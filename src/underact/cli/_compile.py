@@ -19,11 +19,11 @@ from numba.core import event
 #: Compile time of a command's first run on a fresh cache [s], by command and mechanics
 #: (``--mechanics``, the command's default if not given), from ``benchmarks/bench_compile.py``
 #: on the project's 2-core machine: the compile's CPU time where measured (the engine's
-#: 33 kernels 110 s, the chain's 18 kernels 5.4 s), which is its wall time on an idle core,
+#: 33 kernels about 90 s, the chain's 18 kernels 5.4 s), which is its wall time on an idle core,
 #: else the wall time (``reproduce --quick``, 424 s with the cores busy). Numba compiles a
 #: kernel when it is first called, so a command compiles only what it runs.
-COMPILE_SECONDS = {("grasp", "contacts"): 110, ("grasp", "paper"): 6, ("sweep", "contacts"): 110,
-                   ("sweep", "paper"): 15, ("design", "contacts"): 80,
+COMPILE_SECONDS = {("grasp", "contacts"): 90, ("grasp", "paper"): 6, ("sweep", "contacts"): 90,
+                   ("sweep", "paper"): 15, ("design", "contacts"): 60,
                    ("reproduce", "paper"): 420}
 #: A command's mechanics when it names none: the engine, except ``reproduce``.
 DEFAULT_MECHANICS = {"reproduce": "paper"}
