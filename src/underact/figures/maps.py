@@ -112,12 +112,20 @@ def force_panel(ds_r: xr.Dataset, ax: Axes | None = None, *,
                   cmap=FORCE_CMAP, norm=norm, shading="nearest", rasterized=True)
     ax.pcolormesh(tr, xc, np.ma.masked_where(code != Outcome.FORCE_LIMIT, np.ones_like(force)),
                   cmap=ListedColormap([_LIMIT_COLOUR]), shading="nearest", rasterized=True)
+    return _range_axes(ax, ds_r, range_var, ylim)
+
+
+def _range_axes(ax: Axes, ds_r: xr.Dataset, range_var: str, ylim: tuple[float, float],
+                suffix: str = "") -> Axes:
+    """Draw the successful range of one radius as a step line over its torque ratios and
+    label the panel (axes, limits, ``r/l`` title with ``suffix``)."""
+    tr = ds_r["torque_ratio"].values
     ax.step(tr, ds_r[range_var].values, where="mid", color=_RANGE_COLOUR, linewidth=0.9)
     ax.set_ylim(*ylim)
     ax.set_xlim(tr[0], tr[-1])
     ax.set_xlabel(LABELS["torque_ratio"])
     ax.set_ylabel(LABELS["x_c"])
-    ax.set_title(f"r/l = {float(ds_r['r']):g}", **TITLE)
+    ax.set_title(f"r/l = {float(ds_r['r']):g}{suffix}", **TITLE)
     return ax
 
 
@@ -147,13 +155,7 @@ def outcome_panel(ds_r: xr.Dataset, ax: Axes | None = None, *, range_var: str = 
     rows = slice(0, int(np.searchsorted(xc, ylim[1], side="right")) + 2)
     ax.pcolormesh(tr, xc[rows], code[rows], cmap=_OUTCOME_CMAP, norm=_OUTCOME_NORM,
                   shading="nearest", rasterized=True)
-    ax.step(tr, ds_r[range_var].values, where="mid", color=_RANGE_COLOUR, linewidth=0.9)
-    ax.set_ylim(*ylim)
-    ax.set_xlim(tr[0], tr[-1])
-    ax.set_xlabel(LABELS["torque_ratio"])
-    ax.set_ylabel(LABELS["x_c"])
-    ax.set_title(f"r/l = {float(ds_r['r']):g}: outcome", **TITLE)
-    return ax
+    return _range_axes(ax, ds_r, range_var, ylim, ": outcome")
 
 
 def force_map(ds: xr.Dataset, *, radii: Sequence[float] | None = None,
